@@ -1,0 +1,1 @@
+//! lodbake-bake: placeholder, see its issue.

@@ -1,0 +1,1 @@
+//! lodbake-metrics: placeholder, see its issue.

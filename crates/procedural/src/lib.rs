@@ -1,0 +1,1 @@
+//! lodbake-procedural: placeholder, see its issue.

@@ -1,0 +1,1 @@
+//! lodbake-render: placeholder, see its issue.

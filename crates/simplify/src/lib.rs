@@ -1,0 +1,1 @@
+//! lodbake-simplify: placeholder, see its issue.

@@ -1,0 +1,1 @@
+//! lodbake-tangent: placeholder, see its issue.

@@ -1,0 +1,1 @@
+//! lodbake-uv: placeholder, see its issue.

@@ -1,0 +1,10 @@
+//! `lodbake info`: not yet built (see its issue).
+
+use crate::cli::{CliError, Output};
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: &Args, _out: &Output) -> Result<(), CliError> {
+    Err(CliError::internal("`lodbake info` is not yet built"))
+}
