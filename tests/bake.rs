@@ -1,0 +1,1 @@
+//! End-to-end tests: bake (filled in with its stage).

@@ -1,0 +1,1 @@
+//! End-to-end tests: metrics (filled in with its stage).

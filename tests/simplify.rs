@@ -1,0 +1,1 @@
+//! End-to-end tests: simplify (filled in with its stage).

@@ -1,0 +1,1 @@
+//! End-to-end tests: uv_tangent (filled in with its stage).
