@@ -1,0 +1,1 @@
+//! End-to-end tests: tangent (filled in with its stage).

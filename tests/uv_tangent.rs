@@ -1,1 +1,0 @@
-//! End-to-end tests: uv_tangent (filled in with its stage).
