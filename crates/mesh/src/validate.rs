@@ -38,7 +38,7 @@ impl Mesh {
     /// A mesh whose triangles are all degenerate is an error: nothing downstream can use it.
     pub fn validate(&self) -> Result<ValidationReport, MeshError> {
         let n = self.positions.len();
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::IndexCountNotTriangles(self.indices.len()));
         }
         if self.indices.is_empty() {
