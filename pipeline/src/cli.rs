@@ -2,6 +2,7 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
+use std::io::Write;
 
 /// Exit status for input the tool cannot use (bad file, bad option): the caller should fix the input.
 pub const EXIT_BAD_INPUT: i32 = 2;
@@ -55,7 +56,11 @@ impl Output {
     pub fn report<R: Serialize>(&self, report: &R, human: impl FnOnce() -> String) -> Result<(), CliError> {
         if self.json {
             let text = serde_json::to_string_pretty(report).map_err(CliError::internal)?;
-            println!("{text}");
+            // A reader that stops early (`| head`) is not an error of ours.
+            match writeln!(std::io::stdout().lock(), "{text}") {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(CliError::internal(e)),
+                _ => {}
+            }
         } else {
             eprintln!("{}", human());
         }

@@ -43,7 +43,7 @@ enum Command {
     Render(commands::render::Args),
     /// The three-panel figure: original / simplified / simplified + normal map.
     Figure(commands::figure::Args),
-    /// Compare two renders: PSNR, SSIM, FLIP.
+    /// Compare two renders (PSNR, SSIM, FLIP, heat map) or, with --meshes, two meshes (Metro error).
     Compare(commands::compare::Args),
     /// The whole pipeline on one mesh (default: a generated 4M-triangle bumpy sphere).
     Demo(commands::demo::Args),

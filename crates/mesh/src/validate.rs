@@ -34,9 +34,9 @@ pub struct ValidationReport {
 }
 
 impl Mesh {
-    /// Checks indices, attribute lengths and finiteness, and counts degenerate and duplicate triangles.
-    /// A mesh whose triangles are all degenerate is an error: nothing downstream can use it.
-    pub fn validate(&self) -> Result<ValidationReport, MeshError> {
+    /// The O(n) part of [`Mesh::validate`]: index count and range, attribute lengths, finite values.
+    /// For stages that need a usable mesh but not the counts (which cost a sort of every triangle).
+    pub fn check_structure(&self) -> Result<(), MeshError> {
         let n = self.positions.len();
         if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::IndexCountNotTriangles(self.indices.len()));
@@ -45,11 +45,7 @@ impl Mesh {
             return Err(MeshError::Empty);
         }
         let check_len = |attribute, len| {
-            if len != n {
-                Err(MeshError::AttributeLength { attribute, len, vertex_count: n })
-            } else {
-                Ok(())
-            }
+            if len != n { Err(MeshError::AttributeLength { attribute, len, vertex_count: n }) } else { Ok(()) }
         };
         if let Some(v) = &self.normals {
             check_len("NORMAL", v.len())?;
@@ -60,22 +56,28 @@ impl Mesh {
         if let Some(v) = &self.tangents {
             check_len("TANGENT", v.len())?;
         }
-        check_finite("POSITION", self.positions.iter().map(|p| p.to_array().to_vec()))?;
+        check_finite("POSITION", &self.positions, |p| p.is_finite())?;
         if let Some(v) = &self.normals {
-            check_finite("NORMAL", v.iter().map(|p| p.to_array().to_vec()))?;
+            check_finite("NORMAL", v, |n| n.is_finite())?;
         }
         if let Some(v) = &self.uvs {
-            check_finite("TEXCOORD_0", v.iter().map(|p| p.to_array().to_vec()))?;
+            check_finite("TEXCOORD_0", v, |uv| uv.is_finite())?;
         }
         if let Some(v) = &self.tangents {
-            check_finite("TANGENT", v.iter().map(|p| p.to_array().to_vec()))?;
+            check_finite("TANGENT", v, |t| t.is_finite())?;
         }
-        for (t, tri) in self.indices.chunks_exact(3).enumerate() {
-            if let Some(&index) = tri.iter().find(|&&i| i as usize >= n) {
-                return Err(MeshError::IndexOutOfRange { triangle: t, index, vertex_count: n });
-            }
+        if let Some(corner) = self.indices.iter().position(|&i| i as usize >= n) {
+            let index = self.indices[corner];
+            return Err(MeshError::IndexOutOfRange { triangle: corner / 3, index, vertex_count: n });
         }
+        Ok(())
+    }
 
+    /// [`Mesh::check_structure`], then counts degenerate and duplicate triangles and unused vertices.
+    /// A mesh whose triangles are all degenerate is an error: nothing downstream can use it.
+    pub fn validate(&self) -> Result<ValidationReport, MeshError> {
+        self.check_structure()?;
+        let n = self.positions.len();
         let mut report =
             ValidationReport { vertices: n, triangles: self.triangle_count(), ..Default::default() };
         let mut used = vec![false; n];
@@ -94,7 +96,7 @@ impl Mesh {
             }
             let mut key = tri;
             key.sort_unstable();
-            sorted_triangles.push(key);
+            sorted_triangles.push((key[0] as u128) << 64 | (key[1] as u128) << 32 | key[2] as u128);
         }
         sorted_triangles.sort_unstable();
         report.duplicate_triangles = sorted_triangles.windows(2).filter(|w| w[0] == w[1]).count();
@@ -122,13 +124,15 @@ impl Mesh {
     }
 }
 
-fn check_finite(attribute: &'static str, values: impl Iterator<Item = Vec<f32>>) -> Result<(), MeshError> {
-    for (vertex, v) in values.enumerate() {
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err(MeshError::NonFinite { attribute, vertex, value: format!("{v:?}") });
-        }
+fn check_finite<T: std::fmt::Debug>(
+    attribute: &'static str,
+    values: &[T],
+    is_finite: impl Fn(&T) -> bool,
+) -> Result<(), MeshError> {
+    match values.iter().position(|v| !is_finite(v)) {
+        Some(vertex) => Err(MeshError::NonFinite { attribute, vertex, value: format!("{:?}", values[vertex]) }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 #[cfg(test)]

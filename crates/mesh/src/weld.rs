@@ -29,7 +29,7 @@ impl Default for WeldOptions {
 /// What [`Mesh::weld`] did.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct WeldReport {
-    pub tolerance: f32,
+    pub tolerance_object_units: f32,
     pub vertices_before: usize,
     pub vertices_after: usize,
     /// Merged vertices whose attributes differed from the survivor's (only with
@@ -66,6 +66,17 @@ impl Mesh {
             }
         }
         let (unique, remap) = meshopt::generate_vertex_remap_multi(vertices_before, &streams, None);
+        if unique == vertices_before {
+            // Nothing merges, so no index changes and no triangle can collapse: skip the rewrite, which
+            // is most of the cost on a 4M-triangle mesh that is already welded.
+            self.remove_unreferenced_vertices();
+            return WeldReport {
+                tolerance_object_units: options.tolerance,
+                vertices_before,
+                vertices_after: self.positions.len(),
+                ..WeldReport::default()
+            };
+        }
 
         let mut first = vec![u32::MAX; unique];
         let mut attributes_discarded = 0;
@@ -92,7 +103,7 @@ impl Mesh {
         self.retain_vertices(&keep);
         self.remove_unreferenced_vertices();
         WeldReport {
-            tolerance: options.tolerance,
+            tolerance_object_units: options.tolerance,
             vertices_before,
             vertices_after: self.positions.len(),
             attributes_discarded,
