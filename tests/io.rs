@@ -1,1 +1,254 @@
-//! End-to-end tests: io (filled in with its stage).
+//! End-to-end tests of mesh I/O through the `lodbake` binary: bad inputs give a one-line error naming
+//! the file and the problem (exit status 2, no panic), generated meshes round-trip through every format,
+//! and a saved GLB with normal map, height map and tangents passes the Khronos glTF validator.
+
+use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, load, load_asset, save, save_glb_scene};
+use lodbake_mesh::{Mesh, Vec3, Vec4};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn lodbake(args: &[&str]) -> (i32, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).output().expect("run lodbake");
+    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8 output");
+    (output.status.code().unwrap_or(-1), text(output.stdout), text(output.stderr))
+}
+
+/// A fresh folder for one test under the system temp dir.
+fn temp_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lodbake-e2e-io-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn generate(shape: &str, triangles: u32, path: &Path) {
+    let (code, _, stderr) =
+        lodbake(&["generate", shape, "--triangles", &triangles.to_string(), "-o", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+}
+
+/// Bad inputs: (file name, bytes or None for "do not create", expected problem text).
+fn bad_inputs(dir: &Path) -> Vec<(PathBuf, &'static str)> {
+    let good_glb = dir.join("good.glb");
+    let good_ply = dir.join("good.ply");
+    generate("relief-plane", 200, &good_glb);
+    generate("relief-plane", 200, &good_ply);
+    let glb = std::fs::read(&good_glb).unwrap();
+    let ply = std::fs::read(&good_ply).unwrap();
+    let ply_text = String::from_utf8_lossy(&ply).into_owned();
+    let header_end = ply_text.find("end_header\n").unwrap() + "end_header\n".len();
+    let mut cases: Vec<(PathBuf, &'static str)> = Vec::new();
+    let mut case = |name: &str, bytes: Option<Vec<u8>>, problem: &'static str| {
+        let path = dir.join(name);
+        if let Some(bytes) = bytes {
+            std::fs::write(&path, bytes).unwrap();
+        }
+        cases.push((path, problem));
+    };
+    case("truncated.glb", Some(glb[..glb.len() / 2].to_vec()), "truncated GLB: header declares");
+    let mut wrong_magic = glb.clone();
+    wrong_magic[..4].copy_from_slice(b"GLTF");
+    case("magic.glb", Some(wrong_magic), "not a GLB file: magic \"GLTF\"");
+    let mut bad_json = glb.clone();
+    bad_json[20] = b'[';
+    case("json.glb", Some(bad_json), "invalid glTF JSON");
+    case(
+        "index.obj",
+        Some(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n".to_vec()),
+        "a face uses v 4 but the file has 3 `v` lines",
+    );
+    case(
+        "nan.obj",
+        Some(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n".to_vec()),
+        "POSITION of vertex 1 is not finite",
+    );
+    case("number.obj", Some(b"v 0 0 0\nv 1 0 O\n".to_vec()), "line 2: invalid number \"O\"");
+    case(
+        "degenerate.obj",
+        Some(b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n".to_vec()),
+        "all 1 triangles are degenerate",
+    );
+    let lying = ply_text.replacen("element face 200", "element face 2000000", 1);
+    case("lying.ply", Some(lying.into_bytes()), "the header declares 2000000 face elements");
+    case("cut.ply", Some(ply[..ply.len() - 5].to_vec()), "the data ends early (truncated file)");
+    case("header.ply", Some(ply[..header_end - 12].to_vec()), "truncated header: no end_header line");
+    let mut bad_index = ply.clone();
+    // The first face's first index (after the count byte) set to 0xFFFFFFFF.
+    let faces = bad_index.len() - 200 * 13;
+    bad_index[faces + 1..faces + 5].copy_from_slice(&[0xFF; 4]);
+    case("index.ply", Some(bad_index), "vertex index 4294967295 is out of range");
+    case("empty.ply", Some(Vec::new()), "empty file");
+    case("missing.glb", None, "cannot read: No such file or directory");
+    std::fs::create_dir_all(dir.join("folder.obj")).unwrap();
+    case("folder.obj", None, "is a directory, not a mesh file");
+    case("mesh.stl", Some(b"solid x\nendsolid x\n".to_vec()), "unsupported extension .stl");
+    case("text.glb", Some(b"hello, world".to_vec()), "not a GLB file");
+    cases
+}
+
+#[test]
+fn bad_inputs_give_one_line_errors_naming_the_file() {
+    let dir = temp_dir("bad");
+    let cases = bad_inputs(&dir);
+    assert!(cases.len() >= 12);
+    for (path, problem) in &cases {
+        let (code, stdout, stderr) = lodbake(&["info", path.to_str().unwrap()]);
+        assert_eq!(code, 2, "{}: exit {code}, stderr {stderr}", path.display());
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "not one line: {stderr}");
+        let expected_start = format!("lodbake: error: {}: ", path.display());
+        assert!(stderr.starts_with(&expected_start), "does not name the file: {stderr}");
+        assert!(stderr.contains(problem), "{}: expected {problem:?} in {stderr}", path.display());
+        assert!(stdout.is_empty(), "{stdout}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn generated_sphere_is_closed_manifold_and_info_reports_it() {
+    let dir = temp_dir("info");
+    let path = dir.join("sphere.ply");
+    generate("bumpy-sphere", 3000, &path);
+    let (code, stdout, stderr) = lodbake(&["info", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    // 12 n^2 triangles closest to 3000: n = 16.
+    assert_eq!(report["triangles"], 3072);
+    assert_eq!(report["format"], "ply-binary-little-endian");
+    assert_eq!(report["attributes"], serde_json::json!(["POSITION", "NORMAL"]));
+    assert_eq!(report["topology"]["boundary_edges"], 0);
+    assert_eq!(report["topology"]["non_manifold_edges"], 0);
+    assert_eq!(report["topology"]["connected_components"], 1);
+    assert_eq!(report["problems"], serde_json::json!([]));
+    // Euler: a closed genus-0 surface has V - E + F = 2.
+    let (v, e, f) =
+        (report["vertices"].as_i64().unwrap(), report["topology"]["edges"].as_i64().unwrap(), 3072);
+    assert_eq!(v - e + f, 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every float of the mesh as bits, so that equality is bit-exact.
+fn bits(mesh: &Mesh) -> Vec<u32> {
+    let mut out: Vec<u32> = mesh.positions.iter().flat_map(|p| p.to_array()).map(f32::to_bits).collect();
+    out.extend(mesh.normals.iter().flatten().flat_map(|p| p.to_array()).map(f32::to_bits));
+    out.extend(mesh.uvs.iter().flatten().flat_map(|p| p.to_array()).map(f32::to_bits));
+    out.extend(mesh.tangents.iter().flatten().flat_map(|p| p.to_array()).map(f32::to_bits));
+    out
+}
+
+#[test]
+fn generated_meshes_round_trip_bit_exact_through_every_format() {
+    let dir = temp_dir("round-trip");
+    for (shape, source) in
+        [("relief-plane", "plane.glb"), ("bumpy-sphere", "sphere.ply"), ("relief-plane", "plane.obj")]
+    {
+        let source = dir.join(source);
+        generate(shape, 2000, &source);
+        let original = load(&source).unwrap().mesh;
+        for ext in ["glb", "ply", "obj"] {
+            let copy = dir.join(format!("copy-{shape}.{ext}"));
+            save(&copy, &original).unwrap();
+            let back = load(&copy).unwrap().mesh;
+            assert_eq!(back.indices, original.indices, "{shape} -> {ext}");
+            assert_eq!(back.attribute_names(), original.attribute_names(), "{shape} -> {ext}");
+            assert_eq!(bits(&back), bits(&original), "{shape} -> {ext}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn png(image: image::DynamicImage) -> Vec<u8> {
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image.write_to(&mut bytes, image::ImageFormat::Png).unwrap();
+    bytes.into_inner()
+}
+
+/// A relief plane with unit tangents along +x projected off the normal, w = +1 (the plane's UVs grow
+/// with x, and the bitangent points to -z, the top of the image: CONVENTIONS.md).
+fn plane_with_tangents() -> Mesh {
+    let mut mesh = lodbake_procedural::ReliefPlane::default().mesh(800);
+    let normals = mesh.normals.as_ref().unwrap();
+    let tangents =
+        normals.iter().map(|n| (Vec3::X - *n * n.x).normalize().extend(1.0)).collect::<Vec<Vec4>>();
+    mesh.tangents = Some(tangents);
+    mesh
+}
+
+/// Runs tests/gltf-validator/validate.mjs on `files`. Returns None (after saying why) when the validator
+/// is not installed and this is not CI; in CI a missing validator fails the test.
+fn validate_gltf(files: &[&Path]) -> Option<String> {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/gltf-validator");
+    if !folder.join("node_modules/gltf-validator").is_dir() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but the glTF validator is not installed: run `npm ci` in {}",
+            folder.display()
+        );
+        eprintln!("skipped: the glTF validator is not installed (run `npm ci` in {})", folder.display());
+        return None;
+    }
+    let output = Command::new("node")
+        .arg(folder.join("validate.mjs"))
+        .args(files)
+        .output()
+        .expect("node runs (install nodejs)");
+    let text =
+        String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "the glTF validator reports errors:\n{text}");
+    Some(text)
+}
+
+#[test]
+fn saved_glb_with_textures_and_tangents_passes_the_gltf_validator() {
+    let dir = temp_dir("validator");
+    let lod0 = plane_with_tangents();
+    let lod1 = lodbake_procedural::ReliefPlane::default().mesh(50);
+    let normal = png(image::RgbImage::from_pixel(8, 8, image::Rgb([128, 128, 255])).into());
+    let height =
+        png(image::ImageBuffer::<image::Luma<u16>, _>::from_pixel(8, 8, image::Luma([30000])).into());
+    let material = GlbMaterial {
+        name: "baked",
+        normal_png: Some(&normal),
+        height_png: Some(&height),
+        extras: serde_json::json!({ "height_min": -0.01, "height_max": 0.02 }),
+    };
+    let meshes = [
+        GlbMesh { name: "LOD0", mesh: &lod0, material: Some(material.clone()) },
+        GlbMesh { name: "LOD1", mesh: &lod1, material: Some(material) },
+    ];
+    let lods = dir.join("lods.glb");
+    save_glb_scene(&lods, &meshes, SceneLayout::ScenePerMesh).unwrap();
+    let plain = dir.join("sphere.glb");
+    generate("bumpy-sphere", 500, &plain);
+
+    // What the validator checks, the loader gives back.
+    let asset = load_asset(&lods).unwrap();
+    assert_eq!(bits(&asset.mesh), bits(&lod0));
+    assert_eq!(asset.normal_map.unwrap().to_rgb8().get_pixel(3, 3).0, [128, 128, 255]);
+    assert_eq!(asset.height_map.unwrap().to_luma16().get_pixel(7, 0).0, [30000]);
+    assert_eq!(asset.extras["height_max"], serde_json::json!(0.02));
+
+    if let Some(text) = validate_gltf(&[&lods, &plain]) {
+        eprintln!("{text}");
+        assert!(text.contains("lods.glb: 0 errors"), "{text}");
+        assert!(text.contains("sphere.glb: 0 errors, 0 warnings"), "{text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The real scans in shared/meshes, where present: each loads, and `info` sees what its README says.
+#[test]
+fn shared_scans_load_with_their_documented_triangle_counts() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/meshes");
+    if !folder.is_dir() {
+        eprintln!("skipped: {} is absent", folder.display());
+        return;
+    }
+    for (name, triangles) in [("spot.obj", 5856), ("fandisk.obj", 12946), ("rocker-arm.obj", 20088)] {
+        let (code, stdout, stderr) = lodbake(&["info", folder.join(name).to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{name}: {stderr}");
+        let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(report["triangles"], triangles, "{name}");
+        assert_eq!(report["topology_position_welded"]["boundary_edges"], 0, "{name} is closed");
+    }
+}

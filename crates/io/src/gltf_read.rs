@@ -1,0 +1,733 @@
+//! glTF 2.0 reading (`.glb` and `.gltf`): the triangle primitives of one scene, with their node
+//! transforms applied, merged into one mesh; plus the first primitive's material (normal map, height
+//! map, `extras`).
+//!
+//! The `gltf` crate parses and validates the JSON (every index points at something that exists); the
+//! accessor data is read here, with every byte range checked against its buffer view and buffer, so a
+//! file that lies about its sizes is an error, never a panic or an out-of-bounds read. Reading accessors
+//! directly out of the BIN chunk (no copy of the chunk) keeps peak memory at file + mesh.
+
+use crate::{Asset, FileError, LoadReport, SkippedPrimitive, glb_container, read_input};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::{Mode, Semantic};
+use image::DynamicImage;
+use lodbake_mesh::Mesh;
+use std::borrow::Cow;
+use std::path::Path;
+
+/// What to read from a glTF file.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct GltfOptions {
+    /// The scene to read; `None` reads the file's default scene (`scene`), else its first scene, else
+    /// the nodes that have no parent.
+    pub scene: Option<usize>,
+    /// Decode the material's normal and height maps (PNG). Off, the asset's maps are `None`.
+    pub textures: bool,
+}
+
+/// Reads the mesh (and, with `options.textures`, the maps) of a `.glb` or `.gltf` file.
+pub(crate) fn load(path: &Path, options: &GltfOptions) -> Result<Asset, FileError> {
+    let err = |problem: String| FileError::new(path, problem);
+    let bytes = read_input(path)?;
+    let is_glb =
+        bytes.starts_with(b"glTF") || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    let (json, bin) = if is_glb {
+        let chunks = glb_container::parse(&bytes).map_err(err)?;
+        (chunks.json, chunks.bin)
+    } else {
+        (&bytes[..], None)
+    };
+    let root = gltf::json::Root::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
+    let document = gltf::Document::from_json(root).map_err(|e| err(e.to_string()))?;
+    let buffers = resolve_buffers(path, &document, bin).map_err(err)?;
+
+    let mut report = LoadReport::new(if is_glb { "glb" } else { "gltf" });
+    let instances = scene_instances(&document, options.scene).map_err(err)?;
+    let mesh = merge_primitives(&buffers, &instances, &mut report).map_err(err)?;
+    let mut asset =
+        Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report };
+    if let Some(material) = first_material(&instances) {
+        asset.extras = match material.extras() {
+            Some(raw) => serde_json::from_str(raw.get()).map_err(|e| err(format!("material extras: {e}")))?,
+            None => serde_json::Value::Null,
+        };
+        if options.textures {
+            read_maps(path, &document, &material, &buffers, &mut asset).map_err(err)?;
+        }
+    }
+    // The file bytes are not needed any more: free them before validation allocates.
+    drop(buffers);
+    drop(bytes);
+    let (mesh, report) = crate::validated(path, asset.mesh, asset.report)?;
+    asset.mesh = mesh;
+    asset.report = report;
+    Ok(asset)
+}
+
+/// The bytes of every buffer: the BIN chunk, a `data:` URI or a file next to the glTF file.
+fn resolve_buffers<'a>(
+    path: &Path,
+    document: &gltf::Document,
+    bin: Option<&'a [u8]>,
+) -> Result<Vec<Cow<'a, [u8]>>, String> {
+    document
+        .buffers()
+        .map(|buffer| {
+            let data: Cow<[u8]> = match buffer.source() {
+                gltf::buffer::Source::Bin => Cow::Borrowed(
+                    bin.ok_or(format!("buffer {} refers to a BIN chunk the file lacks", buffer.index()))?,
+                ),
+                gltf::buffer::Source::Uri(uri) => Cow::Owned(read_uri(path, uri)?),
+            };
+            if data.len() < buffer.length() {
+                return Err(format!(
+                    "buffer {} declares {} bytes but has {} (truncated file?)",
+                    buffer.index(),
+                    buffer.length(),
+                    data.len()
+                ));
+            }
+            Ok(data)
+        })
+        .collect()
+}
+
+/// The bytes a buffer or image URI names: base64 `data:` URIs, or a relative file path.
+fn read_uri(path: &Path, uri: &str) -> Result<Vec<u8>, String> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (_, payload) = rest.split_once(";base64,").ok_or("data: URI is not base64")?;
+        return base64::decode(payload).map_err(|e| format!("data: URI: {e}"));
+    }
+    if uri.contains("://") {
+        return Err(format!("URI {uri:?}: only relative file paths and data: URIs are supported"));
+    }
+    let decoded = urlencoding::decode(uri).map_err(|e| format!("URI {uri:?}: {e}"))?;
+    let file = path.parent().unwrap_or(Path::new(".")).join(decoded.as_ref());
+    std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
+}
+
+/// A mesh placed in the scene by a node, with the node's world transform.
+struct Instance<'a> {
+    mesh: gltf::Mesh<'a>,
+    world: Mat4,
+}
+
+/// Walks the node hierarchy of the chosen scene. Iterative, so a deep chain cannot overflow the stack;
+/// a node reached twice (a cycle, or a node with two parents, both invalid glTF) is an error.
+fn scene_instances(document: &gltf::Document, scene: Option<usize>) -> Result<Vec<Instance<'_>>, String> {
+    let roots: Vec<gltf::Node> = match scene {
+        Some(s) => document
+            .scenes()
+            .nth(s)
+            .ok_or(format!("scene {s} requested, the file has {}", document.scenes().len()))?
+            .nodes()
+            .collect(),
+        None => match document.default_scene().or_else(|| document.scenes().next()) {
+            Some(s) => s.nodes().collect(),
+            None => {
+                let mut has_parent = vec![false; document.nodes().len()];
+                for node in document.nodes() {
+                    for child in node.children() {
+                        has_parent[child.index()] = true;
+                    }
+                }
+                document.nodes().filter(|n| !has_parent[n.index()]).collect()
+            }
+        },
+    };
+    let mut visited = vec![false; document.nodes().len()];
+    let mut stack: Vec<(gltf::Node, Mat4)> = roots.into_iter().rev().map(|n| (n, Mat4::IDENTITY)).collect();
+    let mut instances = Vec::new();
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut visited[node.index()], true) {
+            return Err(format!(
+                "node {} is reached twice: the node graph has a cycle or shared child",
+                node.index()
+            ));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if let Some(mesh) = node.mesh() {
+            instances.push(Instance { mesh, world });
+        }
+        // Reversed so that children are visited in file order.
+        let children: Vec<_> = node.children().collect();
+        stack.extend(children.into_iter().rev().map(|c| (c, world)));
+    }
+    Ok(instances)
+}
+
+/// The attributes that every triangle primitive has, so the merged mesh can carry them.
+struct Shared {
+    normals: bool,
+    uvs: bool,
+    tangents: bool,
+}
+
+fn is_triangles(mode: Mode) -> bool {
+    matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan)
+}
+
+fn merge_primitives(
+    buffers: &[Cow<[u8]>],
+    instances: &[Instance],
+    report: &mut LoadReport,
+) -> Result<Mesh, String> {
+    let mut shared = Shared { normals: true, uvs: true, tangents: true };
+    let (mut vertices, mut corners) = (0usize, 0usize);
+    for instance in instances {
+        for primitive in instance.mesh.primitives() {
+            if !is_triangles(primitive.mode()) || primitive.get(&Semantic::Positions).is_none() {
+                continue;
+            }
+            shared.normals &= primitive.get(&Semantic::Normals).is_some();
+            shared.uvs &= primitive.get(&Semantic::TexCoords(0)).is_some();
+            shared.tangents &= primitive.get(&Semantic::Tangents).is_some() && shared.normals;
+            let count = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
+            vertices += count;
+            corners += primitive.indices().map_or(count, |a| a.count());
+        }
+    }
+    // Counts come from accessors whose byte ranges are checked only when read: cap the reservation by
+    // what the buffers could possibly hold (at least 1 byte per value).
+    let total_bytes: usize = buffers.iter().map(|b| b.len()).sum();
+    let mut mesh = Mesh {
+        positions: Vec::with_capacity(vertices.min(total_bytes / 3)),
+        normals: shared.normals.then(Vec::new),
+        uvs: shared.uvs.then(Vec::new),
+        tangents: shared.tangents.then(Vec::new),
+        indices: Vec::with_capacity(corners.min(total_bytes)),
+    };
+    let mut first_material = None;
+    // Primitives of one instance that share their vertex accessors (one primitive per material over
+    // one vertex array is common) share their vertices too, instead of each appending a copy.
+    let mut appended: Vec<(usize, [Option<usize>; 4], usize)> = Vec::new();
+    for (i, instance) in instances.iter().enumerate() {
+        for primitive in instance.mesh.primitives() {
+            let (m, p) = (instance.mesh.index(), primitive.index());
+            let skip = |reason: String| SkippedPrimitive { mesh: m, primitive: p, reason };
+            if !is_triangles(primitive.mode()) {
+                report.skipped_primitives.push(skip(format!("mode {:?} is not triangles", primitive.mode())));
+                continue;
+            }
+            if primitive.get(&Semantic::Positions).is_none() {
+                report.skipped_primitives.push(skip("no POSITION attribute".to_string()));
+                continue;
+            }
+            let semantics =
+                [Semantic::Positions, Semantic::Normals, Semantic::TexCoords(0), Semantic::Tangents];
+            let key = semantics.map(|s| primitive.get(&s).map(|a| a.index()));
+            let shared_base =
+                appended.iter().find(|(j, k, _)| *j == i && *k == key).map(|&(_, _, base)| base);
+            let context = |e: String| format!("mesh {m} primitive {p}: {e}");
+            let base = match shared_base {
+                Some(base) => base,
+                None => {
+                    let base =
+                        append_vertices(&primitive, instance.world, buffers, &shared, &mut mesh, report)
+                            .map_err(context)?;
+                    appended.push((i, key, base));
+                    base
+                }
+            };
+            append_triangles(&primitive, instance.world, base, buffers, &mut mesh, report)
+                .map_err(context)?;
+            report.primitives_merged += 1;
+            let material = primitive.material().index();
+            if first_material.is_none() {
+                first_material = Some(material);
+            } else if first_material != Some(material) {
+                report.ignore("materials other than the first primitive's");
+            }
+        }
+    }
+    Ok(mesh)
+}
+
+/// Appends a primitive's vertex attributes, transformed to world space; returns its first vertex.
+fn append_vertices(
+    primitive: &gltf::Primitive,
+    world: Mat4,
+    buffers: &[Cow<[u8]>],
+    shared: &Shared,
+    mesh: &mut Mesh,
+    report: &mut LoadReport,
+) -> Result<usize, String> {
+    for (semantic, _) in primitive.attributes() {
+        let kept = match semantic {
+            Semantic::Positions => true,
+            Semantic::Normals => shared.normals,
+            Semantic::TexCoords(0) => shared.uvs,
+            Semantic::Tangents => shared.tangents,
+            _ => false,
+        };
+        if !kept {
+            report.ignore(format!("attribute {}", semantic.to_string()));
+        }
+    }
+    if primitive.morph_targets().len() > 0 {
+        report.ignore("morph targets (the base shape is read)");
+    }
+
+    let base = mesh.positions.len();
+    let positions = primitive.get(&Semantic::Positions).ok_or("no POSITION")?;
+    let count = positions.count();
+    if base + count > u32::MAX as usize {
+        return Err("more than 2^32 vertices".to_string());
+    }
+    // Every attribute has one value per position; checked before reading so nothing is half-appended.
+    let accessor = |semantic: Semantic| -> Result<gltf::Accessor, String> {
+        let a = primitive.get(&semantic).ok_or(format!("{semantic:?} missing"))?;
+        match a.count() {
+            n if n == count => Ok(a),
+            n => Err(format!("{} has {n} values for {count} positions", semantic.to_string())),
+        }
+    };
+
+    // Values are read straight into the mesh's vectors, transformed on the way: no temporary copies.
+    let identity = world == Mat4::IDENTITY;
+    let linear = Mat3::from_mat4(world);
+    let mirrored = linear.determinant() < 0.0;
+    read_floats_into::<3, _>(&positions, buffers, &mut mesh.positions, |p| {
+        let p = Vec3::from(p);
+        if identity { p } else { world.transform_point3(p) }
+    })?;
+    if let Some(normals) = &mut mesh.normals {
+        // Normals transform by the inverse transpose, so they stay perpendicular under non-uniform scale.
+        let normal_matrix = linear.inverse().transpose();
+        read_floats_into::<3, _>(&accessor(Semantic::Normals)?, buffers, normals, |n| {
+            let n = Vec3::from(n);
+            if identity { n } else { (normal_matrix * n).normalize_or_zero() }
+        })?;
+    }
+    if let Some(uvs) = &mut mesh.uvs {
+        read_floats_into::<2, _>(&accessor(Semantic::TexCoords(0))?, buffers, uvs, Vec2::from)?;
+    }
+    if let Some(tangents) = &mut mesh.tangents {
+        // A mirroring transform flips cross(N, T), so the handedness flips to keep the same bitangent.
+        let sign = if mirrored { -1.0 } else { 1.0 };
+        read_floats_into::<4, _>(&accessor(Semantic::Tangents)?, buffers, tangents, |t| {
+            let t = Vec4::from(t);
+            if identity { t } else { (linear * t.truncate()).normalize_or_zero().extend(t.w * sign) }
+        })?;
+    }
+
+    Ok(base)
+}
+
+/// Appends a primitive's triangles over its vertices, which start at `base`.
+fn append_triangles(
+    primitive: &gltf::Primitive,
+    world: Mat4,
+    base: usize,
+    buffers: &[Cow<[u8]>],
+    mesh: &mut Mesh,
+    report: &mut LoadReport,
+) -> Result<(), String> {
+    let count = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
+    let mirrored = Mat3::from_mat4(world).determinant() < 0.0;
+    let first_corner = mesh.indices.len();
+    match (primitive.indices(), primitive.mode()) {
+        (Some(indices), Mode::Triangles) => {
+            read_indices_into(&indices, buffers, count, base as u32, &mut mesh.indices)?;
+            // A list's leftover indices (not a multiple of 3) form no triangle.
+            let whole = first_corner + (mesh.indices.len() - first_corner) / 3 * 3;
+            if whole != mesh.indices.len() {
+                report.ignore("trailing indices of a triangle list that is not a multiple of 3");
+                mesh.indices.truncate(whole);
+            }
+        }
+        (None, Mode::Triangles) => mesh.indices.extend(base as u32..(base + count / 3 * 3) as u32),
+        (indices, mode) => {
+            let mut local = Vec::new();
+            match indices {
+                Some(indices) => read_indices_into(&indices, buffers, count, 0, &mut local)?,
+                None => local.extend(0..count as u32),
+            }
+            report.strips_and_fans_converted += 1;
+            mesh.indices.extend(strip_or_fan_triangles(&local, mode).into_iter().map(|i| i + base as u32));
+        }
+    }
+    if mirrored {
+        // A mirroring transform turns counter-clockwise into clockwise: swap two corners to restore it.
+        for t in mesh.indices[first_corner..].chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+    }
+    Ok(())
+}
+
+/// Triangle-list indices of a TRIANGLE_STRIP or TRIANGLE_FAN, following glTF 2.0 section 3.7.2.1
+/// (which keeps every triangle's winding).
+fn strip_or_fan_triangles(local: &[u32], mode: Mode) -> Vec<u32> {
+    let n = local.len().saturating_sub(2);
+    let mut out = Vec::with_capacity(3 * n);
+    for i in 0..n {
+        out.extend_from_slice(&if mode == Mode::TriangleStrip {
+            [local[i], local[i + 1 + i % 2], local[i + 2 - i % 2]]
+        } else {
+            [local[i + 1], local[i + 2], local[0]]
+        });
+    }
+    out
+}
+
+/// The checked bytes of an accessor: (data starting at its first element, stride, element size).
+fn accessor_bytes<'b>(
+    accessor: &gltf::Accessor,
+    buffers: &'b [Cow<[u8]>],
+) -> Result<(&'b [u8], usize, usize), String> {
+    let index = accessor.index();
+    if accessor.sparse().is_some() {
+        return Err(format!("accessor {index} is sparse, which lodbake does not read"));
+    }
+    let view = accessor.view().ok_or(format!("accessor {index} has no buffer view"))?;
+    let element = accessor.size();
+    let stride = view.stride().unwrap_or(element);
+    if stride < element {
+        return Err(format!(
+            "accessor {index}: byteStride {stride} is smaller than its element ({element} bytes)"
+        ));
+    }
+    let buffer = &buffers[view.buffer().index()];
+    let view_end = view.offset().checked_add(view.length()).filter(|&e| e <= buffer.len()).ok_or(format!(
+        "buffer view {} ({} bytes at {}) runs past its buffer ({} bytes)",
+        view.index(),
+        view.length(),
+        view.offset(),
+        buffer.len()
+    ))?;
+    let needed = match accessor.count() {
+        0 => 0,
+        n => (n - 1).checked_mul(stride).and_then(|b| b.checked_add(element)).unwrap_or(usize::MAX),
+    };
+    let start = view.offset() + accessor.offset();
+    if accessor.offset().checked_add(needed).is_none_or(|end| end > view.length()) {
+        return Err(format!(
+            "accessor {index} ({} elements of {element} bytes, stride {stride}) runs past buffer view {} ({} bytes)",
+            accessor.count(),
+            view.index(),
+            view.length()
+        ));
+    }
+    Ok((&buffer[start..view_end], stride, element))
+}
+
+/// Appends an accessor of `N` components to `out`, through `map`, converting normalized integers
+/// (KHR_mesh_quantization, normalized UVs) by glTF's rules.
+fn read_floats_into<const N: usize, T>(
+    accessor: &gltf::Accessor,
+    buffers: &[Cow<[u8]>],
+    out: &mut Vec<T>,
+    map: impl Fn([f32; N]) -> T,
+) -> Result<(), String> {
+    let expected = match N {
+        2 => Dimensions::Vec2,
+        3 => Dimensions::Vec3,
+        _ => Dimensions::Vec4,
+    };
+    if accessor.dimensions() != expected {
+        return Err(format!(
+            "accessor {} is {:?}, expected {expected:?}",
+            accessor.index(),
+            accessor.dimensions()
+        ));
+    }
+    let (bytes, stride, _) = accessor_bytes(accessor, buffers)?;
+    let count = accessor.count();
+    let cs = accessor.data_type().size();
+    let mut gather = |component: &dyn Fn(&[u8]) -> f32| {
+        out.extend((0..count).map(|i| {
+            let element = &bytes[i * stride..];
+            map(std::array::from_fn(|c| component(&element[c * cs..])))
+        }))
+    };
+    match (accessor.data_type(), accessor.normalized()) {
+        (DataType::F32, _) => {
+            // The common case, monomorphised rather than through the dynamic component reader.
+            out.extend((0..count).map(|i| {
+                let element = &bytes[i * stride..i * stride + 4 * N];
+                map(std::array::from_fn(|c| {
+                    f32::from_le_bytes(element[4 * c..4 * c + 4].try_into().expect("4 bytes"))
+                }))
+            }))
+        }
+        (DataType::U16, true) => gather(&|b| u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0),
+        (DataType::I16, true) => gather(&|b| (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0)),
+        (DataType::U8, true) => gather(&|b| b[0] as f32 / 255.0),
+        (DataType::I8, true) => gather(&|b| (b[0] as i8 as f32 / 127.0).max(-1.0)),
+        (DataType::U16, false) => gather(&|b| u16::from_le_bytes([b[0], b[1]]) as f32),
+        (DataType::I16, false) => gather(&|b| i16::from_le_bytes([b[0], b[1]]) as f32),
+        (DataType::U8, false) => gather(&|b| b[0] as f32),
+        (DataType::I8, false) => gather(&|b| b[0] as i8 as f32),
+        (DataType::U32, _) => {
+            return Err(format!(
+                "accessor {}: UNSIGNED_INT is not a vertex attribute type",
+                accessor.index()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Appends an index accessor to `out`, each index checked against `vertex_count` and offset by `offset`.
+fn read_indices_into(
+    accessor: &gltf::Accessor,
+    buffers: &[Cow<[u8]>],
+    vertex_count: usize,
+    offset: u32,
+    out: &mut Vec<u32>,
+) -> Result<(), String> {
+    if accessor.dimensions() != Dimensions::Scalar {
+        return Err(format!("index accessor {} is not SCALAR", accessor.index()));
+    }
+    let (bytes, stride, _) = accessor_bytes(accessor, buffers)?;
+    let count = accessor.count();
+    let at = |i: usize| &bytes[i * stride..];
+    let start = out.len();
+    match accessor.data_type() {
+        DataType::U32 => {
+            out.extend((0..count).map(|i| u32::from_le_bytes(at(i)[..4].try_into().expect("4 bytes"))))
+        }
+        DataType::U16 => out.extend((0..count).map(|i| u16::from_le_bytes([at(i)[0], at(i)[1]]) as u32)),
+        DataType::U8 => out.extend((0..count).map(|i| at(i)[0] as u32)),
+        other => return Err(format!("index accessor {} has component type {other:?}", accessor.index())),
+    }
+    let appended = &mut out[start..];
+    if let Some((corner, &i)) = appended.iter().enumerate().find(|&(_, &i)| i as usize >= vertex_count) {
+        return Err(format!("index {i} at corner {corner} is out of range ({vertex_count} vertices)"));
+    }
+    if offset > 0 {
+        appended.iter_mut().for_each(|i| *i += offset);
+    }
+    Ok(())
+}
+
+/// The material of the first triangle primitive, the one [`merge_primitives`] reports as kept.
+fn first_material<'a>(instances: &[Instance<'a>]) -> Option<gltf::Material<'a>> {
+    instances
+        .iter()
+        .flat_map(|i| i.mesh.primitives())
+        .find(|p| is_triangles(p.mode()) && p.get(&Semantic::Positions).is_some())
+        .map(|p| p.material())
+}
+
+/// Decodes the normal map and the height map that `extras.height_texture.index` names.
+fn read_maps(
+    path: &Path,
+    document: &gltf::Document,
+    material: &gltf::Material,
+    buffers: &[Cow<[u8]>],
+    asset: &mut Asset,
+) -> Result<(), String> {
+    if let Some(normal) = material.normal_texture() {
+        if normal.tex_coord() != 0 {
+            asset.report.ignore("normalTexture uses a texCoord other than 0");
+        }
+        let map =
+            decode_texture(path, &normal.texture(), buffers).map_err(|e| format!("normalTexture: {e}"))?;
+        asset.normal_map = Some(map);
+    }
+    if let Some(index) = asset.extras.pointer("/height_texture/index") {
+        let texture = index
+            .as_u64()
+            .and_then(|i| document.textures().nth(i as usize))
+            .ok_or(format!("material extras height_texture.index {index} names no texture"))?;
+        asset.height_map =
+            Some(decode_texture(path, &texture, buffers).map_err(|e| format!("height texture: {e}"))?);
+    }
+    Ok(())
+}
+
+fn decode_texture(
+    path: &Path,
+    texture: &gltf::Texture,
+    buffers: &[Cow<[u8]>],
+) -> Result<DynamicImage, String> {
+    let image = texture.source();
+    let (bytes, mime): (Cow<[u8]>, Option<&str>) = match image.source() {
+        gltf::image::Source::View { view, mime_type } => {
+            let buffer = &buffers[view.buffer().index()];
+            let range = view.offset()..view.offset().saturating_add(view.length());
+            let slice =
+                buffer.get(range).ok_or(format!("buffer view {} runs past its buffer", view.index()))?;
+            (Cow::Borrowed(slice), Some(mime_type))
+        }
+        gltf::image::Source::Uri { uri, mime_type } => (Cow::Owned(read_uri(path, uri)?), mime_type),
+    };
+    if mime.is_some_and(|m| m != "image/png") || !bytes.starts_with(b"\x89PNG") {
+        return Err(format!("image {} is not a PNG (lodbake reads PNG textures only)", image.index()));
+    }
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .map_err(|e| format!("image {}: invalid PNG: {e}", image.index()))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::test_util::temp_dir;
+    use crate::{GltfOptions, load, load_asset_with};
+    use glam::Vec3;
+    use serde_json::json;
+
+    /// A .gltf with one buffer in a data: URI: three positions, three normals (+Z), three tangents
+    /// (+X, w = 1), indices 0 1 2 1, and the given nodes, scenes and primitives.
+    fn write_gltf(
+        dir: &std::path::Path,
+        name: &str,
+        nodes: serde_json::Value,
+        primitives: serde_json::Value,
+    ) -> std::path::PathBuf {
+        let mut bin: Vec<u8> = Vec::new();
+        for v in [[0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]] {
+            v.iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+        }
+        for _ in 0..3 {
+            [0f32, 0., 1.].iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+        }
+        for _ in 0..3 {
+            [1f32, 0., 0., 1.].iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+        }
+        for i in [0u16, 1, 2, 1] {
+            bin.extend_from_slice(&i.to_le_bytes());
+        }
+        let gltf = json!({
+            "asset": {"version": "2.0"},
+            "scene": 0,
+            "scenes": [{"nodes": [0]}],
+            "nodes": nodes,
+            "meshes": [{"primitives": primitives}],
+            "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64::encode(&bin))}],
+            "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 120}, {"buffer": 0, "byteOffset": 120, "byteLength": 8}],
+            "accessors": [
+                {"bufferView": 0, "byteOffset": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
+                {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3"},
+                {"bufferView": 0, "byteOffset": 72, "componentType": 5126, "count": 3, "type": "VEC4"},
+                {"bufferView": 1, "componentType": 5123, "count": 4, "type": "SCALAR"},
+                {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}
+            ]
+        });
+        let path = dir.join(name);
+        std::fs::write(&path, serde_json::to_vec(&gltf).unwrap()).unwrap();
+        path
+    }
+
+    fn triangle_primitive() -> serde_json::Value {
+        json!({"attributes": {"POSITION": 0, "NORMAL": 1, "TANGENT": 2}, "indices": 4})
+    }
+
+    #[test]
+    fn node_transforms_apply_to_positions_normals_tangents_and_winding() {
+        let dir = temp_dir("gltf-transforms");
+        // Parent translates by (10, 0, 0); child mirrors z and stretches x by 2.
+        let nodes = json!([
+            {"translation": [10, 0, 0], "children": [1]},
+            {"scale": [2, 1, -1], "mesh": 0}
+        ]);
+        let path = write_gltf(&dir, "t.gltf", nodes, json!([triangle_primitive()]));
+        let m = load(&path).unwrap().mesh;
+        assert_eq!(
+            m.positions,
+            vec![Vec3::new(10.0, 0.0, 0.0), Vec3::new(12.0, 0.0, 0.0), Vec3::new(10.0, 1.0, 0.0)]
+        );
+        // The inverse transpose of diag(2, 1, -1) maps +Z to -Z.
+        assert_eq!(m.normals.as_ref().unwrap()[0], Vec3::NEG_Z);
+        // Mirrored: two corners swapped, so the triangle still faces along its (flipped) normal.
+        assert_eq!(m.indices, vec![0, 2, 1]);
+        let [a, b, c] = m.triangle_positions(0);
+        assert!((b - a).cross(c - a).dot(m.normals.as_ref().unwrap()[0]) > 0.0);
+        let t = m.tangents.as_ref().unwrap()[0];
+        assert_eq!((t.truncate(), t.w), (Vec3::X, -1.0));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn strips_are_converted_and_lines_are_reported_not_merged() {
+        let dir = temp_dir("gltf-modes");
+        let strip = json!({"attributes": {"POSITION": 0}, "indices": 3, "mode": 5});
+        let lines = json!({"attributes": {"POSITION": 0}, "indices": 3, "mode": 1});
+        let path =
+            write_gltf(&dir, "s.gltf", json!([{"mesh": 0}]), json!([strip, lines, triangle_primitive()]));
+        let loaded = load(&path).unwrap();
+        // Strip 0 1 2 1: triangles (v0 v1 v2) and (v1 v3 v2) = (1 1 2) (glTF order for odd i keeps the
+        // winding); then the list, offset by the strip's 3 vertices.
+        assert_eq!(loaded.mesh.indices, vec![0, 1, 2, 1, 1, 2, 3, 4, 5]);
+        assert_eq!(loaded.report.strips_and_fans_converted, 1);
+        assert_eq!(loaded.report.skipped_primitives.len(), 1);
+        assert_eq!(loaded.report.skipped_primitives[0].primitive, 1);
+        // NORMAL is not on every primitive: dropped from the merged mesh, and said so.
+        assert!(loaded.mesh.normals.is_none());
+        assert!(loaded.report.ignored.iter().any(|i| i.contains("NORMAL")), "{:?}", loaded.report.ignored);
+        assert_eq!(loaded.report.validation.degenerate_triangles, 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn primitives_over_the_same_vertices_share_them() {
+        let dir = temp_dir("gltf-shared");
+        let primitives = json!([triangle_primitive(), triangle_primitive()]);
+        let path = write_gltf(&dir, "p.gltf", json!([{"mesh": 0}]), primitives);
+        let loaded = load(&path).unwrap();
+        assert_eq!(loaded.mesh.vertex_count(), 3);
+        assert_eq!(loaded.mesh.indices, vec![0, 1, 2, 0, 1, 2]);
+        assert_eq!(loaded.report.primitives_merged, 2);
+        assert_eq!(loaded.report.validation.duplicate_triangles, 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn external_buffer_files_are_read_next_to_the_gltf() {
+        let dir = temp_dir("gltf-external");
+        let path = write_gltf(&dir, "e.gltf", json!([{"mesh": 0}]), json!([triangle_primitive()]));
+        let mut gltf: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        let uri = gltf["buffers"][0]["uri"].as_str().unwrap().to_string();
+        let bin = base64::decode(uri.split_once(";base64,").unwrap().1).unwrap();
+        std::fs::write(dir.join("my buffer.bin"), &bin).unwrap();
+        gltf["buffers"][0]["uri"] = json!("my%20buffer.bin");
+        std::fs::write(&path, serde_json::to_vec(&gltf).unwrap()).unwrap();
+        assert_eq!(load(&path).unwrap().mesh.triangle_count(), 1);
+        std::fs::write(dir.join("my buffer.bin"), &bin[..100]).unwrap();
+        let e = load(&path).unwrap_err().to_string();
+        assert!(e.ends_with("buffer 0 declares 128 bytes but has 100 (truncated file?)"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn cyclic_node_graph_is_an_error() {
+        let dir = temp_dir("gltf-cycle");
+        let nodes = json!([{"children": [1]}, {"children": [0], "mesh": 0}]);
+        let path = write_gltf(&dir, "c.gltf", nodes, json!([triangle_primitive()]));
+        let e = load(&path).unwrap_err().to_string();
+        assert!(e.contains("node 0 is reached twice"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn lying_accessor_and_out_of_range_index_are_errors() {
+        let dir = temp_dir("gltf-lies");
+        let path = write_gltf(&dir, "l.gltf", json!([{"mesh": 0}]), json!([triangle_primitive()]));
+        let mut gltf: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        gltf["accessors"][0]["count"] = json!(1000);
+        std::fs::write(&path, serde_json::to_vec(&gltf).unwrap()).unwrap();
+        let e = load(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("accessor 0 (1000 elements of 12 bytes, stride 12) runs past buffer view 0"),
+            "{e}"
+        );
+        gltf["accessors"][0]["count"] = json!(2);
+        gltf["accessors"][1]["count"] = json!(2);
+        gltf["accessors"][2]["count"] = json!(2);
+        std::fs::write(&path, serde_json::to_vec(&gltf).unwrap()).unwrap();
+        let e = load(&path).unwrap_err().to_string();
+        assert!(e.contains("mesh 0 primitive 0: index 2 at corner 2 is out of range (2 vertices)"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn scene_option_picks_a_scene() {
+        let dir = temp_dir("gltf-scenes");
+        let path = write_gltf(&dir, "s.gltf", json!([{"mesh": 0}]), json!([triangle_primitive()]));
+        let e = load_asset_with(&path, &GltfOptions { scene: Some(3), textures: false }).unwrap_err();
+        assert!(e.to_string().ends_with("scene 3 requested, the file has 1"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

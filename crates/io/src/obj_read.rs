@@ -1,0 +1,245 @@
+//! Wavefront OBJ reading: `v`, `vt`, `vn` and `f` lines; polygons triangulated; 1-based and negative
+//! (relative) indices; `vt` flipped to glTF's top-left origin (`v = 1 - v`, in float64 so that our
+//! writer's flip is undone exactly).
+//!
+//! OBJ indexes positions, UVs and normals separately per face corner; a [`Mesh`] has one index per
+//! vertex. Each distinct (v, vt, vn) triple becomes one vertex, numbered in the order of the sorted
+//! triples: a file written by [`crate::save`] (`f i/i/i`) comes back in its original vertex order. A
+//! file whose faces use `v` only keeps its positions exactly as listed, unused ones included.
+
+use crate::triangulate::push_fan;
+use crate::{FileError, LoadReport, read_input};
+use glam::{Vec2, Vec3};
+use lodbake_mesh::Mesh;
+use std::path::Path;
+
+/// A corner reference that is absent (`f 1//3` has no vt).
+const NONE: u32 = u32::MAX;
+
+/// What the statements of the file hold, before corners are turned into vertices.
+#[derive(Default)]
+struct Parsed {
+    positions: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    normals: Vec<Vec3>,
+    /// (v, vt, vn) per triangle corner, 0-based, `NONE` where absent.
+    corners: Vec<[u32; 3]>,
+}
+
+pub(crate) fn load(path: &Path) -> Result<(Mesh, LoadReport), FileError> {
+    let bytes = read_input(path)?;
+    let mut report = LoadReport::new("obj");
+    let parsed = parse(&bytes, &mut report).map_err(|e| FileError::new(path, e))?;
+    drop(bytes);
+    let mesh = build_mesh(parsed, &mut report).map_err(|e| FileError::new(path, e))?;
+    crate::validated(path, mesh, report)
+}
+
+fn parse(bytes: &[u8], report: &mut LoadReport) -> Result<Parsed, String> {
+    let mut parsed = Parsed::default();
+    let mut face: Vec<[u32; 3]> = Vec::with_capacity(8);
+    for (line_index, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line_number = line_index + 1;
+        let at = |problem: String| format!("line {line_number}: {problem}");
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        if line.first().is_none_or(|&b| b == b'#') {
+            continue;
+        }
+        let line =
+            std::str::from_utf8(line).map_err(|_| at("not UTF-8 text (is this an OBJ file?)".into()))?;
+        let mut tokens = line.split_ascii_whitespace();
+        let Some(keyword) = tokens.next() else { continue };
+        match keyword {
+            "v" => {
+                let [x, y, z] = numbers::<f32, 3>(&mut tokens).map_err(at)?;
+                parsed.positions.push(Vec3::new(x, y, z));
+                if tokens.next().is_some() {
+                    report.ignore("OBJ v: values after x y z (w or vertex colours)");
+                }
+            }
+            "vt" => {
+                let u: f64 = number(tokens.next()).map_err(at)?;
+                // A missing v is 0 (the OBJ default), i.e. the bottom of the image.
+                let v: f64 = tokens.next().map_or(Ok(0.0), |t| number(Some(t))).map_err(at)?;
+                parsed.uvs.push(Vec2::new(u as f32, (1.0 - v) as f32));
+            }
+            "vn" => {
+                let [x, y, z] = numbers::<f32, 3>(&mut tokens).map_err(at)?;
+                parsed.normals.push(Vec3::new(x, y, z));
+            }
+            "f" => {
+                face.clear();
+                for token in tokens {
+                    face.push(corner(token, &parsed).map_err(at)?);
+                }
+                if face.len() < 3 {
+                    report.degenerate_faces_dropped += 1;
+                    continue;
+                }
+                if face.len() > 3 {
+                    report.polygons_triangulated += 1;
+                }
+                push_fan(&face, &mut parsed.corners);
+            }
+            other => report.ignore(format!("OBJ statement `{other}`")),
+        }
+    }
+    Ok(parsed)
+}
+
+fn number<T: std::str::FromStr>(token: Option<&str>) -> Result<T, String> {
+    let token = token.ok_or("missing number")?;
+    token.parse().map_err(|_| format!("invalid number {token:?}"))
+}
+
+fn numbers<'a, T: std::str::FromStr + Default + Copy, const N: usize>(
+    tokens: &mut impl Iterator<Item = &'a str>,
+) -> Result<[T; N], String> {
+    let mut out = [T::default(); N];
+    for value in &mut out {
+        *value = number(tokens.next())?;
+    }
+    Ok(out)
+}
+
+/// One face corner `v`, `v/vt`, `v//vn` or `v/vt/vn`, resolved to 0-based indices.
+fn corner(token: &str, parsed: &Parsed) -> Result<[u32; 3], String> {
+    let mut parts = token.split('/');
+    let mut resolve = |count: usize, what: &str| -> Result<u32, String> {
+        match parts.next() {
+            None | Some("") => Ok(NONE),
+            Some(text) => {
+                let i: i64 =
+                    text.parse().map_err(|_| format!("invalid {what} index {text:?} in {token:?}"))?;
+                // Positive indices count from 1; negative ones back from the last element defined.
+                let resolved = if i > 0 { i - 1 } else { count as i64 + i };
+                if i == 0 || resolved < 0 {
+                    return Err(format!(
+                        "{what} index {i} in {token:?} refers to no {what} ({count} so far)"
+                    ));
+                }
+                u32::try_from(resolved).map_err(|_| format!("{what} index {i} is too large"))
+            }
+        }
+    };
+    let v = resolve(parsed.positions.len(), "v")?;
+    let vt = resolve(parsed.uvs.len(), "vt")?;
+    let vn = resolve(parsed.normals.len(), "vn")?;
+    if v == NONE {
+        return Err(format!("face corner {token:?} has no vertex index"));
+    }
+    Ok([v, vt, vn])
+}
+
+fn build_mesh(parsed: Parsed, report: &mut LoadReport) -> Result<Mesh, String> {
+    let Parsed { positions, uvs, normals, corners } = parsed;
+    for (what, k, count) in [("v", 0, positions.len()), ("vt", 1, uvs.len()), ("vn", 2, normals.len())] {
+        if let Some(c) = corners.iter().find(|c| c[k] != NONE && c[k] as usize >= count) {
+            return Err(format!("a face uses {what} {} but the file has {count} `{what}` lines", c[k] + 1));
+        }
+    }
+    // An attribute that some corners lack cannot be a per-vertex attribute of the whole mesh.
+    let mut keep_attribute = |k: usize, what: &str| {
+        let with = corners.iter().filter(|c| c[k] != NONE).count();
+        if with > 0 && with < corners.len() {
+            report.ignore(format!(
+                "{what}: {} of {} face corners have none, so all were dropped",
+                corners.len() - with,
+                corners.len()
+            ));
+        }
+        with > 0 && with == corners.len()
+    };
+    let (has_uvs, has_normals) = (keep_attribute(1, "vt"), keep_attribute(2, "vn"));
+    if !has_uvs && !has_normals {
+        let indices = corners.iter().map(|c| c[0]).collect();
+        return Ok(Mesh { positions, indices, ..Mesh::default() });
+    }
+
+    let key = |c: &[u32; 3]| [c[0], if has_uvs { c[1] } else { NONE }, if has_normals { c[2] } else { NONE }];
+    let mut vertices: Vec<[u32; 3]> = corners.iter().map(key).collect();
+    vertices.sort_unstable();
+    vertices.dedup();
+    let indices = corners
+        .iter()
+        .map(|c| vertices.binary_search(&key(c)).expect("every corner's key is in the sorted set") as u32)
+        .collect();
+    let distinct_positions = {
+        let mut v: Vec<u32> = vertices.iter().map(|k| k[0]).collect();
+        v.dedup();
+        v.len()
+    };
+    report.vertices_split_for_attributes = vertices.len() - distinct_positions;
+    if distinct_positions < positions.len() {
+        report.ignore(format!("{} `v` lines that no face uses", positions.len() - distinct_positions));
+    }
+    Ok(Mesh {
+        positions: vertices.iter().map(|k| positions[k[0] as usize]).collect(),
+        uvs: has_uvs.then(|| vertices.iter().map(|k| uvs[k[1] as usize]).collect()),
+        normals: has_normals.then(|| vertices.iter().map(|k| normals[k[2] as usize]).collect()),
+        tangents: None,
+        indices,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::load;
+    use crate::test_util::temp_dir;
+    use glam::{Vec2, Vec3};
+
+    fn load_text(test: &str, text: &str) -> Result<crate::Loaded, crate::FileError> {
+        let dir = temp_dir(test);
+        let path = dir.join("m.obj");
+        std::fs::write(&path, text).unwrap();
+        let result = load(&path);
+        std::fs::remove_dir_all(&dir).unwrap();
+        result
+    }
+
+    #[test]
+    fn quad_with_negative_indices_and_seam_splits_vertices() {
+        // A quad (two UVs on vertex 3 through a second face) with relative indices and v flipped.
+        let text = "# comment\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.25\n\
+                    g part\nf -4/1 -3/2 -2/3 -1/4\nf 1/5 3/3 4/4\r\n";
+        let loaded = load_text("obj-quad", text).unwrap();
+        let m = &loaded.mesh;
+        assert_eq!(loaded.report.polygons_triangulated, 1);
+        assert_eq!(m.triangle_count(), 3);
+        // Vertex 1 is used with vt 1 and vt 5: one extra vertex.
+        assert_eq!((m.vertex_count(), loaded.report.vertices_split_for_attributes), (5, 1));
+        // Keys sorted by (v, vt): (1,1) (1,5) (2,2) (3,3) (4,4).
+        assert_eq!(m.indices, vec![0, 2, 3, 0, 3, 4, 1, 3, 4]);
+        let uvs = m.uvs.as_ref().unwrap();
+        assert_eq!(uvs[0], Vec2::new(0.0, 1.0)); // vt 0 0 is the bottom-left: v = 1 in glTF
+        assert_eq!(uvs[1], Vec2::new(0.5, 0.75));
+        assert_eq!(m.positions[1], Vec3::ZERO);
+        assert_eq!(loaded.report.ignored, vec!["OBJ statement `g`"]);
+    }
+
+    #[test]
+    fn corners_without_normals_drop_the_normals_and_say_so() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 2 4 3\nf 1 2\n";
+        let loaded = load_text("obj-partial", text).unwrap();
+        assert!(loaded.mesh.normals.is_none());
+        assert_eq!(loaded.mesh.indices, vec![0, 1, 2, 1, 3, 2]);
+        assert_eq!(loaded.report.degenerate_faces_dropped, 1);
+        assert!(
+            loaded.report.ignored[0].starts_with("vn: 3 of 6 face corners have none"),
+            "{:?}",
+            loaded.report
+        );
+    }
+
+    #[test]
+    fn bad_indices_and_numbers_name_the_line() {
+        let e = load_text("obj-zero", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n").unwrap_err().to_string();
+        assert!(e.ends_with("line 4: v index 0 in \"0\" refers to no v (3 so far)"), "{e}");
+        let e = load_text("obj-range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").unwrap_err().to_string();
+        assert!(e.ends_with("a face uses v 7 but the file has 3 `v` lines"), "{e}");
+        let e = load_text("obj-number", "v 0 0 zero\n").unwrap_err().to_string();
+        assert!(e.ends_with("line 1: invalid number \"zero\""), "{e}");
+        let e = load_text("obj-nan", "v 0 0 0\nv 1 NaN 0\nv 0 1 0\nf 1 2 3\n").unwrap_err().to_string();
+        assert!(e.contains("POSITION of vertex 1 is not finite"), "{e}");
+    }
+}

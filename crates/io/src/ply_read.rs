@@ -1,0 +1,391 @@
+//! PLY reading, ASCII and binary of either byte order: the `vertex` element's x, y, z, optional
+//! nx, ny, nz, texture coordinates (s/t, u/v, texture_u/texture_v or texture_s/texture_t, flipped to
+//! glTF's top-left origin), optional tx, ty, tz, tw tangents (as lodbake writes them), and the `face`
+//! element's `vertex_indices` (or `vertex_index`) lists of any integer type, polygons triangulated.
+//!
+//! One reader serves the three encodings through [`Values`]; every element count of the header is
+//! checked against the bytes that follow before anything is allocated from it, so a header that lies
+//! is an error naming the element, not an out-of-memory abort.
+
+use crate::ply_header::{self, Element, Encoding, PropertyType, Scalar};
+use crate::triangulate::push_fan;
+use crate::{FileError, LoadReport, read_input};
+use glam::{Vec2, Vec3, Vec4};
+use lodbake_mesh::Mesh;
+use std::path::Path;
+
+pub(crate) fn load(path: &Path) -> Result<(Mesh, LoadReport), FileError> {
+    let bytes = read_input(path)?;
+    let header = ply_header::parse(&bytes).map_err(|e| FileError::new(path, e))?;
+    let body = &bytes[header.body_offset..];
+    let format = match header.encoding {
+        Encoding::Ascii => "ply-ascii",
+        Encoding::BinaryLittleEndian => "ply-binary-little-endian",
+        Encoding::BinaryBigEndian => "ply-binary-big-endian",
+    };
+    let mut report = LoadReport::new(format);
+    let result = match header.encoding {
+        Encoding::Ascii => read_body(&header.elements, Ascii { bytes: body, pos: 0 }, &mut report),
+        encoding => read_body(
+            &header.elements,
+            Binary { bytes: body, pos: 0, big_endian: encoding == Encoding::BinaryBigEndian },
+            &mut report,
+        ),
+    };
+    let mesh = result.map_err(|e| FileError::new(path, e))?;
+    drop(bytes);
+    crate::validated(path, mesh, report)
+}
+
+/// A stream of property values, whatever the encoding.
+trait Values {
+    /// The next value, of type `ty`, as f64 (exact for every PLY type but 64-bit integers, which PLY
+    /// does not have).
+    fn next(&mut self, ty: Scalar) -> Result<f64, String>;
+    /// Bytes left, to check header counts against.
+    fn remaining(&self) -> usize;
+    fn is_binary(&self) -> bool;
+}
+
+struct Binary<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+    big_endian: bool,
+}
+
+impl Values for Binary<'_> {
+    fn next(&mut self, ty: Scalar) -> Result<f64, String> {
+        let end = self.pos + ty.size();
+        let b = self.bytes.get(self.pos..end).ok_or("the data ends early (truncated file)")?;
+        self.pos = end;
+        macro_rules! read {
+            ($t:ty, $n:literal) => {{
+                let a: [u8; $n] = b.try_into().expect("slice of the type's size");
+                (if self.big_endian { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as f64
+            }};
+        }
+        Ok(match ty {
+            Scalar::I8 => b[0] as i8 as f64,
+            Scalar::U8 => b[0] as f64,
+            Scalar::I16 => read!(i16, 2),
+            Scalar::U16 => read!(u16, 2),
+            Scalar::I32 => read!(i32, 4),
+            Scalar::U32 => read!(u32, 4),
+            Scalar::F32 => read!(f32, 4),
+            Scalar::F64 => read!(f64, 8),
+        })
+    }
+
+    fn remaining(&self) -> usize {
+        self.bytes.len() - self.pos
+    }
+
+    fn is_binary(&self) -> bool {
+        true
+    }
+}
+
+struct Ascii<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl Values for Ascii<'_> {
+    fn next(&mut self, ty: Scalar) -> Result<f64, String> {
+        let rest = &self.bytes[self.pos..];
+        let start = rest
+            .iter()
+            .position(|b| !b.is_ascii_whitespace())
+            .ok_or("the data ends early (truncated file)")?;
+        let len = rest[start..].iter().position(|b| b.is_ascii_whitespace()).unwrap_or(rest.len() - start);
+        self.pos += start + len;
+        let token = std::str::from_utf8(&rest[start..start + len]).map_err(|_| "a value is not text")?;
+        let invalid = || format!("invalid {ty:?} value {token:?}");
+        match ty {
+            // Parsed as f32 directly: going through f64 would round twice.
+            Scalar::F32 => token.parse::<f32>().map(f64::from).map_err(|_| invalid()),
+            Scalar::F64 => token.parse::<f64>().map_err(|_| invalid()),
+            _ => token.parse::<i64>().map(|i| i as f64).map_err(|_| invalid()),
+        }
+    }
+
+    fn remaining(&self) -> usize {
+        self.bytes.len() - self.pos
+    }
+
+    fn is_binary(&self) -> bool {
+        false
+    }
+}
+
+/// Where a vertex property goes in the mesh.
+#[derive(Clone, Copy, PartialEq)]
+enum Slot {
+    Position(usize),
+    Normal(usize),
+    Uv(usize),
+    Tangent(usize),
+    Ignored,
+}
+
+const UV_NAMES: [[&str; 2]; 4] =
+    [["s", "t"], ["u", "v"], ["texture_u", "texture_v"], ["texture_s", "texture_t"]];
+
+/// The slot of every property of the vertex element; attributes with a missing component are ignored.
+fn vertex_slots(element: &Element, report: &mut LoadReport) -> Result<(Vec<Slot>, [bool; 3]), String> {
+    let mut slots = vec![Slot::Ignored; element.properties.len()];
+    let mut assign = |names: &[&str], slot: fn(usize) -> Slot| -> bool {
+        let found: Vec<Option<usize>> = names.iter().map(|n| element.property(n)).collect();
+        let all = found.iter().all(|f| f.is_some());
+        if all {
+            for (k, f) in found.into_iter().enumerate() {
+                slots[f.expect("all found")] = slot(k);
+            }
+        }
+        all
+    };
+    if !assign(&["x", "y", "z"], Slot::Position) {
+        return Err("the vertex element lacks an x, y or z property".to_string());
+    }
+    let normals = assign(&["nx", "ny", "nz"], Slot::Normal);
+    let uvs = UV_NAMES.iter().any(|names| assign(names, Slot::Uv));
+    let tangents = assign(&["tx", "ty", "tz", "tw"], Slot::Tangent);
+    for (property, slot) in element.properties.iter().zip(&slots) {
+        if *slot == Slot::Ignored {
+            report.ignore(format!("PLY vertex property {}", property.name));
+        }
+    }
+    Ok((slots, [normals, uvs, tangents]))
+}
+
+/// Checks a header count against the bytes left, before anything is allocated from it.
+fn check_count(element: &Element, values: &impl Values) -> Result<(), String> {
+    let min = element.min_item_bytes(values.is_binary());
+    if element.count.checked_mul(min).is_none_or(|need| need > values.remaining()) {
+        return Err(format!(
+            "the header declares {} {} elements (at least {min} bytes each) but only {} bytes follow \
+             (truncated file or wrong header)",
+            element.count,
+            element.name,
+            values.remaining()
+        ));
+    }
+    Ok(())
+}
+
+fn read_body(elements: &[Element], mut values: impl Values, report: &mut LoadReport) -> Result<Mesh, String> {
+    let vertex_element = elements.iter().find(|e| e.name == "vertex").ok_or("no vertex element")?;
+    if !elements.iter().any(|e| e.name == "face") {
+        return Err("no face element (a point cloud?)".to_string());
+    }
+    let vertex_count = vertex_element.count;
+    if vertex_count > u32::MAX as usize {
+        return Err(format!("{vertex_count} vertices do not fit 32-bit indices"));
+    }
+    let mut mesh = Mesh::default();
+    let (mut read_vertices, mut read_faces) = (false, false);
+    for element in elements {
+        if read_vertices && read_faces {
+            report.ignore(format!("PLY element {} ({} items)", element.name, element.count));
+            continue;
+        }
+        check_count(element, &values)?;
+        let context = |i: usize, e: String| format!("{} {i} of {}: {e}", element.name, element.count);
+        if element.name == "vertex" && !read_vertices {
+            read_vertices = true;
+            let (slots, [normals, uvs, tangents]) = vertex_slots(element, report)?;
+            mesh.positions.reserve_exact(element.count);
+            mesh.normals = normals.then(|| Vec::with_capacity(element.count));
+            mesh.uvs = uvs.then(|| Vec::with_capacity(element.count));
+            mesh.tangents = tangents.then(|| Vec::with_capacity(element.count));
+            for i in 0..element.count {
+                let (mut p, mut n, mut uv, mut t) = ([0f64; 3], [0f64; 3], [0f64; 2], [0f64; 4]);
+                for (property, &slot) in element.properties.iter().zip(&slots) {
+                    let PropertyType::Scalar(ty) = property.ty else {
+                        skip_list(&property.ty, &mut values).map_err(|e| context(i, e))?;
+                        continue;
+                    };
+                    let value = values.next(ty).map_err(|e| context(i, e))?;
+                    match slot {
+                        Slot::Position(k) => p[k] = value,
+                        Slot::Normal(k) => n[k] = value,
+                        Slot::Uv(k) => uv[k] = value,
+                        Slot::Tangent(k) => t[k] = value,
+                        Slot::Ignored => {}
+                    }
+                }
+                mesh.positions.push(Vec3::from_array(p.map(|x| x as f32)));
+                if let Some(normals) = &mut mesh.normals {
+                    normals.push(Vec3::from_array(n.map(|x| x as f32)));
+                }
+                if let Some(uvs) = &mut mesh.uvs {
+                    // PLY's v grows upwards; flipped in f64 so that our writer's flip is undone exactly.
+                    uvs.push(Vec2::new(uv[0] as f32, (1.0 - uv[1]) as f32));
+                }
+                if let Some(tangents) = &mut mesh.tangents {
+                    tangents.push(Vec4::from_array(t.map(|x| x as f32)));
+                }
+            }
+        } else if element.name == "face" && !read_faces {
+            read_faces = true;
+            mesh.indices = read_faces_of(element, vertex_count, &mut values, report)?;
+        } else {
+            report.ignore(format!("PLY element {} ({} items)", element.name, element.count));
+            for i in 0..element.count {
+                for property in &element.properties {
+                    skip_value(&property.ty, &mut values).map_err(|e| context(i, e))?;
+                }
+            }
+        }
+    }
+    Ok(mesh)
+}
+
+fn read_faces_of(
+    element: &Element,
+    vertex_count: usize,
+    values: &mut impl Values,
+    report: &mut LoadReport,
+) -> Result<Vec<u32>, String> {
+    let list = ["vertex_indices", "vertex_index"]
+        .iter()
+        .find_map(|n| element.property(n))
+        .filter(|&k| matches!(element.properties[k].ty, PropertyType::List { .. }))
+        .ok_or("the face element has no vertex_indices list")?;
+    for (k, property) in element.properties.iter().enumerate() {
+        if k != list {
+            report.ignore(format!("PLY face property {}", property.name));
+        }
+    }
+    // Reserve for triangles as far as the bytes left could hold them (a count byte and three indices,
+    // or "3 a b c\n" in ASCII), not as far as the header claims.
+    let triangle_bytes = match element.properties[list].ty {
+        PropertyType::List { count, item } if values.is_binary() => count.size() + 3 * item.size(),
+        _ => 8,
+    };
+    let mut indices = Vec::with_capacity(3 * element.count.min(values.remaining() / triangle_bytes));
+    let mut polygon: Vec<u32> = Vec::with_capacity(8);
+    for f in 0..element.count {
+        let context = |e: String| format!("face {f} of {}: {e}", element.count);
+        for (k, property) in element.properties.iter().enumerate() {
+            match (&property.ty, k == list) {
+                (PropertyType::List { count, item }, true) => {
+                    let n = values.next(*count).map_err(context)?;
+                    if n < 0.0 {
+                        return Err(context(format!("negative corner count {n}")));
+                    }
+                    polygon.clear();
+                    for _ in 0..n as usize {
+                        let index = values.next(*item).map_err(context)?;
+                        if index < 0.0 || index >= vertex_count as f64 {
+                            return Err(context(format!(
+                                "vertex index {index} is out of range ({vertex_count} vertices)"
+                            )));
+                        }
+                        polygon.push(index as u32);
+                    }
+                }
+                (ty, _) => skip_value(ty, values).map_err(context)?,
+            }
+        }
+        match polygon.len() {
+            0..3 => report.degenerate_faces_dropped += 1,
+            3 => indices.extend_from_slice(&polygon),
+            _ => {
+                report.polygons_triangulated += 1;
+                push_fan(&polygon, &mut indices);
+            }
+        }
+    }
+    Ok(indices)
+}
+
+fn skip_value(ty: &PropertyType, values: &mut impl Values) -> Result<(), String> {
+    match ty {
+        PropertyType::Scalar(s) => values.next(*s).map(|_| ()),
+        list => skip_list(list, values),
+    }
+}
+
+fn skip_list(ty: &PropertyType, values: &mut impl Values) -> Result<(), String> {
+    if let PropertyType::List { count, item } = ty {
+        let n = values.next(*count)?;
+        for _ in 0..n.max(0.0) as usize {
+            values.next(*item)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::load;
+    use crate::test_util::temp_dir;
+    use glam::{Vec2, Vec3};
+
+    fn load_bytes(test: &str, bytes: &[u8]) -> Result<crate::Loaded, crate::FileError> {
+        let dir = temp_dir(test);
+        let path = dir.join("m.ply");
+        std::fs::write(&path, bytes).unwrap();
+        let result = load(&path);
+        std::fs::remove_dir_all(&dir).unwrap();
+        result
+    }
+
+    const ASCII_QUAD: &str = "ply\nformat ascii 1.0\ncomment a unit quad\nelement vertex 4\nproperty float x\n\
+        property float y\nproperty float z\nproperty float texture_u\nproperty float texture_v\n\
+        property uchar red\nelement face 1\nproperty list uchar int vertex_index\nend_header\n\
+        0 0 0 0 0 255\n1 0 0 1 0 255\n1 1 0 1 1 255\n0 1 0 0 1 255\n4 0 1 2 3\n";
+
+    #[test]
+    fn ascii_quad_is_triangulated_with_flipped_uvs() {
+        let loaded = load_bytes("ply-ascii", ASCII_QUAD.as_bytes()).unwrap();
+        let m = &loaded.mesh;
+        assert_eq!(m.indices, vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!(m.positions[2], Vec3::new(1.0, 1.0, 0.0));
+        assert_eq!(m.uvs.as_ref().unwrap()[..2], [Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0)]);
+        assert_eq!(loaded.report.polygons_triangulated, 1);
+        assert_eq!(loaded.report.ignored, vec!["PLY vertex property red"]);
+        assert_eq!(loaded.report.format, "ply-ascii");
+    }
+
+    /// The same quad as binary big-endian with double positions and ushort indices, plus an element
+    /// after the faces.
+    #[test]
+    fn big_endian_with_other_types_gives_the_same_mesh() {
+        let mut bytes = b"ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty double x\n\
+            property double y\nproperty double z\nelement face 2\nproperty list uchar ushort vertex_indices\n\
+            element edge 1\nproperty int vertex1\nend_header\n"
+            .to_vec();
+        for p in [[0f64, 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]] {
+            p.iter().for_each(|x| bytes.extend_from_slice(&x.to_be_bytes()));
+        }
+        for face in [[0u16, 1, 2], [0, 2, 3]] {
+            bytes.push(3);
+            face.iter().for_each(|i| bytes.extend_from_slice(&i.to_be_bytes()));
+        }
+        bytes.extend_from_slice(&7i32.to_be_bytes());
+        let loaded = load_bytes("ply-be", &bytes).unwrap();
+        assert_eq!(loaded.mesh.indices, vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!(loaded.mesh.positions[2], Vec3::new(1.0, 1.0, 0.0));
+        assert_eq!(loaded.report.ignored, vec!["PLY element edge (1 items)"]);
+        // A header claiming more faces than the bytes can hold is caught before reading.
+        let lying =
+            String::from_utf8_lossy(&bytes).replace("element face 2", "element face 9000000").into_bytes();
+        let e = load_bytes("ply-lie", &lying).unwrap_err().to_string();
+        assert!(
+            e.contains("the header declares 9000000 face elements (at least 1 bytes each) but only"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn bad_index_and_truncation_are_errors() {
+        let e = load_bytes("ply-index", ASCII_QUAD.replace("4 0 1 2 3", "3 0 1 9").as_bytes()).unwrap_err();
+        assert!(e.to_string().ends_with("face 0 of 1: vertex index 9 is out of range (4 vertices)"), "{e}");
+        let e = load_bytes("ply-cut", &ASCII_QUAD.as_bytes()[..ASCII_QUAD.len() - 4]).unwrap_err();
+        assert!(e.to_string().ends_with("face 0 of 1: the data ends early (truncated file)"), "{e}");
+        let e = load_bytes("ply-points", ASCII_QUAD.replace("face", "point").as_bytes()).unwrap_err();
+        assert!(e.to_string().ends_with("no face element (a point cloud?)"), "{e}");
+    }
+}
