@@ -1,1 +1,177 @@
-//! End-to-end tests: simplify (filled in with its stage).
+//! End-to-end tests of `lodbake simplify`: the built binary on generated and real meshes.
+
+use lodbake_procedural::{BumpySphere, ReliefPlane};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn temp_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lodbake-simplify-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn lodbake(args: &[&str], threads: &str) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).env("RAYON_NUM_THREADS", threads).output().unwrap()
+}
+
+/// Runs `lodbake --json simplify ARGS`, expects success and returns the report.
+fn simplify_json(args: &[&str]) -> Value {
+    let mut all = vec!["--json", "simplify"];
+    all.extend_from_slice(args);
+    let output = lodbake(&all, "2");
+    assert!(output.status.success(), "{args:?}: {}", String::from_utf8_lossy(&output.stderr));
+    serde_json::from_slice(&output.stdout).unwrap()
+}
+
+fn sphere_file(dir: &Path, triangles: usize) -> PathBuf {
+    let path = dir.join("sphere.glb");
+    lodbake_io::save(&path, &BumpySphere::default().mesh(triangles)).unwrap();
+    path
+}
+
+fn load(path: &Path) -> lodbake_mesh::Mesh {
+    lodbake_io::load(path).unwrap().mesh
+}
+
+#[test]
+fn sphere_simplifies_to_500_triangles_with_a_full_report() {
+    let dir = temp_dir("target");
+    let input = sphere_file(&dir, 100_000);
+    let output = dir.join("low.glb");
+    let report = simplify_json(&[input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--target", "500"]);
+    let level = &report["levels"][0]["simplify"];
+    let triangles = level["output_triangles"].as_u64().unwrap();
+    assert!((450..=500).contains(&triangles), "{level}");
+    assert_eq!(level["input_triangles"], BumpySphere::default().mesh(100_000).triangle_count());
+    assert_eq!(level["target_reached"], true);
+    assert_eq!(level["sloppy_used"], false);
+    let error_rel = level["error_rel"].as_f64().unwrap();
+    let error_units = level["error_object_units"].as_f64().unwrap();
+    assert!(error_rel > 1e-4 && error_rel < 0.05, "{level}");
+    assert!(level["error_rel_meshopt"].as_f64().unwrap() > error_rel);
+    assert!(error_units > 0.0 && level["seconds"].as_f64().unwrap() > 0.0);
+    assert!(level["weld"]["tolerance"].as_f64().unwrap() > 0.0);
+    let mesh = load(&output);
+    assert_eq!(mesh.triangle_count() as u64, triangles);
+    assert!(mesh.topology().is_closed_manifold());
+    assert!(mesh.normals.is_some());
+}
+
+#[test]
+fn output_is_byte_identical_across_runs_and_thread_counts() {
+    let dir = temp_dir("determinism");
+    let input = dir.join("plane.obj");
+    lodbake_io::save(&input, &ReliefPlane::default().mesh(50_000)).unwrap();
+    let mut files = Vec::new();
+    for (run, threads) in [(0, "1"), (1, "2"), (2, "2")] {
+        let output = dir.join(format!("out{run}.glb"));
+        let args = ["simplify", input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--ratio", "0.01"];
+        assert!(lodbake(&args, threads).status.success());
+        files.push(std::fs::read(&output).unwrap());
+    }
+    assert!(files[0].len() > 1000);
+    assert!(files[0] == files[1] && files[1] == files[2]);
+}
+
+#[test]
+fn bad_targets_are_one_line_errors_and_write_nothing() {
+    let dir = temp_dir("bad");
+    let input = sphere_file(&dir, 2_000);
+    let output = dir.join("never.glb");
+    let (i, o) = (input.to_str().unwrap(), output.to_str().unwrap());
+    for (flag, value, expected) in [
+        ("--target", "0", "at least 1"),
+        ("--target", "-5", "at least 1"),
+        ("--target", "12.5", "whole number"),
+        ("--ratio", "0", "ratio"),
+        ("--ratio", "NaN", "ratio"),
+        ("--ratio", "-0.1", "ratio"),
+        ("--max-error", "-1", "maximum error"),
+        ("--max-error", "inf", "maximum error"),
+        ("--lods", "0.5,0", "at least 1"),
+        ("--lods", "0.5,x", "whole number"),
+    ] {
+        let result = lodbake(&["simplify", i, "-o", o, flag, value], "2");
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{flag} {value}: {stderr}");
+        assert!(stderr.contains(expected) && stderr.trim().lines().count() == 1, "{flag} {value}: {stderr}");
+    }
+    let result = lodbake(&["simplify", i, "-o", o, "--target", "5", "--ratio", "0.5"], "2");
+    assert_eq!(result.status.code(), Some(2));
+    let missing = dir.join("missing.obj");
+    let result = lodbake(&["simplify", missing.to_str().unwrap(), "-o", o, "--target", "5"], "2");
+    assert_eq!(result.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&result.stderr).contains("missing.obj"));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "only the input is there");
+}
+
+#[test]
+fn a_target_above_the_input_passes_it_through_with_a_warning() {
+    let dir = temp_dir("pass");
+    let input = sphere_file(&dir, 2_000);
+    let output = dir.join("same.glb");
+    let report =
+        simplify_json(&[input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--target", "999999"]);
+    let level = &report["levels"][0]["simplify"];
+    assert_eq!(level["passed_through"], true);
+    assert!(level["warnings"][0].as_str().unwrap().contains("passed through unchanged"));
+    assert_eq!(load(&output), load(&input));
+}
+
+#[test]
+fn lod_chains_write_one_file_per_level_or_one_glb() {
+    let dir = temp_dir("lods");
+    let input = sphere_file(&dir, 50_000);
+    let obj = dir.join("chain.obj");
+    let report =
+        simplify_json(&[input.to_str().unwrap(), "-o", obj.to_str().unwrap(), "--lods", "0.25,0.05,500"]);
+    let levels = report["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 3);
+    let mut previous = usize::MAX;
+    let mut accumulated = 0.0;
+    for (k, level) in levels.iter().enumerate() {
+        let path = dir.join(format!("chain_lod{}.obj", k + 1));
+        assert_eq!(level["output"].as_str().unwrap(), path.to_str().unwrap());
+        let triangles = load(&path).triangle_count();
+        assert!(triangles < previous);
+        previous = triangles;
+        let level_accumulated = level["simplify"]["accumulated_error_object_units"].as_f64().unwrap();
+        assert!(level_accumulated > accumulated);
+        accumulated = level_accumulated;
+    }
+    assert!((450..=500).contains(&previous));
+    assert!(!obj.exists());
+
+    let glb = dir.join("chain.glb");
+    let report = simplify_json(&[input.to_str().unwrap(), "-o", glb.to_str().unwrap(), "--lods", "0.1,200"]);
+    assert_eq!(report["levels"].as_array().unwrap().len(), 2);
+    // Scene 0, the one a viewer opens, is LOD1.
+    assert_eq!(
+        load(&glb).triangle_count() as u64,
+        report["levels"][0]["simplify"]["output_triangles"].as_u64().unwrap()
+    );
+}
+
+#[test]
+fn real_scans_simplify_to_500_triangles() {
+    let meshes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/meshes");
+    if !meshes.is_dir() {
+        eprintln!("skipped: {} is absent", meshes.display());
+        return;
+    }
+    let dir = temp_dir("real");
+    for name in ["armadillo", "nefertiti", "fandisk"] {
+        let input = meshes.join(format!("{name}.obj"));
+        let output = dir.join(format!("{name}.glb"));
+        let report =
+            simplify_json(&[input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--target", "500"]);
+        let level = &report["levels"][0]["simplify"];
+        let triangles = level["output_triangles"].as_u64().unwrap();
+        assert!((450..=500).contains(&triangles), "{name}: {level}");
+        assert!(level["error_rel"].as_f64().unwrap() < 0.05, "{name}: {level}");
+        let mesh = load(&output);
+        assert_eq!(mesh.validate().unwrap().degenerate_triangles, 0);
+    }
+}

@@ -1,1 +1,125 @@
-//! lodbake-simplify: placeholder, see its issue.
+//! lodbake-simplify: a million-triangle mesh down to a few hundred triangles with meshoptimizer, and
+//! error-bounded LOD chains.
+//!
+//! In: a [`Mesh`] (positions and indices; UVs, normals and tangents optional) and a [`Target`]: a
+//! triangle count, a ratio of the input, or an error bound. Out: the simplified [`Mesh`] (compact
+//! vertices, no zero-area triangles, UV seams kept, normals recomputed smooth across seams or carried)
+//! and a [`SimplifyReport`]: counts, meshoptimizer's error in its relative unit, in object units and
+//! relative to the bounding-box diagonal, the welding done, and why a target was not reached.
+//!
+//! The stage welds first (meshoptimizer cannot collapse across split vertices), then runs
+//! `meshopt_simplifyWithUpdate` with no error bound for count targets (small bounds stall meshoptimizer
+//! far above a few hundred triangles), which also moves the kept vertices to where the quadric error is
+//! least. Measured by `cargo bench -p lodbake-simplify` on the 4M-triangle bumpy sphere at 500
+//! triangles: RMS distance from the input's vertices to the result 0.272% of the diagonal, against
+//! 0.308% when the input positions are kept and 0.440% when normals are weighed in the metric. So
+//! positions drive the metric; UVs are attributes (their seams and distortion matter to the bake),
+//! normals are not by default: the baked normal map carries the shading, and they are recomputed.
+//! meshoptimizer is single-threaded and the rest is sequential, so the output is byte-identical whatever
+//! the thread count.
+
+mod lod_chain;
+mod normals;
+mod report;
+mod simplify;
+mod target;
+
+pub use lod_chain::simplify_lod_chain;
+pub use lodbake_mesh::Mesh;
+pub use report::{SimplifyError, SimplifyReport};
+pub use simplify::simplify;
+pub use target::Target;
+
+use serde::Serialize;
+
+/// What the output's vertex normals are.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalMode {
+    /// Angle-weighted normals of the simplified surface, one per position (smooth across UV seams).
+    /// Right when a normal map will carry the shading.
+    #[default]
+    Recompute,
+    /// The input's normals, weighed in the error metric with `normal_weight` and updated by
+    /// meshoptimizer, then renormalised; hard edges (split normals) are kept as seams. Computed as for
+    /// `Recompute` when the input has none.
+    Carry,
+}
+
+/// meshoptimizer's trade of geometric error for evenly sized, well-shaped triangles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Regularization {
+    /// Smallest error, long thin triangles allowed.
+    Off,
+    /// `meshopt_SimplifyRegularizeLight`: a small cost in error for triangles a bake and a UV atlas
+    /// handle better.
+    #[default]
+    Light,
+    /// `meshopt_SimplifyRegularize`: more regular still, at a larger cost.
+    Full,
+}
+
+/// How [`simplify`] and [`simplify_lod_chain`] work. `Default` is what `lodbake simplify` does without
+/// flags.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimplifyOptions {
+    /// Weld grid cell, relative to the bounding-box diagonal (default 1e-6: float noise of exported
+    /// meshes, far below any triangle's size). 0 welds exactly equal positions only. Vertices whose UVs
+    /// (or, with [`NormalMode::Carry`], normals) differ stay split: those are seams.
+    pub weld_tolerance_rel: f32,
+    /// Keep the vertices of open borders exactly where they are (default false), so that neighbouring
+    /// pieces (terrain tiles) still meet.
+    pub lock_border: bool,
+    /// Let meshoptimizer remove small disconnected pieces once collapsing them would cost more error
+    /// than removing them (default false).
+    pub prune: bool,
+    /// When the topology-preserving simplifier stalls above a triangle-count target, finish with
+    /// meshoptimizer's sloppy simplifier, which may merge pieces and open holes (default false).
+    pub allow_sloppy: bool,
+    pub normals: NormalMode,
+    /// Weight of u and v in the error metric (default 1.0): a UV change of 0.01 costs as much as moving
+    /// a vertex by 1% of the extent. 0 leaves UVs out of the metric; seams are kept either way.
+    pub uv_weight: f32,
+    /// Weight of each normal component with [`NormalMode::Carry`] (default 0.5, meshoptimizer's
+    /// suggestion for unit normals); unused with `Recompute`.
+    pub normal_weight: f32,
+    pub regularize: Regularization,
+    /// Keep the input's vertex positions (the output vertices are a subset of the input's) instead of
+    /// letting meshoptimizer move them to lower the error (default false).
+    pub keep_input_positions: bool,
+}
+
+impl Default for SimplifyOptions {
+    fn default() -> Self {
+        SimplifyOptions {
+            weld_tolerance_rel: 1e-6,
+            lock_border: false,
+            prune: false,
+            allow_sloppy: false,
+            normals: NormalMode::Recompute,
+            uv_weight: 1.0,
+            normal_weight: 0.5,
+            regularize: Regularization::Light,
+            keep_input_positions: false,
+        }
+    }
+}
+
+impl SimplifyOptions {
+    /// Rejects weights and tolerances that are negative or not finite.
+    pub fn check(&self) -> Result<(), SimplifyError> {
+        for (name, value) in [
+            ("weld tolerance", self.weld_tolerance_rel),
+            ("UV weight", self.uv_weight),
+            ("normal weight", self.normal_weight),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimplifyError::InvalidOptions(format!(
+                    "{name} must be a finite number of at least 0 (got {value})"
+                )));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,10 +1,244 @@
-//! `lodbake simplify`: not yet built (see its issue).
+//! `lodbake simplify IN -o OUT (--target N | --ratio R | --max-error E [--absolute] | --lods LIST)`:
+//! simplifies a mesh with meshoptimizer after welding it, and writes the result (format by extension).
+//!
+//! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
+//! triangle count) each level is simplified from the previous one; a `.glb` output holds every level as
+//! its own mesh and scene (`LOD1`, `LOD2`, ...; scene 0, the default, is LOD1), other formats get one
+//! file per level, `OUT_lod1.obj`, `OUT_lod2.obj`, ...
 
 use crate::cli::{CliError, Output};
+use lodbake_io::{Format, GlbMesh, LoadReport, SaveReport, SceneLayout};
+use lodbake_mesh::Mesh;
+use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, SimplifyReport, Target};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Input mesh (.glb, .gltf, .obj or .ply).
+    pub input: PathBuf,
+    /// Output file (.glb, .obj or .ply); with --lods and a format other than .glb, the name pattern of
+    /// the per-level files.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// At most this many triangles (at least 90% of them whenever the input allows it).
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub target: Option<String>,
+    /// This fraction of the input's triangles (e.g. 0.01).
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    pub ratio: Option<String>,
+    /// As many triangles as possible within this error: a fraction of the mesh's extent (its bounding
+    /// box's largest side, meshoptimizer's unit; 0.005 = 0.5%), or object units with --absolute.
+    #[arg(long, value_name = "E", allow_hyphen_values = true)]
+    pub max_error: Option<String>,
+    /// --max-error is in object units.
+    #[arg(long, requires = "max_error")]
+    pub absolute: bool,
+    /// An LOD chain, e.g. 0.25,0.05,500: each level from the previous one, errors accumulated.
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    pub lods: Option<String>,
+    /// Keep open borders exactly in place (terrain tiles, pieces that must still meet).
+    #[arg(long)]
+    pub lock_border: bool,
+    /// Remove small disconnected pieces when that costs less error than simplifying them.
+    #[arg(long)]
+    pub prune: bool,
+    /// When the topology stops meshoptimizer above a count target, finish with sloppy simplification
+    /// (may open holes and merge pieces; the report says so).
+    #[arg(long)]
+    pub allow_sloppy: bool,
+    /// Carry the input's normals (weighted in the metric, hard edges kept) instead of recomputing them
+    /// on the simplified surface.
+    #[arg(long)]
+    pub carry_normals: bool,
+    /// Weight of UVs in the error metric: a UV change of 0.01 costs as much as moving a vertex by 1% of
+    /// the extent. 0 leaves them out (seams are kept either way).
+    #[arg(long, default_value_t = SimplifyOptions::default().uv_weight)]
+    pub uv_weight: f32,
+    /// Weight of each normal component with --carry-normals.
+    #[arg(long, default_value_t = SimplifyOptions::default().normal_weight)]
+    pub normal_weight: f32,
+    /// Weld grid cell relative to the bounding-box diagonal (0: exactly equal positions only).
+    #[arg(long, default_value_t = SimplifyOptions::default().weld_tolerance_rel)]
+    pub weld_tolerance: f32,
+    /// Trade of error for evenly shaped triangles.
+    #[arg(long, value_enum, default_value_t = RegularizeArg::Light)]
+    pub regularize: RegularizeArg,
+    /// Keep the input's vertex positions instead of letting meshoptimizer move them to lower the error.
+    #[arg(long)]
+    pub keep_positions: bool,
+}
 
-pub fn run(_args: &Args, _out: &Output) -> Result<(), CliError> {
-    Err(CliError::internal("`lodbake simplify` is not yet built"))
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RegularizeArg {
+    Off,
+    Light,
+    Full,
+}
+
+#[derive(serde::Serialize)]
+struct Report<'a> {
+    input: &'a Path,
+    load: LoadReport,
+    options: SimplifyOptions,
+    /// One entry per LOD level; one entry without --lods.
+    levels: Vec<LevelReport>,
+    load_seconds: f64,
+    save_seconds: f64,
+}
+
+#[derive(serde::Serialize)]
+struct LevelReport {
+    output: PathBuf,
+    simplify: SimplifyReport,
+}
+
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    let targets = targets(args)?;
+    let options = options(args);
+    options.check().map_err(CliError::bad_input)?;
+    // Checked before the work: a wrong extension should not cost a 4M-triangle simplification.
+    let format = Format::from_path(&args.output).map_err(CliError::bad_input)?;
+    if format == Format::Gltf {
+        return Err(CliError::bad_input(format!(
+            "{}: writing .gltf is not supported: use .glb",
+            args.output.display()
+        )));
+    }
+    let chain = args.lods.is_some();
+
+    let start = Instant::now();
+    let loaded = lodbake_io::load(&args.input).map_err(CliError::bad_input)?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    let bad_mesh =
+        |e: lodbake_simplify::SimplifyError| CliError::bad_input(format!("{}: {e}", args.input.display()));
+    let levels = if chain {
+        lodbake_simplify::simplify_lod_chain(&loaded.mesh, &targets, &options).map_err(bad_mesh)?
+    } else {
+        vec![lodbake_simplify::simplify(&loaded.mesh, targets[0], &options).map_err(bad_mesh)?]
+    };
+
+    let start = Instant::now();
+    let outputs = write_levels(&args.output, format, chain, &levels)?;
+    let report = Report {
+        input: &args.input,
+        load: loaded.report,
+        options,
+        levels: levels
+            .into_iter()
+            .zip(outputs)
+            .map(|((_, simplify), output)| LevelReport { output, simplify })
+            .collect(),
+        load_seconds,
+        save_seconds: start.elapsed().as_secs_f64(),
+    };
+    out.report(&report, || human_summary(&report))
+}
+
+/// Exactly one of the target options, parsed and checked.
+fn targets(args: &Args) -> Result<Vec<Target>, CliError> {
+    let given =
+        [&args.target, &args.ratio, &args.max_error, &args.lods].iter().filter(|a| a.is_some()).count();
+    if given != 1 {
+        return Err(CliError::bad_input("give exactly one of --target, --ratio, --max-error and --lods"));
+    }
+    let parsed = if let Some(text) = &args.target {
+        Target::parse_triangles(text).map(|t| vec![t])
+    } else if let Some(text) = &args.ratio {
+        Target::parse_ratio(text).map(|t| vec![t])
+    } else if let Some(text) = &args.max_error {
+        Target::parse_max_error(text, args.absolute).map(|t| vec![t])
+    } else {
+        Target::parse_lod_list(args.lods.as_deref().unwrap_or_default())
+    };
+    parsed.map_err(CliError::bad_input)
+}
+
+fn options(args: &Args) -> SimplifyOptions {
+    SimplifyOptions {
+        weld_tolerance_rel: args.weld_tolerance,
+        lock_border: args.lock_border,
+        prune: args.prune,
+        allow_sloppy: args.allow_sloppy,
+        normals: if args.carry_normals { NormalMode::Carry } else { NormalMode::Recompute },
+        uv_weight: args.uv_weight,
+        normal_weight: args.normal_weight,
+        regularize: match args.regularize {
+            RegularizeArg::Off => Regularization::Off,
+            RegularizeArg::Light => Regularization::Light,
+            RegularizeArg::Full => Regularization::Full,
+        },
+        keep_input_positions: args.keep_positions,
+    }
+}
+
+/// Writes the levels and returns the file each went to: one `.glb` with a scene per level for a chain
+/// in glTF, `OUT_lodK.EXT` files for a chain in another format, `OUT` for a single result.
+fn write_levels(
+    output: &Path,
+    format: Format,
+    chain: bool,
+    levels: &[(Mesh, SimplifyReport)],
+) -> Result<Vec<PathBuf>, CliError> {
+    if !chain {
+        lodbake_io::save(output, &levels[0].0).map_err(CliError::internal)?;
+        return Ok(vec![output.to_path_buf()]);
+    }
+    if format == Format::Glb {
+        let names: Vec<String> = (1..=levels.len()).map(|k| format!("LOD{k}")).collect();
+        let meshes: Vec<GlbMesh> = levels
+            .iter()
+            .zip(&names)
+            .map(|((mesh, _), name)| GlbMesh { name, mesh, material: None })
+            .collect();
+        lodbake_io::save_glb_scene(output, &meshes, SceneLayout::ScenePerMesh).map_err(CliError::internal)?;
+        return Ok(vec![output.to_path_buf(); levels.len()]);
+    }
+    let mut paths = Vec::with_capacity(levels.len());
+    for (k, (mesh, _)) in levels.iter().enumerate() {
+        let path = level_path(output, k + 1);
+        let _: SaveReport = lodbake_io::save(&path, mesh).map_err(CliError::internal)?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
+/// `dir/name.ext` -> `dir/name_lodK.ext`.
+fn level_path(output: &Path, level: usize) -> PathBuf {
+    let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = match output.extension() {
+        Some(ext) => format!("{stem}_lod{level}.{}", ext.to_string_lossy()),
+        None => format!("{stem}_lod{level}"),
+    };
+    output.with_file_name(name)
+}
+
+fn human_summary(report: &Report) -> String {
+    let mut lines = Vec::new();
+    for (k, level) in report.levels.iter().enumerate() {
+        let s = &level.simplify;
+        let prefix = if report.levels.len() > 1 { format!("LOD{}: ", k + 1) } else { String::new() };
+        lines.push(format!(
+            "{prefix}{} -> {} triangles ({} vertices), error {:.3}% of extent = {:.4e} units = {:.3}% of \
+             diagonal (accumulated {:.3}%), {:.2} s{} -> {}",
+            s.input_triangles,
+            s.output_triangles,
+            s.output_vertices,
+            s.error_rel_meshopt * 100.0,
+            s.error_object_units,
+            s.error_rel * 100.0,
+            s.accumulated_error_rel * 100.0,
+            s.seconds,
+            if s.sloppy_used { ", sloppy" } else { "" },
+            level.output.display()
+        ));
+        if let Some(weld) = &s.weld {
+            lines.push(format!(
+                "  welded {} -> {} vertices (grid {:.3e} units)",
+                weld.vertices_before, weld.vertices_after, weld.tolerance_object_units
+            ));
+        }
+        lines.extend(s.warnings.iter().map(|w| format!("  warning: {w}")));
+    }
+    lines.join("\n")
 }
