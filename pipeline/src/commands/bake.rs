@@ -1,10 +1,261 @@
-//! `lodbake bake`: not yet built (see its issue).
+//! `lodbake bake --high HIGH --low LOW -o OUT.glb`: bakes the high mesh's normals (and heights) into the
+//! low mesh's UV space and writes OUT.glb (the low mesh with TANGENT, the normal map as its material's
+//! `normalTexture`, the height map referenced from the material's extras with its range) plus the maps
+//! as OUT_normal.png and OUT_height.png next to it.
 
 use crate::cli::{CliError, Output};
+use lodbake_bake::{BakeError, BakeOptions, BakeReport, Bits, Green, MapSet, Space, bake_maps};
+use lodbake_io::{GlbMaterial, GlbMesh, LoadReport, SaveReport, SceneLayout, save_glb_scene};
+use serde_json::json;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The detailed mesh whose normals are baked (.glb, .gltf, .obj or .ply); normals are computed when
+    /// it has none.
+    #[arg(long)]
+    pub high: PathBuf,
+    /// The low-poly mesh to bake into: needs UVs, normals and tangents (`lodbake uv`, `lodbake tangents`).
+    #[arg(long)]
+    pub low: PathBuf,
+    /// Output .glb; the maps are also written as OUT_normal.png and OUT_height.png beside it.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Width and height of the maps, texels.
+    #[arg(long, default_value_t = 2048)]
+    pub size: u32,
+    /// Stratified jittered rays per texel, averaged.
+    #[arg(long, default_value_t = 4)]
+    pub samples: u32,
+    /// Frame of the normal map. Only tangent-space maps go into the .glb's normalTexture.
+    #[arg(long, value_enum, default_value_t = SpaceArg::Tangent)]
+    pub space: SpaceArg,
+    /// Maps to bake, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [MapArg::Normal, MapArg::Height])]
+    pub maps: Vec<MapArg>,
+    /// Distance outside the low surface where rays start, object units [default: measured].
+    #[arg(long)]
+    pub cage: Option<f32>,
+    /// Distance inside the low surface rays still search, object units [default: measured].
+    #[arg(long)]
+    pub max_distance: Option<f32>,
+    /// Texels of edge padding around the charts.
+    #[arg(long, default_value_t = 16)]
+    pub padding: u32,
+    /// Bits per channel of the normal map (the height map is always 16-bit).
+    #[arg(long, value_enum, default_value_t = BitsArg::Eight)]
+    pub bits: BitsArg,
+    /// Green channel of the PNG: +y (OpenGL, glTF) or -y (DirectX). The .glb always gets +y, as glTF
+    /// requires.
+    #[arg(long, value_enum, default_value_t = GreenArg::Up, allow_hyphen_values = true)]
+    pub green: GreenArg,
+}
 
-pub fn run(_args: &Args, _out: &Output) -> Result<(), CliError> {
-    Err(CliError::internal("`lodbake bake` is not yet built"))
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SpaceArg {
+    Tangent,
+    Object,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MapArg {
+    Normal,
+    Height,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BitsArg {
+    #[value(name = "8")]
+    Eight,
+    #[value(name = "16")]
+    Sixteen,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GreenArg {
+    #[value(name = "+y")]
+    Up,
+    #[value(name = "-y")]
+    Down,
+}
+
+#[derive(serde::Serialize)]
+struct Report<'a> {
+    high: &'a Path,
+    low: &'a Path,
+    output: &'a Path,
+    normal_png: Option<PathBuf>,
+    height_png: Option<PathBuf>,
+    /// Whether the .glb carries the normal map as `normalTexture` (tangent space only).
+    glb_normal_texture: bool,
+    high_load: LoadReport,
+    low_load: LoadReport,
+    bake: BakeReport,
+    save: SaveReport,
+}
+
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    if lodbake_io::Format::from_path(&args.output).map_err(CliError::bad_input)? != lodbake_io::Format::Glb {
+        return Err(CliError::bad_input(format!("{}: the bake writes a .glb", args.output.display())));
+    }
+    let options = BakeOptions {
+        size: args.size,
+        samples: args.samples,
+        space: match args.space {
+            SpaceArg::Tangent => Space::Tangent,
+            SpaceArg::Object => Space::Object,
+        },
+        maps: MapSet {
+            normal: args.maps.contains(&MapArg::Normal),
+            height: args.maps.contains(&MapArg::Height),
+        },
+        cage: args.cage,
+        max_distance: args.max_distance,
+        padding: args.padding,
+        bits: match args.bits {
+            BitsArg::Eight => Bits::Eight,
+            BitsArg::Sixteen => Bits::Sixteen,
+        },
+        green: match args.green {
+            GreenArg::Up => Green::Up,
+            GreenArg::Down => Green::Down,
+        },
+        ..BakeOptions::default()
+    };
+    let high = lodbake_io::load(&args.high).map_err(CliError::bad_input)?;
+    let low = lodbake_io::load(&args.low).map_err(CliError::bad_input)?;
+    let progress = out.progress("bake", 0);
+    let baked = bake_maps(&high.mesh, &low.mesh, &options, &progress).map_err(|e| match &e {
+        BakeError::BadOption(_) => CliError::bad_input(e),
+        BakeError::InvalidMesh { mesh: "high", .. } => {
+            CliError::bad_input(format!("{}: {e}", args.high.display()))
+        }
+        BakeError::MissingAttribute { .. } | BakeError::InvalidMesh { .. } | BakeError::NoUvArea(_) => {
+            CliError::bad_input(format!("{}: {e}", args.low.display()))
+        }
+    })?;
+
+    let png = |image: &image::DynamicImage| -> Result<Vec<u8>, CliError> {
+        let mut bytes = Vec::new();
+        image
+            .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+            .map_err(|e| CliError::internal(format!("PNG encoding failed: {e}")))?;
+        Ok(bytes)
+    };
+    let normal_png = baked.normal_map.as_ref().map(&png).transpose()?;
+    let height_png = baked.height_map.as_ref().map(&png).transpose()?;
+    // glTF's normalTexture is tangent space with +Y green: a DirectX map is flipped back for the .glb.
+    let glb_normal_png = match (&baked.normal_map, options.space, options.green) {
+        (Some(map), Space::Tangent, Green::Down) => Some(png(&invert_green(map))?),
+        (Some(_), Space::Tangent, Green::Up) => normal_png.clone(),
+        _ => None,
+    };
+    let (height_min, height_max) = baked.height_range;
+    let material = GlbMaterial {
+        name: "baked",
+        normal_png: glb_normal_png.as_deref(),
+        height_png: height_png.as_deref(),
+        extras: if height_png.is_some() {
+            json!({ "height_min": height_min, "height_max": height_max })
+        } else {
+            json!({})
+        },
+    };
+    let save = save_glb_scene(
+        &args.output,
+        &[GlbMesh { name: "low", mesh: &low.mesh, material: Some(material) }],
+        SceneLayout::OneScene,
+    )
+    .map_err(CliError::internal)?;
+    let write_png = |suffix: &str, bytes: &Option<Vec<u8>>| -> Result<Option<PathBuf>, CliError> {
+        let Some(bytes) = bytes else { return Ok(None) };
+        let path = sibling(&args.output, suffix);
+        lodbake_io::write_file_atomically(&path, bytes).map_err(CliError::internal)?;
+        Ok(Some(path))
+    };
+    let report = Report {
+        high: &args.high,
+        low: &args.low,
+        output: &args.output,
+        normal_png: write_png("normal", &normal_png)?,
+        height_png: write_png("height", &height_png)?,
+        glb_normal_texture: glb_normal_png.is_some(),
+        high_load: high.report,
+        low_load: low.report,
+        bake: baked.report,
+        save,
+    };
+    out.report(&report, || human_summary(&report))
+}
+
+/// `OUT.glb` -> `OUT_<suffix>.png` in the same folder.
+fn sibling(output: &Path, suffix: &str) -> PathBuf {
+    let stem = output.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default();
+    output.with_file_name(format!("{stem}_{suffix}.png"))
+}
+
+/// The map with its green channel complemented: -Y <-> +Y.
+fn invert_green(map: &image::DynamicImage) -> image::DynamicImage {
+    let mut map = map.clone();
+    match &mut map {
+        image::DynamicImage::ImageRgb8(m) => m.pixels_mut().for_each(|p| p[1] = u8::MAX - p[1]),
+        image::DynamicImage::ImageRgb16(m) => m.pixels_mut().for_each(|p| p[1] = u16::MAX - p[1]),
+        _ => unreachable!("the bake writes Rgb8 or Rgb16 normal maps"),
+    }
+    map
+}
+
+fn human_summary(r: &Report) -> String {
+    let b = &r.bake;
+    let mut text = format!(
+        "{}: {}^2 {} map from {} onto {} triangles, {} samples/texel\n\
+         {} texels covered ({:.1}%), {} padded; {} rays, {} misses ({:.3}%), {} unresolved\n\
+         cage {:.5} ({:.2}% of diagonal), max distance {:.5} ({:.2}%){}; heights {:.5} .. {:.5}\n\
+         BVH {:.2} s, rays {:.2} s ({:.2} Mrays/s), dilation {:.3} s, encode {:.3} s, total {:.2} s",
+        r.output.display(),
+        b.size,
+        match b.space {
+            Space::Tangent => "tangent-space",
+            Space::Object => "object-space",
+        },
+        b.high_triangles,
+        b.low_triangles,
+        b.samples_per_texel,
+        b.texels_covered,
+        100.0 * b.coverage_fraction,
+        b.texels_padded,
+        b.rays,
+        b.misses,
+        100.0 * b.miss_fraction,
+        b.unresolved,
+        b.cage_distance,
+        100.0 * b.cage_distance_rel,
+        b.max_distance,
+        100.0 * b.max_distance_rel,
+        if b.distances_measured { " (measured)" } else { "" },
+        b.height_min,
+        b.height_max,
+        b.bvh_build_seconds,
+        b.rays_seconds,
+        b.mrays_per_second,
+        b.dilation_seconds,
+        b.encode_seconds,
+        b.total_seconds
+    );
+    for path in [&r.normal_png, &r.height_png].into_iter().flatten() {
+        text.push_str(&format!("\nwrote {}", path.display()));
+    }
+    if b.high_normals_computed {
+        text.push_str("\nthe high mesh had no normals: computed them (angle-weighted)");
+    }
+    if b.low_triangles_without_uv_area > 0 {
+        text.push_str(&format!(
+            "\n{} low triangles have no UV area: nothing baked for them",
+            b.low_triangles_without_uv_area
+        ));
+    }
+    if b.space == Space::Object {
+        text.push_str("\nobject-space map: not used as the .glb's normalTexture (glTF's is tangent space)");
+    }
+    text
 }

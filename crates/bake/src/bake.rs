@@ -1,0 +1,274 @@
+//! The bake itself: coverage and rays tile by tile in parallel, then dilation and encoding.
+
+use crate::coverage::UvRaster;
+use crate::sampling::TexelSampler;
+use crate::surface::{LowTriangle, low_triangles};
+use crate::tracer::HighMesh;
+use crate::{
+    BakeError, BakeOptions, BakeReport, Space, SurfacePoint, TexelCoverage, dilate, distances, encode,
+};
+use glam::{Vec2, Vec3};
+use image::DynamicImage;
+use indicatif::ProgressBar;
+use lodbake_mesh::Mesh;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The baked maps and what the bake measured.
+#[derive(Clone, Debug)]
+pub struct BakeOutput {
+    /// `size` x `size` Rgb8 or Rgb16 (per [`BakeOptions::bits`]), if asked for.
+    pub normal_map: Option<DynamicImage>,
+    /// `size` x `size` Luma16: 0 at `height_range.0`, 65535 at `height_range.1`, if asked for.
+    pub height_map: Option<DynamicImage>,
+    /// (min, max) signed distance from low to high surface along the low normal, object units, positive
+    /// outwards, over covered texels. `max > min` always (widened when the high surface is flat).
+    pub height_range: (f32, f32),
+    /// Per texel, row-major, row 0 at the top of the image.
+    pub coverage: Vec<TexelCoverage>,
+    pub report: BakeReport,
+}
+
+/// Bakes `high`'s detail into `low`'s UV space: normal map and/or height map, as [`BakeOptions`] says.
+///
+/// `low` needs UVs (glTF convention), unit normals and tangents (xyz + w, B = w * cross(N, T)); `high`
+/// needs only positions (its normals are computed, angle-weighted, when absent). Rays start at the cage
+/// (`cage` outside the low surface along its interpolated normal) and look inwards down to `max_distance`
+/// below it; the first high surface they meet wins. A miss falls back to a ray outwards from the low
+/// surface, beyond the cage; a miss of both keeps the low normal and is counted as unresolved. Each
+/// sample casts from its own surface point; a texel's samples are summed in object space, taken into the
+/// (T, B, N) frame of the texel centre (see [`crate::texel_centre_points`]) and renormalised.
+///
+/// `progress` gets one step per 16 x 16 tile and the phase as its message, and is cleared at the end.
+/// The output is byte-identical whatever the rayon thread count.
+pub fn bake_maps(
+    high: &Mesh,
+    low: &Mesh,
+    options: &BakeOptions,
+    progress: &ProgressBar,
+) -> Result<BakeOutput, BakeError> {
+    let start = Instant::now();
+    options.check()?;
+    let low_triangles = low_triangles(low)?;
+    let raster = UvRaster::new(&low_triangles, options.size);
+    if raster.triangles_without_uv_area() == low_triangles.len() {
+        return Err(BakeError::NoUvArea(low_triangles.len()));
+    }
+
+    progress.set_message("building BVH");
+    let phase = Instant::now();
+    let high_mesh = HighMesh::build(high)?;
+    let bvh_build_seconds = phase.elapsed().as_secs_f64();
+
+    let phase = Instant::now();
+    let diagonal = low.bounds().diagonal();
+    let (cage, max_distance, distances_measured) = match (options.cage, options.max_distance) {
+        (Some(cage), Some(max_distance)) => (cage, max_distance, false),
+        (cage, max_distance) => {
+            let measured = distances::measure(&low_triangles, &high_mesh, diagonal);
+            (cage.unwrap_or(measured.0), max_distance.unwrap_or(measured.1), true)
+        }
+    };
+    let distances_seconds = phase.elapsed().as_secs_f64();
+
+    progress.set_message("casting rays");
+    let tiles = raster.tiles_per_side() * raster.tiles_per_side();
+    progress.set_length(tiles as u64);
+    progress.set_position(0);
+    let phase = Instant::now();
+    let tracer = TileTracer {
+        raster: &raster,
+        low: &low_triangles,
+        high: &high_mesh,
+        sampler: TexelSampler::new(options.samples, options.seed),
+        samples: options.samples,
+        size: options.size,
+        space: options.space,
+        cage,
+        max_distance,
+        fallback_reach: high.bounds().diagonal().max(diagonal) * 2.0,
+    };
+    let results: Vec<TileResult> = (0..tiles)
+        .into_par_iter()
+        .map(|tile| {
+            let result = tracer.trace_tile(tile);
+            progress.inc(1);
+            result
+        })
+        .collect();
+    let rays_seconds = phase.elapsed().as_secs_f64();
+
+    let texel_count = (options.size as usize).pow(2);
+    let mut normals = vec![Vec3::Z; texel_count];
+    let mut heights = vec![0.0f32; texel_count];
+    let mut coverage = vec![TexelCoverage::Empty; texel_count];
+    let (mut rays, mut misses, mut unresolved) = (0u64, 0u64, 0u64);
+    let mut height_range = (f32::INFINITY, f32::NEG_INFINITY);
+    for result in &results {
+        rays += result.rays;
+        misses += result.misses;
+        unresolved += result.unresolved;
+        for texel in &result.texels {
+            let t = texel.index as usize;
+            normals[t] = texel.normal;
+            heights[t] = texel.height;
+            coverage[t] = TexelCoverage::Covered;
+            height_range = (height_range.0.min(texel.height), height_range.1.max(texel.height));
+        }
+    }
+    drop(results);
+    let texels_covered = coverage.iter().filter(|&&c| c == TexelCoverage::Covered).count() as u64;
+    if texels_covered == 0 {
+        height_range = (0.0, 0.0);
+    }
+    if height_range.1 <= height_range.0 {
+        // A flat high surface: widen symmetrically so that its height encodes mid-grey.
+        let pad = (diagonal * 1e-6).max(f32::MIN_POSITIVE);
+        height_range = (height_range.0 - pad, height_range.1 + pad);
+    }
+
+    progress.set_message("dilating");
+    let phase = Instant::now();
+    let padded = dilate::padding_sources(&mut coverage, options.size, options.padding);
+    for &(texel, source) in &padded {
+        normals[texel as usize] = normals[source as usize];
+        heights[texel as usize] = heights[source as usize];
+    }
+    // Outside the padding: the flat tangent normal, and zero height (clamped into the range).
+    let dilation_seconds = phase.elapsed().as_secs_f64();
+
+    progress.set_message("encoding");
+    let phase = Instant::now();
+    let normal_map =
+        options.maps.normal.then(|| encode::normal_map(&normals, options.size, options.bits, options.green));
+    let height_map = options.maps.height.then(|| encode::height_map(&heights, options.size, height_range));
+    let encode_seconds = phase.elapsed().as_secs_f64();
+    progress.finish_and_clear();
+
+    let samples = texels_covered * options.samples as u64;
+    let fraction = |n: u64| if samples == 0 { 0.0 } else { n as f64 / samples as f64 };
+    let report = BakeReport {
+        size: options.size,
+        samples_per_texel: options.samples,
+        space: options.space,
+        maps: options.maps,
+        bits: options.bits,
+        green: options.green,
+        padding_texels: options.padding,
+        high_triangles: high.triangle_count(),
+        low_triangles: low.triangle_count(),
+        low_triangles_without_uv_area: raster.triangles_without_uv_area(),
+        high_normals_computed: high_mesh.normals_computed,
+        texels_covered,
+        texels_padded: padded.len() as u64,
+        coverage_fraction: texels_covered as f64 / texel_count as f64,
+        samples,
+        rays,
+        misses,
+        miss_fraction: fraction(misses),
+        unresolved,
+        unresolved_fraction: fraction(unresolved),
+        cage_distance: cage,
+        cage_distance_rel: cage / diagonal,
+        max_distance,
+        max_distance_rel: max_distance / diagonal,
+        distances_measured,
+        height_min: height_range.0,
+        height_max: height_range.1,
+        bvh_build_seconds,
+        distances_seconds,
+        rays_seconds,
+        dilation_seconds,
+        encode_seconds,
+        total_seconds: start.elapsed().as_secs_f64(),
+        mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
+    };
+    Ok(BakeOutput { normal_map, height_map, height_range, coverage, report })
+}
+
+/// One covered texel's averaged result.
+struct TexelValue {
+    index: u32,
+    /// Unit normal in the map's space.
+    normal: Vec3,
+    /// Mean signed low-to-high distance.
+    height: f32,
+}
+
+#[derive(Default)]
+struct TileResult {
+    texels: Vec<TexelValue>,
+    rays: u64,
+    misses: u64,
+    unresolved: u64,
+}
+
+/// Everything a tile needs, shared read-only by all threads.
+struct TileTracer<'a> {
+    raster: &'a UvRaster,
+    low: &'a [LowTriangle],
+    high: &'a HighMesh,
+    sampler: TexelSampler,
+    samples: u32,
+    size: u32,
+    space: Space,
+    cage: f32,
+    max_distance: f32,
+    /// How far the fallback ray looks: past anything in either mesh.
+    fallback_reach: f32,
+}
+
+impl TileTracer<'_> {
+    /// Covers and traces the texels of tile `tile` in row-major order: neighbouring texels are
+    /// neighbouring surface points, so consecutive rays walk the same BVH nodes.
+    fn trace_tile(&self, tile: u32) -> TileResult {
+        let mut result = TileResult::default();
+        self.raster.for_each_covered_texel(tile, self.size, |i, j, texel_triangles| {
+            let index = j * self.size + i;
+            let corner = Vec2::new(i as f32, j as f32);
+            // One frame per texel, at its centre: the frame a renderer reconstructs there, so that a
+            // texel's tangent-space normal is exactly its object-space normal rotated.
+            let (triangle, barycentrics) = self.raster.locate(texel_triangles, corner + 0.5);
+            let frame = self.low[triangle as usize].point(barycentrics);
+            let (mut normal_sum, mut height_sum) = (Vec3::ZERO, 0.0f32);
+            for s in 0..self.samples {
+                let at = corner + self.sampler.offset(index as u64, s);
+                let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
+                let (normal, height) =
+                    self.sample(&self.low[triangle as usize].point(barycentrics), &mut result);
+                normal_sum += normal;
+                height_sum += height;
+            }
+            let normal = match self.space {
+                Space::Tangent => frame.to_tangent_space(normal_sum),
+                Space::Object => normal_sum,
+            };
+            result.texels.push(TexelValue {
+                index,
+                normal: normal.try_normalize().unwrap_or(Vec3::Z),
+                height: height_sum / self.samples as f32,
+            });
+        });
+        result
+    }
+
+    /// The object-space high normal and the signed height seen from one low surface point.
+    fn sample(&self, point: &SurfacePoint, counts: &mut TileResult) -> (Vec3, f32) {
+        counts.rays += 1;
+        let origin = point.position + point.normal * self.cage;
+        let seen = match self.high.trace(origin, -point.normal, self.cage + self.max_distance) {
+            Some(hit) => Some((hit.normal, self.cage - hit.t)),
+            None => {
+                counts.misses += 1;
+                counts.rays += 1;
+                self.high
+                    .trace(point.position, point.normal, self.fallback_reach)
+                    .map(|hit| (hit.normal, hit.t))
+            }
+        };
+        seen.unwrap_or_else(|| {
+            counts.unresolved += 1;
+            (point.normal, 0.0)
+        })
+    }
+}

@@ -1,0 +1,60 @@
+//! What a bake did and how long each phase took: the `--json` report of `lodbake bake`.
+
+use crate::{Bits, Green, MapSet, Space};
+
+/// Counts, distances and timings of one bake. Distances in object units, `_rel` relative to the low
+/// mesh's bounding-box diagonal.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BakeReport {
+    pub size: u32,
+    pub samples_per_texel: u32,
+    pub space: Space,
+    pub maps: MapSet,
+    pub bits: Bits,
+    pub green: Green,
+    pub padding_texels: u32,
+    pub high_triangles: usize,
+    pub low_triangles: usize,
+    /// Low triangles with zero UV area: nothing is baked for them.
+    pub low_triangles_without_uv_area: usize,
+    /// Whether the high mesh had no normals and angle-weighted ones were computed.
+    pub high_normals_computed: bool,
+    /// Texels overlapped by a UV triangle.
+    pub texels_covered: u64,
+    /// Empty texels filled from their nearest covered texel by dilation.
+    pub texels_padded: u64,
+    /// Fraction of the map covered by charts.
+    pub coverage_fraction: f64,
+    /// Samples traced: covered texels x samples per texel.
+    pub samples: u64,
+    /// Rays cast: one per sample, plus one per fallback.
+    pub rays: u64,
+    /// Samples whose primary ray (from the cage inwards to the max distance) saw no high surface, and
+    /// which fell back to a ray outwards beyond the cage.
+    pub misses: u64,
+    pub miss_fraction: f64,
+    /// Samples whose fallback ray missed too: they keep the low normal and zero height.
+    pub unresolved: u64,
+    pub unresolved_fraction: f64,
+    /// Where rays start, outside the low surface along its normal.
+    pub cage_distance: f32,
+    pub cage_distance_rel: f32,
+    /// How deep below the low surface rays look.
+    pub max_distance: f32,
+    pub max_distance_rel: f32,
+    /// Whether the distances were measured between the meshes (true) or given.
+    pub distances_measured: bool,
+    /// Range of the signed low-to-high distances over covered texels, mapped to [0, 1] in the height map.
+    pub height_min: f32,
+    pub height_max: f32,
+    pub bvh_build_seconds: f64,
+    /// Distance probes (0 when both distances were given).
+    pub distances_seconds: f64,
+    /// Rasterisation, interpolation and ray casting, all tiles.
+    pub rays_seconds: f64,
+    pub dilation_seconds: f64,
+    pub encode_seconds: f64,
+    pub total_seconds: f64,
+    /// Rays per second in the ray phase, in millions.
+    pub mrays_per_second: f64,
+}
