@@ -1,0 +1,217 @@
+//! Closest-point queries on a triangle surface through a linear BVH (Lauterbach et al. 2009): triangles
+//! sorted along the Morton curve of their centroids, grouped by [`LEAF_SIZE`], and boxes merged pairwise
+//! level by level up to one root.
+//!
+//! Why not obvhs' BVH, which the bake uses: its traversals are for rays, boxes and point containment, and
+//! its PLOC builder runs single-threaded here (obvhs' `parallel` feature needs a crate the workspace does
+//! not have). Measured with the 4M-triangle demo sphere and its LOD, on the shared 2-core machine: the
+//! obvhs build took 9.3 s wall with `fast_build` and 4.0 s with `fastest_build`, this one 3.2 s wall
+//! (0.9 s CPU) for both meshes under the same load, and the benchmark's peak memory fell from 1.18 GB to
+//! 0.53 GB. Results are identical, as they must be (see below).
+//!
+//! The traversal is best-first (a priority queue of boxes by distance, nearest first) and stops at the
+//! first box strictly farther than the best triangle so far; among equally close triangles the lowest
+//! index wins. The answer is therefore the exact closest point whatever the tree's shape, and the same
+//! on any number of threads.
+
+use crate::point_triangle::closest_point_barycentric;
+use lodbake_mesh::{Aabb, Mesh, Vec3};
+use rayon::prelude::*;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Triangles per leaf. Measured on the 4M-triangle demo sphere against its 500-triangle LOD (one thread,
+/// CPU seconds for 200 000 queries from the LOD): 2 -> 3.2 s, 4 -> 2.6 s, 8 -> 2.4 s, 16 -> 2.3 s; 8
+/// keeps most of the gain with leaf boxes still tight.
+const LEAF_SIZE: usize = 8;
+
+/// The point of a surface nearest to a query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ClosestPoint {
+    pub triangle: u32,
+    pub barycentric: Vec3,
+    pub distance_squared: f32,
+}
+
+/// A mesh's triangles of non-zero area in a BVH. Zero-area triangles are left out: their points all lie
+/// on edges of neighbouring triangles (or nowhere a surface exists), and the closest-point formula needs
+/// a non-zero area.
+pub(crate) struct SurfaceIndex {
+    /// Corners of the kept triangles in Morton order, so that a leaf reads one contiguous block.
+    corners: Vec<[Vec3; 3]>,
+    /// Mesh triangle index of each entry of `corners`.
+    triangles: Vec<u32>,
+    /// `levels[0]` holds the leaf boxes (`LEAF_SIZE` consecutive triangles each); box `i` of level
+    /// `k + 1` bounds boxes `2i` and `2i + 1` of level `k`. The last level is the root alone.
+    levels: Vec<Vec<Aabb>>,
+}
+
+impl SurfaceIndex {
+    /// `None` if no triangle has a non-zero area.
+    pub fn new(mesh: &Mesh) -> Option<SurfaceIndex> {
+        let mut keyed: Vec<(u64, u32)> = (0..mesh.triangle_count() as u32)
+            .into_par_iter()
+            .filter(|&t| {
+                let [a, b, c] = mesh.triangle_positions(t as usize);
+                (b - a).cross(c - a) != Vec3::ZERO
+            })
+            .map(|t| (0, t))
+            .collect();
+        if keyed.is_empty() {
+            return None;
+        }
+        let centroid = |t: u32| {
+            let [a, b, c] = mesh.triangle_positions(t as usize);
+            (a + b + c) / 3.0
+        };
+        let bounds = keyed.iter().fold(Aabb::EMPTY, |b, &(_, t)| union(b, Aabb::from_points(&[centroid(t)])));
+        keyed.par_iter_mut().for_each(|(code, t)| *code = morton_code(centroid(*t), &bounds));
+        // (code, triangle) pairs are all distinct, so the order is unique.
+        keyed.par_sort_unstable();
+
+        let triangles: Vec<u32> = keyed.iter().map(|&(_, t)| t).collect();
+        drop(keyed);
+        let corners: Vec<[Vec3; 3]> =
+            triangles.par_iter().map(|&t| mesh.triangle_positions(t as usize)).collect();
+        let leaves: Vec<Aabb> =
+            corners.par_chunks(LEAF_SIZE).map(|leaf| Aabb::from_points(leaf.as_flattened())).collect();
+        let mut levels = vec![leaves];
+        while let Some(below) = levels.last().filter(|level| level.len() > 1) {
+            let above =
+                below.par_chunks(2).map(|pair| pair.iter().fold(Aabb::EMPTY, |b, &c| union(b, c))).collect();
+            levels.push(above);
+        }
+        Some(SurfaceIndex { corners, triangles, levels })
+    }
+
+    /// The closest point of the surface to `p`. `queue` is scratch space, reused across queries.
+    pub fn closest(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
+        let mut best =
+            ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: f32::INFINITY };
+        let root_level = self.levels.len() - 1;
+        queue.clear();
+        queue.push(Reverse(QueueEntry::new(
+            box_distance_squared(&self.levels[root_level][0], p),
+            root_level,
+            0,
+        )));
+        // Nearest box first: once the nearest remaining box is farther than the best triangle, every
+        // other one is too.
+        while let Some(Reverse(entry)) = queue.pop() {
+            if entry.distance_squared() > best.distance_squared {
+                break;
+            }
+            let (level, node) = (entry.level as usize, entry.node as usize);
+            if level == 0 {
+                let first = node * LEAF_SIZE;
+                let last = (first + LEAF_SIZE).min(self.corners.len());
+                for (&[a, b, c], &triangle) in
+                    self.corners[first..last].iter().zip(&self.triangles[first..last])
+                {
+                    let barycentric = closest_point_barycentric(p, a, b, c);
+                    let on_surface = a * barycentric.x + b * barycentric.y + c * barycentric.z;
+                    let distance_squared = on_surface.distance_squared(p);
+                    if distance_squared < best.distance_squared
+                        || (distance_squared == best.distance_squared && triangle < best.triangle)
+                    {
+                        best = ClosestPoint { triangle, barycentric, distance_squared };
+                    }
+                }
+                continue;
+            }
+            let children = &self.levels[level - 1];
+            for (child, bounds) in children.iter().enumerate().skip(2 * node).take(2) {
+                let distance_squared = box_distance_squared(bounds, p);
+                if distance_squared <= best.distance_squared {
+                    queue.push(Reverse(QueueEntry::new(distance_squared, level - 1, child)));
+                }
+            }
+        }
+        best
+    }
+}
+
+/// A box waiting in the best-first queue, ordered by its distance to the query.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct QueueEntry {
+    /// Bits of the non-negative squared distance: for non-negative floats, integer order is numeric
+    /// order, and an integer key makes the ordering total.
+    distance_bits: u32,
+    level: u32,
+    node: u32,
+}
+
+impl QueueEntry {
+    fn new(distance_squared: f32, level: usize, node: usize) -> QueueEntry {
+        QueueEntry { distance_bits: distance_squared.to_bits(), level: level as u32, node: node as u32 }
+    }
+
+    fn distance_squared(&self) -> f32 {
+        f32::from_bits(self.distance_bits)
+    }
+}
+
+fn union(a: Aabb, b: Aabb) -> Aabb {
+    Aabb { min: a.min.min(b.min), max: a.max.max(b.max) }
+}
+
+fn box_distance_squared(aabb: &Aabb, p: Vec3) -> f32 {
+    (aabb.min - p).max(p - aabb.max).max(Vec3::ZERO).length_squared()
+}
+
+/// 63-bit Morton code of `p` quantised to 2^21 steps per axis of `bounds`.
+fn morton_code(p: Vec3, bounds: &Aabb) -> u64 {
+    const STEPS: f32 = (1u32 << 21) as f32;
+    let extent = (bounds.max - bounds.min).max(Vec3::splat(f32::MIN_POSITIVE));
+    let cell = ((p - bounds.min) / extent * STEPS).clamp(Vec3::ZERO, Vec3::splat(STEPS - 1.0));
+    spread_bits(cell.x as u64) | (spread_bits(cell.y as u64) << 1) | (spread_bits(cell.z as u64) << 2)
+}
+
+/// Inserts two zero bits after each of the low 21 bits of `x`.
+fn spread_bits(mut x: u64) -> u64 {
+    x &= 0x1f_ffff;
+    x = (x | (x << 32)) & 0x001f_0000_0000_ffff;
+    x = (x | (x << 16)) & 0x001f_0000_ff00_00ff;
+    x = (x | (x << 8)) & 0x100f_00f0_0f00_f00f;
+    x = (x | (x << 4)) & 0x10c3_0c30_c30c_30c3;
+    x = (x | (x << 2)) & 0x1249_2492_4924_9249;
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morton_bits_interleave_x_y_z() {
+        assert_eq!(spread_bits(0b1011), 0b1_000_001_001);
+        assert_eq!(spread_bits(0x1f_ffff), 0x1249_2492_4924_9249);
+        let bounds = Aabb { min: Vec3::ZERO, max: Vec3::ONE };
+        assert_eq!(morton_code(Vec3::ZERO, &bounds), 0);
+        assert_eq!(morton_code(Vec3::ONE, &bounds), (1u64 << 63) - 1);
+    }
+
+    #[test]
+    fn tree_search_equals_brute_force() {
+        // A strip of 37 triangles (not a power of two: the last leaf and the odd boxes are partial).
+        let positions: Vec<Vec3> =
+            (0..39).map(|i| Vec3::new(i as f32 * 0.3, (i % 2) as f32, (i as f32 * 0.7).sin())).collect();
+        let indices: Vec<u32> = (0..37).flat_map(|i| [i, i + 1, i + 2]).collect();
+        let mesh = Mesh::new(positions, indices);
+        let index = SurfaceIndex::new(&mesh).unwrap();
+        let mut queue = BinaryHeap::new();
+        for q in 0..200 {
+            let p =
+                Vec3::new(q as f32 * 0.06 - 0.5, (q as f32 * 1.3).cos() * 2.0, (q % 7) as f32 * 0.4 - 1.2);
+            let found = index.closest(p, &mut queue);
+            let brute = (0..37)
+                .map(|t| {
+                    let [a, b, c] = mesh.triangle_positions(t);
+                    let w = closest_point_barycentric(p, a, b, c);
+                    (a * w.x + b * w.y + c * w.z).distance_squared(p)
+                })
+                .fold(f32::INFINITY, f32::min);
+            assert_eq!(found.distance_squared, brute, "query {q}");
+        }
+    }
+}

@@ -1,0 +1,17 @@
+/// Why two images or two meshes could not be compared. Displays as one line.
+#[derive(Debug, PartialEq, thiserror::Error)]
+pub enum MetricsError {
+    /// The two renders are not of the same view: every metric compares pixel with pixel.
+    #[error("image sizes differ: {reference_width}x{reference_height} vs {test_width}x{test_height}")]
+    SizeMismatch { reference_width: u32, reference_height: u32, test_width: u32, test_height: u32 },
+    /// Neither image has a pixel with alpha > 0, so there is nothing to compare.
+    #[error("no foreground pixel (alpha > 0) in either image")]
+    NoForeground,
+    /// A mesh that cannot be measured: broken indices or normals, or no triangle of non-zero area (no
+    /// surface to sample or to measure against). `which` is "reference" or "test".
+    #[error("{which} mesh: {problem}")]
+    InvalidMesh { which: &'static str, problem: lodbake_mesh::MeshError },
+    /// The sample count must be at least 1.
+    #[error("samples per side must be at least 1")]
+    NoSamples,
+}
