@@ -1,1 +1,200 @@
-//! End-to-end tests: pipeline (filled in with its stage).
+//! End-to-end tests of `lodbake run`: a small recipe (a 50k-triangle bumpy sphere to 500 triangles with
+//! a 256^2 map) writes every output, each parses, the normal map brings the detail back (FLIP at most
+//! half, SSIM higher), two runs with 1 and 2 threads write the same bytes, and bad recipes exit 2 with
+//! the line of the problem.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SMALL_RECIPE: &str = r#"
+[input]
+generator = "bumpy-sphere"
+triangles = 50000
+
+[bake]
+samples = 4
+
+[render]
+size = 192
+azimuths_deg = [0, 120, 240]
+
+[[level]]
+triangles = 500
+map_size = 256
+
+[output]
+dir = "out"
+glb = "low.glb"
+"#;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lodbake-pipeline-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `lodbake run` on `recipe` (written into `dir`) with `threads` rayon threads.
+fn run_recipe(dir: &Path, recipe: &str, threads: &str) -> std::process::Output {
+    let path = dir.join("recipe.toml");
+    std::fs::write(&path, recipe).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_lodbake"))
+        .args(["--quiet", "run"])
+        .arg(&path)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .unwrap()
+}
+
+/// Every file of `dir` by name, with its bytes.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn a_small_recipe_writes_every_output_the_map_halves_flip_and_runs_are_byte_identical() {
+    let first = scratch("first");
+    let result = run_recipe(&first, SMALL_RECIPE, "2");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "lodbake run failed: {stderr}");
+    let out = first.join("out");
+
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["recipe"], "recipe");
+    assert!(report.get("timings").is_none(), "timings are off by default");
+    let input_triangles = report["input"]["triangles"].as_u64().unwrap();
+    assert!((49_000..=51_000).contains(&input_triangles), "{input_triangles}");
+    let level = &report["levels"][0];
+    let triangles = level["triangles"].as_u64().unwrap();
+    assert!((450..=500).contains(&triangles), "{triangles} triangles for a target of 500");
+    for key in ["simplify", "atlas", "tangents", "bake", "geometric_error", "views", "summary"] {
+        assert!(!level[key].is_null(), "levels[0].{key} missing");
+    }
+    assert_eq!(level["views"].as_array().unwrap().len(), 3);
+
+    // The normal map must bring the detail back.
+    let s = &level["summary"];
+    let (flip_plain, flip_mapped) =
+        (s["flip_mean_without_map"].as_f64().unwrap(), s["flip_mean_with_map"].as_f64().unwrap());
+    let (ssim_plain, ssim_mapped) =
+        (s["ssim_without_map"].as_f64().unwrap(), s["ssim_with_map"].as_f64().unwrap());
+    assert!(flip_mapped <= 0.5 * flip_plain, "FLIP with map {flip_mapped} vs without {flip_plain}");
+    assert!(ssim_mapped > ssim_plain, "SSIM with map {ssim_mapped} vs without {ssim_plain}");
+    let hausdorff = s["hausdorff_rel"].as_f64().unwrap();
+    assert!(hausdorff > 0.0 && hausdorff < 0.05, "Hausdorff {hausdorff} of the diagonal");
+
+    // Every file the report names exists and decodes; the GLB holds the level with its normal map.
+    let mut pngs: Vec<String> = report["original_renders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    pngs.push(report["figure"].as_str().unwrap().to_string());
+    pngs.push(level["normal_map"].as_str().unwrap().to_string());
+    pngs.push(level["height_map"].as_str().unwrap().to_string());
+    for view in level["views"].as_array().unwrap() {
+        for side in ["without_map", "with_map"] {
+            for key in ["render", "flip_heat_map"] {
+                pngs.push(view[side][key].as_str().unwrap().to_string());
+            }
+        }
+    }
+    for name in &pngs {
+        let image = image::open(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(image.width() >= 16 && image.height() >= 16, "{name}");
+    }
+    let normal = image::open(out.join(level["normal_map"].as_str().unwrap())).unwrap();
+    assert_eq!((normal.width(), normal.height()), (256, 256));
+    let asset = lodbake_io::load_asset(&out.join("low.glb")).unwrap();
+    assert_eq!(asset.mesh.triangle_count() as u64, triangles);
+    assert!(asset.mesh.tangents.is_some() && asset.mesh.uvs.is_some());
+    assert_eq!(
+        asset.normal_map.unwrap().to_rgb8(),
+        normal.to_rgb8(),
+        "the GLB embeds the normal map written"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(html.matches("data:image/png;base64,").count(), pngs.len(), "report.html inlines every image");
+
+    // Same recipe, one thread instead of two: the same files, byte for byte.
+    let second = scratch("second");
+    let result = run_recipe(&second, SMALL_RECIPE, "1");
+    assert!(result.status.success(), "{}", String::from_utf8_lossy(&result.stderr));
+    let (a, b) = (files(&out), files(&second.join("out")));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (name, bytes) in &a {
+        assert!(bytes == &b[name], "{name} differs between RAYON_NUM_THREADS=2 and 1");
+    }
+    assert!(!a.keys().any(|n| n.contains(".tmp")), "no temporary file left: {:?}", a.keys());
+    std::fs::remove_dir_all(&first).unwrap();
+    std::fs::remove_dir_all(&second).unwrap();
+}
+
+#[test]
+fn a_recipe_with_an_unknown_key_exits_2_naming_its_line_and_writes_nothing() {
+    let dir = scratch("unknown-key");
+    let recipe = SMALL_RECIPE.replace("samples = 4", "samples = 4\nsmooth = true");
+    let result = run_recipe(&dir, &recipe, "2");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("recipe.toml:8:1: unknown field `smooth`"), "{stderr}");
+    assert!(!dir.join("out").exists(), "nothing is written for a bad recipe");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_missing_input_file_exits_2_naming_the_file() {
+    let dir = scratch("missing-input");
+    let recipe =
+        SMALL_RECIPE.replace("generator = \"bumpy-sphere\"\ntriangles = 50000", "file = \"nowhere.obj\"");
+    let result = run_recipe(&dir, &recipe, "2");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("nowhere.obj"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_killed_during_the_bake_leaves_only_complete_files_under_final_names() {
+    let dir = scratch("killed");
+    // A bake long enough to be caught in the act: 2048^2 texels x 16 samples.
+    let recipe =
+        SMALL_RECIPE.replace("samples = 4", "samples = 16").replace("map_size = 256", "map_size = 2048");
+    let path = dir.join("recipe.toml");
+    std::fs::write(&path, recipe).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lodbake"))
+        .args(["--quiet", "run"])
+        .arg(&path)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The original renders are written just before the simplify, atlas and tangents that precede the bake.
+    let last_original = dir.join("out/original_view2.png");
+    let waited = std::time::Instant::now();
+    while !last_original.exists() && waited.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let out = dir.join("out");
+    for name in ["low.glb", "lod0_normal.png", "report.json", "report.html"] {
+        assert!(!out.join(name).exists(), "{name} exists after a kill during the bake");
+    }
+    for (name, bytes) in files(&out) {
+        if !name.starts_with('.') {
+            image::load_from_memory(&bytes)
+                .unwrap_or_else(|e| panic!("{name} under its final name is broken: {e}"));
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,462 @@
+//! Recipes: the TOML a build system hands to `lodbake run`. Parsed strictly (an unknown key is an error
+//! naming its line), then checked and turned into a [`Plan`] whose paths are resolved against the recipe's
+//! folder, so that a recipe means the same thing whatever the working directory.
+//!
+//! ```toml
+//! [input]                      # exactly one of `file` or `generator`
+//! generator = "bumpy-sphere"   # "bumpy-sphere" or "relief-plane"
+//! triangles = 4000000          # generator only
+//! # file = "meshes/statue.obj" # glTF/GLB, OBJ or PLY, relative to this recipe
+//!
+//! [bake]
+//! samples = 4                  # rays per texel (supersampling), default 4
+//! height_map = true            # also bake the 16-bit height map, default true
+//!
+//! [render]
+//! size = 512                   # square renders, pixels, default 512
+//! azimuths_deg = [0, 90, 180, 270]
+//! elevation_deg = 20
+//!
+//! [[level]]                    # one LOD per entry, finest first
+//! triangles = 500
+//! map_size = 2048              # normal/height map width = height, texels
+//!
+//! [output]
+//! dir = "out/demo"             # relative to this recipe
+//! glb = "low.glb"              # every level as one mesh of this file
+//! html = true                  # report.html, default true
+//! timings = true               # wall time and peak memory in report.json, default false
+//! ```
+
+use serde::Deserialize;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// Largest map edge a recipe may ask for: 16384^2 RGBA8 is already 1 GiB.
+pub const MAX_MAP_SIZE: u32 = 16384;
+/// Largest render edge.
+pub const MAX_RENDER_SIZE: u32 = 8192;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RecipeFile {
+    input: Spanned<InputSection>,
+    #[serde(default)]
+    bake: BakeSection,
+    #[serde(default)]
+    render: RenderSection,
+    #[serde(rename = "level")]
+    levels: Spanned<Vec<LevelSection>>,
+    output: OutputSection,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InputSection {
+    file: Option<Spanned<PathBuf>>,
+    generator: Option<Spanned<String>>,
+    triangles: Option<Spanned<usize>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BakeSection {
+    #[serde(default = "default_samples")]
+    samples: Spanned<u32>,
+    #[serde(default = "default_true")]
+    height_map: bool,
+}
+
+impl Default for BakeSection {
+    fn default() -> BakeSection {
+        BakeSection { samples: default_samples(), height_map: true }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RenderSection {
+    #[serde(default = "default_render_size")]
+    size: Spanned<u32>,
+    #[serde(default = "default_azimuths")]
+    azimuths_deg: Spanned<Vec<f32>>,
+    #[serde(default = "default_elevation")]
+    elevation_deg: Spanned<f32>,
+}
+
+impl Default for RenderSection {
+    fn default() -> RenderSection {
+        RenderSection {
+            size: default_render_size(),
+            azimuths_deg: default_azimuths(),
+            elevation_deg: default_elevation(),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LevelSection {
+    triangles: Spanned<usize>,
+    map_size: Spanned<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutputSection {
+    dir: PathBuf,
+    #[serde(default = "default_glb")]
+    glb: Spanned<String>,
+    #[serde(default = "default_true")]
+    html: bool,
+    #[serde(default)]
+    timings: bool,
+}
+
+fn default_samples() -> Spanned<u32> {
+    Spanned::new(0..0, 4)
+}
+fn default_true() -> bool {
+    true
+}
+fn default_render_size() -> Spanned<u32> {
+    Spanned::new(0..0, 512)
+}
+fn default_azimuths() -> Spanned<Vec<f32>> {
+    Spanned::new(0..0, vec![0.0, 90.0, 180.0, 270.0])
+}
+fn default_elevation() -> Spanned<f32> {
+    Spanned::new(0..0, 20.0)
+}
+fn default_glb() -> Spanned<String> {
+    Spanned::new(0..0, "low.glb".to_string())
+}
+
+/// Where the high-poly mesh comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InputSource {
+    /// A mesh file (glTF/GLB, OBJ, PLY). `shown` is the path as the recipe wrote it, for reports: the
+    /// resolved path depends on where the recipe lies, and reports must not.
+    File { path: PathBuf, shown: String },
+    /// A procedural mesh of about `triangles` triangles.
+    Generator { kind: Generator, triangles: usize },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Generator {
+    BumpySphere,
+    ReliefPlane,
+}
+
+impl Generator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Generator::BumpySphere => "bumpy-sphere",
+            Generator::ReliefPlane => "relief-plane",
+        }
+    }
+}
+
+/// One LOD to build: simplify to `target_triangles`, bake a `map_size`^2 normal map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LevelPlan {
+    pub target_triangles: usize,
+    pub map_size: u32,
+}
+
+/// Bake options shared by every level.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakePlan {
+    /// Rays per texel (1 = one ray through the texel centre).
+    pub samples: u32,
+    /// Also bake and write the height map.
+    pub height_map: bool,
+}
+
+/// The views every mesh is rendered from; the camera frames the ORIGINAL mesh's bounding box, so that
+/// the renders of every level line up pixel for pixel with those of the original.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderPlan {
+    /// Width = height of each render, pixels.
+    pub size: u32,
+    /// One view per azimuth, degrees around +Y, 0 = looking from +Z.
+    pub azimuths_deg: Vec<f32>,
+    /// Camera elevation above the XZ plane, degrees.
+    pub elevation_deg: f32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputPlan {
+    /// Folder every output goes to (created if missing).
+    pub dir: PathBuf,
+    /// File name of the GLB holding every level.
+    pub glb: String,
+    /// Write report.html.
+    pub html: bool,
+    /// Record wall time and peak memory per stage in report.json and report.html. Off by default: they
+    /// differ from run to run, and everything else a recipe writes is byte-identical across runs.
+    pub timings: bool,
+}
+
+/// A checked recipe with resolved paths: what the orchestrator runs. `lodbake demo` builds one directly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// Shown in reports: the recipe's file stem, or "demo".
+    pub name: String,
+    pub input: InputSource,
+    pub levels: Vec<LevelPlan>,
+    pub bake: BakePlan,
+    pub render: RenderPlan,
+    pub output: OutputPlan,
+}
+
+/// Reads and checks the recipe at `path`. Errors are one line: `PATH:LINE:COLUMN: problem`.
+pub fn load(path: &Path) -> Result<Plan, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let base = path.parent().unwrap_or(Path::new(""));
+    parse(&text, &name, base).map_err(|e| e.located(path, &text))
+}
+
+/// A recipe problem and the bytes of the recipe it is about (None: the whole file).
+#[derive(Debug)]
+pub struct RecipeError {
+    pub span: Option<Range<usize>>,
+    pub message: String,
+}
+
+impl RecipeError {
+    fn at(span: Range<usize>, message: impl Into<String>) -> RecipeError {
+        // Defaulted values carry the empty span 0..0: they have no place in the file.
+        let span = if span.is_empty() { None } else { Some(span) };
+        RecipeError { span, message: message.into() }
+    }
+
+    /// `PATH:LINE:COLUMN: message`, 1-based like compilers print them.
+    pub fn located(&self, path: &Path, text: &str) -> String {
+        match &self.span {
+            Some(span) => {
+                let (line, column) = line_and_column(text, span.start);
+                format!("{}:{line}:{column}: {}", path.display(), self.message)
+            }
+            None => format!("{}: {}", path.display(), self.message),
+        }
+    }
+}
+
+/// 1-based line and column (in characters) of byte `offset` of `text`.
+fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Parses and checks recipe `text`; relative paths are taken from `base` (the recipe's folder).
+pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
+    let file: RecipeFile = toml::from_str(text).map_err(|e| RecipeError {
+        span: e.span(),
+        // toml's message is a single line; its Display adds a multi-line snippet we do not want.
+        message: e.message().trim().to_string(),
+    })?;
+
+    let input_span = file.input.span();
+    let input = file.input.into_inner();
+    let input = match (input.file, input.generator) {
+        (Some(file), None) => {
+            if let Some(t) = input.triangles {
+                return Err(RecipeError::at(
+                    t.span(),
+                    "`triangles` is for a generator, not for an input file",
+                ));
+            }
+            let shown = file.get_ref().display().to_string();
+            InputSource::File { path: base.join(file.into_inner()), shown }
+        }
+        (None, Some(generator)) => {
+            let kind = match generator.get_ref().as_str() {
+                "bumpy-sphere" => Generator::BumpySphere,
+                "relief-plane" => Generator::ReliefPlane,
+                other => {
+                    return Err(RecipeError::at(
+                        generator.span(),
+                        format!("unknown generator `{other}`, expected `bumpy-sphere` or `relief-plane`"),
+                    ));
+                }
+            };
+            let triangles = input.triangles.ok_or_else(|| {
+                RecipeError::at(input_span.clone(), "a generator needs `triangles` (how many to generate)")
+            })?;
+            check_range(&triangles, 2, 100_000_000, "triangles")?;
+            InputSource::Generator { kind, triangles: triangles.into_inner() }
+        }
+        _ => return Err(RecipeError::at(input_span, "[input] needs exactly one of `file` or `generator`")),
+    };
+
+    if file.levels.get_ref().is_empty() {
+        return Err(RecipeError::at(file.levels.span(), "a recipe needs at least one [[level]]"));
+    }
+    let mut levels = Vec::new();
+    for level in file.levels.into_inner() {
+        check_range(&level.triangles, 2, 100_000_000, "triangles")?;
+        check_range(&level.map_size, 16, MAX_MAP_SIZE, "map_size")?;
+        levels.push(LevelPlan {
+            target_triangles: level.triangles.into_inner(),
+            map_size: level.map_size.into_inner(),
+        });
+    }
+
+    check_range(&file.bake.samples, 1, 64, "samples")?;
+    check_range(&file.render.size, 16, MAX_RENDER_SIZE, "size")?;
+    let azimuths = &file.render.azimuths_deg;
+    if azimuths.get_ref().is_empty() || azimuths.get_ref().iter().any(|a| !a.is_finite()) {
+        return Err(RecipeError::at(azimuths.span(), "`azimuths_deg` needs at least one finite angle"));
+    }
+    let elevation = *file.render.elevation_deg.get_ref();
+    if !(-89.0..=89.0).contains(&elevation) {
+        return Err(RecipeError::at(
+            file.render.elevation_deg.span(),
+            format!("`elevation_deg` = {elevation} is outside [-89, 89]"),
+        ));
+    }
+
+    let glb = file.output.glb;
+    let glb_name = glb.get_ref();
+    if glb_name.contains(['/', '\\']) || !glb_name.to_ascii_lowercase().ends_with(".glb") {
+        return Err(RecipeError::at(
+            glb.span(),
+            format!("`glb` = \"{glb_name}\" must be a file name ending in .glb"),
+        ));
+    }
+
+    Ok(Plan {
+        name: name.to_string(),
+        input,
+        levels,
+        bake: BakePlan { samples: file.bake.samples.into_inner(), height_map: file.bake.height_map },
+        render: RenderPlan {
+            size: file.render.size.into_inner(),
+            azimuths_deg: file.render.azimuths_deg.into_inner(),
+            elevation_deg: elevation,
+        },
+        output: OutputPlan {
+            dir: base.join(file.output.dir),
+            glb: glb.into_inner(),
+            html: file.output.html,
+            timings: file.output.timings,
+        },
+    })
+}
+
+fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
+    value: &Spanned<T>,
+    min: T,
+    max: T,
+    key: &str,
+) -> Result<(), RecipeError> {
+    let v = *value.get_ref();
+    if v < min || v > max {
+        return Err(RecipeError::at(value.span(), format!("`{key}` = {v} is outside [{min}, {max}]")));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CHAIN: &str = r#"
+[input]
+file = "meshes/statue.obj"
+
+[render]
+size = 256
+
+[[level]]
+triangles = 5000
+map_size = 1024
+
+[[level]]
+triangles = 500
+map_size = 256
+
+[output]
+dir = "out/chain"
+"#;
+
+    fn error_of(text: &str) -> String {
+        parse(text, "t", Path::new("recipes")).unwrap_err().located(Path::new("t.toml"), text)
+    }
+
+    #[test]
+    fn a_chain_parses_with_paths_relative_to_the_recipe_and_defaults_filled() {
+        let plan = parse(CHAIN, "chain", Path::new("/r/recipes")).unwrap();
+        assert_eq!(
+            plan.input,
+            InputSource::File {
+                path: PathBuf::from("/r/recipes/meshes/statue.obj"),
+                shown: "meshes/statue.obj".into()
+            }
+        );
+        assert_eq!(
+            plan.levels,
+            vec![
+                LevelPlan { target_triangles: 5000, map_size: 1024 },
+                LevelPlan { target_triangles: 500, map_size: 256 }
+            ]
+        );
+        assert_eq!(plan.bake, BakePlan { samples: 4, height_map: true });
+        assert_eq!(plan.render.size, 256);
+        assert_eq!(plan.render.azimuths_deg, vec![0.0, 90.0, 180.0, 270.0]);
+        assert_eq!(plan.output.dir, PathBuf::from("/r/recipes/out/chain"));
+        assert_eq!(plan.output.glb, "low.glb");
+        assert!(plan.output.html && !plan.output.timings);
+    }
+
+    #[test]
+    fn an_unknown_key_names_its_line_and_column() {
+        let text = CHAIN.replace("map_size = 256", "map_size = 256\nsmoothing = 3");
+        let message = error_of(&text);
+        assert!(message.starts_with("t.toml:15:1: "), "{message}");
+        assert!(message.contains("unknown field `smoothing`"), "{message}");
+        assert!(!message.contains('\n'), "one line: {message}");
+        let text = CHAIN.replace("[render]", "[rendr]");
+        assert!(error_of(&text).starts_with("t.toml:5:"), "{}", error_of(&text));
+    }
+
+    #[test]
+    fn out_of_range_values_and_bad_inputs_name_their_line() {
+        let message = error_of(&CHAIN.replace("map_size = 1024", "map_size = 100000"));
+        assert_eq!(message, "t.toml:10:12: `map_size` = 100000 is outside [16, 16384]");
+        let message = error_of(&CHAIN.replace("file = \"meshes/statue.obj\"", "generator = \"torus\""));
+        assert!(message.starts_with("t.toml:3:13: unknown generator `torus`"), "{message}");
+        let message =
+            error_of(&CHAIN.replace("file = \"meshes/statue.obj\"", "generator = \"bumpy-sphere\""));
+        assert!(message.contains("needs `triangles`"), "{message}");
+        let message = error_of(&CHAIN.replace("file = \"meshes/statue.obj\"", ""));
+        assert!(message.contains("exactly one of `file` or `generator`"), "{message}");
+        let message = error_of(&CHAIN.replace("dir = \"out/chain\"", "dir = \"o\"\nglb = \"a/b.glb\""));
+        assert!(message.starts_with("t.toml:18:7: `glb`"), "{message}");
+        let message = error_of(&CHAIN.replace("[render]\nsize = 256", "[render]\nsize = \"big\""));
+        assert!(message.starts_with("t.toml:6:8: "), "{message}");
+    }
+
+    #[test]
+    fn a_generator_input_needs_no_file() {
+        let text =
+            CHAIN.replace("file = \"meshes/statue.obj\"", "generator = \"relief-plane\"\ntriangles = 20000");
+        let plan = parse(&text, "t", Path::new("")).unwrap();
+        assert_eq!(plan.input, InputSource::Generator { kind: Generator::ReliefPlane, triangles: 20000 });
+    }
+
+    #[test]
+    fn the_shipped_recipes_parse() {
+        let recipes = Path::new(env!("CARGO_MANIFEST_DIR")).join("recipes");
+        for name in ["reproduce-4m-vs-500.toml", "lod-chain.toml"] {
+            let plan = load(&recipes.join(name)).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!plan.levels.is_empty(), "{name}");
+        }
+    }
+}
