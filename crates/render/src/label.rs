@@ -7,6 +7,32 @@ use image::{Rgba, RgbaImage};
 /// Height of the caption strip above each panel, pixels, for a glyph scale of 1; it grows with the scale.
 pub const PANEL_LABEL_HEIGHT: u32 = 12;
 
+/// The seed material's figure: original / simplified / simplified + normal map, each panel captioned
+/// with its triangle count (thousands grouped: "original: 3,995,148 triangles").
+pub fn seed_figure(
+    original: (RgbaImage, usize),
+    simplified: RgbaImage,
+    mapped: RgbaImage,
+    simplified_triangles: usize,
+) -> RgbaImage {
+    let count = |n: usize| {
+        let digits = n.to_string();
+        let mut grouped = String::new();
+        for (k, d) in digits.chars().enumerate() {
+            if k > 0 && (digits.len() - k).is_multiple_of(3) {
+                grouped.push(',');
+            }
+            grouped.push(d);
+        }
+        format!("{grouped} triangles")
+    };
+    label_panels(&[
+        (original.0, format!("original: {}", count(original.1))),
+        (simplified, format!("simplified: {}", count(simplified_triangles))),
+        (mapped, format!("simplified + normal map: {}", count(simplified_triangles))),
+    ])
+}
+
 /// Puts `panels` (image, caption) left to right on an opaque white canvas, all top-aligned, each under its
 /// caption in black. The glyph scale is the largest whole factor (up to 4) that lets the longest caption
 /// fit its panel's width. Transparent background pixels of the panels become white.

@@ -4,7 +4,7 @@
 
 use super::render::{ViewArgs, framing_bounds, render_error, render_options, upload, write_png};
 use crate::cli::{CliError, Output};
-use lodbake_render::{NormalMapSpace, RenderOptions, Renderer, Shading, View, label_panels};
+use lodbake_render::{NormalMapSpace, RenderOptions, Renderer, Shading, View, seed_figure};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -61,11 +61,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let (low_image, mapped_image) = (render_low(&phong)?, render_low(&mapped)?);
 
     let low_triangles = low_mesh.triangle_count;
-    let figure = label_panels(&[
-        (original_image, format!("original: {} triangles", group_thousands(original_triangles))),
-        (low_image, format!("simplified: {} triangles", group_thousands(low_triangles))),
-        (mapped_image, format!("simplified + normal map: {} triangles", group_thousands(low_triangles))),
-    ]);
+    let figure = seed_figure((original_image, original_triangles), low_image, mapped_image, low_triangles);
     write_png(&args.output, &figure)?;
     let report = Report {
         output: args.output.clone(),
@@ -77,17 +73,4 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         seconds: start.elapsed().as_secs_f64(),
     };
     out.report(&report, || format!("wrote {} ({}x{})", report.output.display(), report.width, report.height))
-}
-
-/// 4000000 -> "4,000,000".
-fn group_thousands(n: usize) -> String {
-    let digits = n.to_string();
-    let mut out = String::new();
-    for (k, d) in digits.chars().enumerate() {
-        if k > 0 && (digits.len() - k).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(d);
-    }
-    out
 }

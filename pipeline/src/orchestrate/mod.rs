@@ -110,7 +110,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 let without_map = score(dir, &original_renders[k], &plain, &format!("lod{i}_plain_view{k}"))?;
                 let with_map = score(dir, &original_renders[k], &mapped, &format!("lod{i}_mapped_view{k}"))?;
                 if i + 1 == built.len() && k == 0 {
-                    figure_panels = Some((plain, mapped));
+                    figure_panels = Some((plain, mapped, low.mesh.triangle_count()));
                 }
                 reports.push(ViewReport { azimuth_deg: plan.render.azimuths_deg[k], without_map, with_map });
             }
@@ -141,10 +141,11 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
 
     // The seed's figure, from the first view of the last (coarsest) level.
     let figure = match &figure_panels {
-        Some((plain, mapped)) => {
+        Some((plain, mapped, low_triangles)) => {
             let name = "figure.png".to_string();
+            let original = (&original_renders[0], high.triangle_count());
             steps.run("figure", |_| {
-                stages::write_png(&dir.join(&name), &stages::figure(&original_renders[0], plain, mapped))
+                stages::write_png(&dir.join(&name), &stages::figure(original, plain, mapped, *low_triangles))
             })?;
             Some(name)
         }

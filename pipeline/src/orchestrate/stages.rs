@@ -292,15 +292,17 @@ pub fn geometric_error(high: &Mesh, low: &Mesh) -> Result<Distances, CliError> {
 
 /// The seed's three panels side by side, labelled.
 pub fn figure(
-    original: &image::RgbaImage,
+    original: (&image::RgbaImage, usize),
     simplified: &image::RgbaImage,
     mapped: &image::RgbaImage,
+    simplified_triangles: usize,
 ) -> image::RgbaImage {
-    lodbake_render::label_panels(&[
-        (original.clone(), "original".to_string()),
-        (simplified.clone(), "simplified".to_string()),
-        (mapped.clone(), "simplified + normal map".to_string()),
-    ])
+    lodbake_render::seed_figure(
+        (original.0.clone(), original.1),
+        simplified.clone(),
+        mapped.clone(),
+        simplified_triangles,
+    )
 }
 
 /// The PNG encoding of `image` (deterministic: same pixels, same bytes).
