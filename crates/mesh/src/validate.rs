@@ -45,7 +45,11 @@ impl Mesh {
             return Err(MeshError::Empty);
         }
         let check_len = |attribute, len| {
-            if len != n { Err(MeshError::AttributeLength { attribute, len, vertex_count: n }) } else { Ok(()) }
+            if len != n {
+                Err(MeshError::AttributeLength { attribute, len, vertex_count: n })
+            } else {
+                Ok(())
+            }
         };
         if let Some(v) = &self.normals {
             check_len("NORMAL", v.len())?;
@@ -130,7 +134,9 @@ fn check_finite<T: std::fmt::Debug>(
     is_finite: impl Fn(&T) -> bool,
 ) -> Result<(), MeshError> {
     match values.iter().position(|v| !is_finite(v)) {
-        Some(vertex) => Err(MeshError::NonFinite { attribute, vertex, value: format!("{:?}", values[vertex]) }),
+        Some(vertex) => {
+            Err(MeshError::NonFinite { attribute, vertex, value: format!("{:?}", values[vertex]) })
+        }
         None => Ok(()),
     }
 }

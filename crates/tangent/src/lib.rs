@@ -128,4 +128,3 @@ pub fn generate_tangents(mesh: &mut Mesh, mode: TangentMode) -> Result<TangentRe
         seconds: start.elapsed().as_secs_f64(),
     })
 }
-
