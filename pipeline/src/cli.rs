@@ -40,15 +40,44 @@ impl CliError {
     }
 }
 
-/// Where a subcommand's report and progress go.
+/// What the user allows one run to take (global `--max-triangles`, `--max-texture-size`): a build farm
+/// sets them so that one oversized asset is refused with a clear error instead of exhausting memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// The most triangles an input mesh may declare (checked by the loader before it allocates).
+    pub max_triangles: u64,
+    /// The largest texture, in texels a side, to read or to produce (`--size` of bake and render).
+    pub max_texture_size: u32,
+}
+
+impl Limits {
+    /// The loader's view of these limits: pass it to `lodbake_io::load_with_limits`.
+    pub fn load(&self) -> lodbake_io::LoadLimits {
+        lodbake_io::LoadLimits { max_triangles: self.max_triangles, max_texture_size: self.max_texture_size }
+    }
+
+    /// An error when an output texture of `size` texels a side (named by `option`) exceeds the limit.
+    pub fn check_texture_size(&self, option: &str, size: u32) -> Result<(), CliError> {
+        if size > self.max_texture_size {
+            return Err(CliError::bad_input(format!(
+                "{option} {size} is over the limit of {} texels a side (raise it with --max-texture-size)",
+                self.max_texture_size
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Where a subcommand's report and progress go, and the limits it runs under.
 pub struct Output {
     pub json: bool,
     pub quiet: bool,
+    pub limits: Limits,
 }
 
 impl Output {
-    pub fn new(json: bool, quiet: bool) -> Output {
-        Output { json, quiet }
+    pub fn new(json: bool, quiet: bool, limits: Limits) -> Output {
+        Output { json, quiet, limits }
     }
 
     /// Prints the report: as pretty JSON on stdout with `--json`, else `human` on stderr (stdout stays

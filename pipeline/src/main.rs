@@ -21,6 +21,15 @@ struct Cli {
     /// No progress bars (they are drawn only on a terminal anyway).
     #[arg(long, short, global = true)]
     quiet: bool,
+    /// Refuse input meshes of more triangles than this (checked from the file's header, before
+    /// anything is allocated).
+    #[arg(long, global = true, value_name = "N", default_value_t = lodbake_io::DEFAULT_MAX_TRIANGLES,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_triangles: u64,
+    /// Refuse textures (read, baked or rendered) wider or taller than this many texels.
+    #[arg(long, global = true, value_name = "N", default_value_t = lodbake_io::DEFAULT_MAX_TEXTURE_SIZE,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    max_texture_size: u32,
     #[command(subcommand)]
     command: Command,
 }
@@ -62,7 +71,8 @@ fn main() {
             std::process::exit(code);
         }
     };
-    let out = Output::new(cli.json, cli.quiet);
+    let limits = cli::Limits { max_triangles: cli.max_triangles, max_texture_size: cli.max_texture_size };
+    let out = Output::new(cli.json, cli.quiet, limits);
     let result: Result<(), CliError> = match &cli.command {
         Command::Generate(a) => commands::generate::run(a, &out),
         Command::Info(a) => commands::info::run(a, &out),

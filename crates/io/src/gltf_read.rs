@@ -7,7 +7,7 @@
 //! file that lies about its sizes is an error, never a panic or an out-of-bounds read. Reading accessors
 //! directly out of the BIN chunk (no copy of the chunk) keeps peak memory at file + mesh.
 
-use crate::{Asset, FileError, LoadReport, SkippedPrimitive, glb_container, read_input};
+use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container, read_input};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::{Mode, Semantic};
@@ -27,24 +27,42 @@ pub struct GltfOptions {
 }
 
 /// Reads the mesh (and, with `options.textures`, the maps) of a `.glb` or `.gltf` file.
-pub(crate) fn load(path: &Path, options: &GltfOptions) -> Result<Asset, FileError> {
-    let err = |problem: String| FileError::new(path, problem);
+pub(crate) fn load(path: &Path, options: &GltfOptions, limits: &LoadLimits) -> Result<Asset, FileError> {
     let bytes = read_input(path)?;
+    let mut asset = parse(path, &bytes, options, limits)?;
+    // The file bytes are not needed any more: free them before validation allocates.
+    drop(bytes);
+    let (mesh, report) = crate::validated(path, asset.mesh, asset.report)?;
+    asset.mesh = mesh;
+    asset.report = report;
+    Ok(asset)
+}
+
+/// Reads the bytes of a `.glb` or `.gltf` file; `path` names it in errors and is where relative buffer
+/// and image URIs are looked up. The mesh is not yet validated.
+pub(crate) fn parse(
+    path: &Path,
+    bytes: &[u8],
+    options: &GltfOptions,
+    limits: &LoadLimits,
+) -> Result<Asset, FileError> {
+    let err = |problem: String| FileError::new(path, problem);
     let is_glb =
         bytes.starts_with(b"glTF") || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
     let (json, bin) = if is_glb {
-        let chunks = glb_container::parse(&bytes).map_err(err)?;
+        let chunks = glb_container::parse(bytes).map_err(err)?;
         (chunks.json, chunks.bin)
     } else {
-        (&bytes[..], None)
+        (bytes, None)
     };
     let root = gltf::json::Root::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
+    check_position_accessors(&root).map_err(err)?;
     let document = gltf::Document::from_json(root).map_err(|e| err(e.to_string()))?;
     let buffers = resolve_buffers(path, &document, bin).map_err(err)?;
 
     let mut report = LoadReport::new(if is_glb { "glb" } else { "gltf" });
     let instances = scene_instances(&document, options.scene).map_err(err)?;
-    let mesh = merge_primitives(&buffers, &instances, &mut report).map_err(err)?;
+    let mesh = merge_primitives(&buffers, &instances, limits, &mut report).map_err(err)?;
     let mut asset =
         Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report };
     if let Some(material) = first_material(&instances) {
@@ -53,16 +71,31 @@ pub(crate) fn load(path: &Path, options: &GltfOptions) -> Result<Asset, FileErro
             None => serde_json::Value::Null,
         };
         if options.textures {
-            read_maps(path, &document, &material, &buffers, &mut asset).map_err(err)?;
+            read_maps(path, &document, &material, &buffers, limits, &mut asset).map_err(err)?;
         }
     }
-    // The file bytes are not needed any more: free them before validation allocates.
-    drop(buffers);
-    drop(bytes);
-    let (mesh, report) = crate::validated(path, asset.mesh, asset.report)?;
-    asset.mesh = mesh;
-    asset.report = report;
     Ok(asset)
+}
+
+/// gltf-json 1.4.1's validation reads the accessor of every POSITION attribute without a bounds check
+/// (`mesh.rs:151`), so a file naming a missing accessor panics inside `Document::from_json` (found by
+/// the `glb` fuzz target): those indices are checked here first.
+fn check_position_accessors(root: &gltf::json::Root) -> Result<(), String> {
+    let positions = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&positions)
+                && index.value() >= root.accessors.len()
+            {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION names accessor {}, the file has {} accessors",
+                    index.value(),
+                    root.accessors.len()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The bytes of every buffer: the BIN chunk, a `data:` URI or a file next to the glTF file.
@@ -171,6 +204,7 @@ fn is_triangles(mode: Mode) -> bool {
 fn merge_primitives(
     buffers: &[Cow<[u8]>],
     instances: &[Instance],
+    limits: &LoadLimits,
     report: &mut LoadReport,
 ) -> Result<Mesh, String> {
     let mut shared = Shared { normals: true, uvs: true, tangents: true };
@@ -188,6 +222,7 @@ fn merge_primitives(
             corners += primitive.indices().map_or(count, |a| a.count());
         }
     }
+    limits.check_triangles(corners as u64 / 3, "the triangle primitives declare")?;
     // Counts come from accessors whose byte ranges are checked only when read: cap the reservation by
     // what the buffers could possibly hold (at least 1 byte per value).
     let total_bytes: usize = buffers.iter().map(|b| b.len()).sum();
@@ -518,14 +553,15 @@ fn read_maps(
     document: &gltf::Document,
     material: &gltf::Material,
     buffers: &[Cow<[u8]>],
+    limits: &LoadLimits,
     asset: &mut Asset,
 ) -> Result<(), String> {
     if let Some(normal) = material.normal_texture() {
         if normal.tex_coord() != 0 {
             asset.report.ignore("normalTexture uses a texCoord other than 0");
         }
-        let map =
-            decode_texture(path, &normal.texture(), buffers).map_err(|e| format!("normalTexture: {e}"))?;
+        let map = decode_texture(path, &normal.texture(), buffers, limits)
+            .map_err(|e| format!("normalTexture: {e}"))?;
         asset.normal_map = Some(map);
     }
     if let Some(index) = asset.extras.pointer("/height_texture/index") {
@@ -533,8 +569,9 @@ fn read_maps(
             .as_u64()
             .and_then(|i| document.textures().nth(i as usize))
             .ok_or(format!("material extras height_texture.index {index} names no texture"))?;
-        asset.height_map =
-            Some(decode_texture(path, &texture, buffers).map_err(|e| format!("height texture: {e}"))?);
+        asset.height_map = Some(
+            decode_texture(path, &texture, buffers, limits).map_err(|e| format!("height texture: {e}"))?,
+        );
     }
     Ok(())
 }
@@ -543,6 +580,7 @@ fn decode_texture(
     path: &Path,
     texture: &gltf::Texture,
     buffers: &[Cow<[u8]>],
+    limits: &LoadLimits,
 ) -> Result<DynamicImage, String> {
     let image = texture.source();
     let (bytes, mime): (Cow<[u8]>, Option<&str>) = match image.source() {
@@ -558,8 +596,12 @@ fn decode_texture(
     if mime.is_some_and(|m| m != "image/png") || !bytes.starts_with(b"\x89PNG") {
         return Err(format!("image {} is not a PNG (lodbake reads PNG textures only)", image.index()));
     }
-    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
-        .map_err(|e| format!("image {}: invalid PNG: {e}", image.index()))
+    let invalid = |e: image::ImageError| format!("image {}: invalid PNG: {e}", image.index());
+    // The size comes from the PNG header: refuse a huge texture before decoding allocates for it.
+    let reader = image::ImageReader::with_format(std::io::Cursor::new(&bytes[..]), image::ImageFormat::Png);
+    let (width, height) = reader.into_dimensions().map_err(invalid)?;
+    limits.check_texture(width, height).map_err(|e| format!("image {}: {e}", image.index()))?;
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(invalid)
 }
 
 #[cfg(test)]
@@ -689,6 +731,21 @@ mod tests {
         let e = load(&path).unwrap_err().to_string();
         assert!(e.ends_with("buffer 0 declares 128 bytes but has 100 (truncated file?)"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Fuzz regression: gltf-json's own validation panicked on this.
+    #[test]
+    fn position_naming_a_missing_accessor_is_an_error_not_a_panic() {
+        let text =
+            r#"{"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}]}"#;
+        let path = std::path::Path::new("no-accessor.gltf");
+        let e = crate::load_from_bytes(text.as_bytes(), crate::Format::Gltf, path, &Default::default())
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "no-accessor.gltf: mesh 0 primitive 0: POSITION names accessor 0, the file has 0 accessors"
+        );
     }
 
     #[test]

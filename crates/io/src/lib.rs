@@ -11,7 +11,9 @@
 //! name renamed into place) so that no reader ever sees half a file.
 //!
 //! Every failure is a [`FileError`] that displays as one line, `PATH: PROBLEM`; no input makes a loader
-//! panic, and header counts are checked against the file size before anything is allocated from them.
+//! panic, and header counts are checked against the file size before anything is allocated from them,
+//! and against the user's [`LoadLimits`] (triangles, texture size) with [`load_with_limits`].
+//! [`load_from_bytes`] reads a file already in memory (and is what the fuzz targets call).
 //!
 //! Round trips through our own writers are bit-exact: positions, normals and tangents are stored as
 //! float32; OBJ text uses Rust's shortest round-trip formatting; the OBJ/PLY `v = 1 - v` flip is done in
@@ -22,6 +24,7 @@ mod error;
 mod glb_container;
 mod glb_write;
 mod gltf_read;
+mod limits;
 mod obj_read;
 mod obj_write;
 mod ply_header;
@@ -34,6 +37,7 @@ pub use atomic::{write_atomically, write_file_atomically};
 pub use error::FileError;
 pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 pub use gltf_read::GltfOptions;
+pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
 pub use report::{LoadReport, SaveReport, SkippedPrimitive};
 
 use image::DynamicImage;
@@ -95,15 +99,47 @@ pub struct Asset {
 /// Reads the mesh in `path`, by extension, and validates it ([`Mesh::validate`]): NaN values, indices
 /// out of range and meshes with no usable triangle are errors. For glTF, all triangle primitives of the
 /// default scene are merged with their node transforms applied.
+/// Uses the default [`LoadLimits`].
 pub fn load(path: &Path) -> Result<Loaded, FileError> {
+    load_with_limits(path, &LoadLimits::default())
+}
+
+/// [`load`], refusing a file that declares more than `limits` allow before reading its data.
+pub fn load_with_limits(path: &Path, limits: &LoadLimits) -> Result<Loaded, FileError> {
     let (mesh, report) = match Format::from_path(path)? {
         Format::Glb | Format::Gltf => {
-            let asset = gltf_read::load(path, &GltfOptions { scene: None, textures: false })?;
+            let asset = gltf_read::load(path, &MESH_ONLY, limits)?;
             (asset.mesh, asset.report)
         }
-        Format::Obj => obj_read::load(path)?,
-        Format::Ply => ply_read::load(path)?,
+        Format::Obj => obj_read::load(path, limits)?,
+        Format::Ply => ply_read::load(path, limits)?,
     };
+    Ok(Loaded { mesh, report })
+}
+
+/// The glTF options of [`load`]: the default scene, no textures.
+const MESH_ONLY: GltfOptions = GltfOptions { scene: None, textures: false };
+
+/// [`load_with_limits`] of a file already in memory: `bytes` in `format`. `path` only names the file in
+/// errors and, for `.gltf`, is where relative buffer URIs are looked up. Loads exactly as from a file.
+pub fn load_from_bytes(
+    bytes: &[u8],
+    format: Format,
+    path: &Path,
+    limits: &LoadLimits,
+) -> Result<Loaded, FileError> {
+    if bytes.is_empty() {
+        return Err(FileError::new(path, "empty file"));
+    }
+    let (mesh, report) = match format {
+        Format::Glb | Format::Gltf => {
+            let asset = gltf_read::parse(path, bytes, &MESH_ONLY, limits)?;
+            (asset.mesh, asset.report)
+        }
+        Format::Obj => obj_read::parse_bytes(path, bytes, limits)?,
+        Format::Ply => ply_read::parse(path, bytes, limits)?,
+    };
+    let (mesh, report) = validated(path, mesh, report)?;
     Ok(Loaded { mesh, report })
 }
 
@@ -115,10 +151,19 @@ pub fn load_asset(path: &Path) -> Result<Asset, FileError> {
 
 /// [`load_asset`] with glTF options (which scene to read, whether to decode textures).
 pub fn load_asset_with(path: &Path, options: &GltfOptions) -> Result<Asset, FileError> {
+    load_asset_with_limits(path, options, &LoadLimits::default())
+}
+
+/// [`load_asset_with`] under `limits` (triangles, and the size of the textures it decodes).
+pub fn load_asset_with_limits(
+    path: &Path,
+    options: &GltfOptions,
+    limits: &LoadLimits,
+) -> Result<Asset, FileError> {
     match Format::from_path(path)? {
-        Format::Glb | Format::Gltf => gltf_read::load(path, options),
+        Format::Glb | Format::Gltf => gltf_read::load(path, options, limits),
         Format::Obj | Format::Ply => {
-            let Loaded { mesh, report } = load(path)?;
+            let Loaded { mesh, report } = load_with_limits(path, limits)?;
             Ok(Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report })
         }
     }

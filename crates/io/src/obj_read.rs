@@ -8,7 +8,7 @@
 //! file whose faces use `v` only keeps its positions exactly as listed, unused ones included.
 
 use crate::triangulate::push_fan;
-use crate::{FileError, LoadReport, read_input};
+use crate::{FileError, LoadLimits, LoadReport, read_input};
 use glam::{Vec2, Vec3};
 use lodbake_mesh::Mesh;
 use std::path::Path;
@@ -26,16 +26,30 @@ struct Parsed {
     corners: Vec<[u32; 3]>,
 }
 
-pub(crate) fn load(path: &Path) -> Result<(Mesh, LoadReport), FileError> {
+/// [`parse_bytes`] of the file at `path`, validated; the file's bytes are freed as soon as they are
+/// parsed, before the mesh is built, so peak memory is the larger of file + parse and parse + mesh.
+pub(crate) fn load(path: &Path, limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
     let bytes = read_input(path)?;
     let mut report = LoadReport::new("obj");
-    let parsed = parse(&bytes, &mut report).map_err(|e| FileError::new(path, e))?;
+    let parsed = parse(&bytes, limits, &mut report).map_err(|e| FileError::new(path, e))?;
     drop(bytes);
     let mesh = build_mesh(parsed, &mut report).map_err(|e| FileError::new(path, e))?;
     crate::validated(path, mesh, report)
 }
 
-fn parse(bytes: &[u8], report: &mut LoadReport) -> Result<Parsed, String> {
+/// Reads the mesh in the bytes of an OBJ file (`path` names it in errors), not yet validated.
+pub(crate) fn parse_bytes(
+    path: &Path,
+    bytes: &[u8],
+    limits: &LoadLimits,
+) -> Result<(Mesh, LoadReport), FileError> {
+    let mut report = LoadReport::new("obj");
+    let parsed = parse(bytes, limits, &mut report).map_err(|e| FileError::new(path, e))?;
+    let mesh = build_mesh(parsed, &mut report).map_err(|e| FileError::new(path, e))?;
+    Ok((mesh, report))
+}
+
+fn parse(bytes: &[u8], limits: &LoadLimits, report: &mut LoadReport) -> Result<Parsed, String> {
     let mut parsed = Parsed::default();
     let mut face: Vec<[u32; 3]> = Vec::with_capacity(8);
     for (line_index, line) in bytes.split(|&b| b == b'\n').enumerate() {
@@ -45,8 +59,16 @@ fn parse(bytes: &[u8], report: &mut LoadReport) -> Result<Parsed, String> {
         if line.first().is_none_or(|&b| b == b'#') {
             continue;
         }
-        let line =
-            std::str::from_utf8(line).map_err(|_| at("not UTF-8 text (is this an OBJ file?)".into()))?;
+        let Ok(line) = std::str::from_utf8(line) else {
+            // Names (g, o, usemtl, mtllib) may be in a legacy 8-bit encoding and are not needed; data
+            // statements are ASCII, so a non-UTF-8 one means this is not an OBJ file.
+            let keyword = line.split(u8::is_ascii_whitespace).find(|t| !t.is_empty()).unwrap_or_default();
+            if matches!(keyword, b"v" | b"vt" | b"vn" | b"f") || !keyword.is_ascii() {
+                return Err(at("not UTF-8 text (is this an OBJ file?)".into()));
+            }
+            report.ignore("OBJ statements that are not UTF-8 (names in a legacy encoding)");
+            continue;
+        };
         let mut tokens = line.split_ascii_whitespace();
         let Some(keyword) = tokens.next() else { continue };
         match keyword {
@@ -80,6 +102,7 @@ fn parse(bytes: &[u8], report: &mut LoadReport) -> Result<Parsed, String> {
                     report.polygons_triangulated += 1;
                 }
                 push_fan(&face, &mut parsed.corners);
+                limits.check_triangles(parsed.corners.len() as u64 / 3, "the faces reach").map_err(at)?;
             }
             other => report.ignore(format!("OBJ statement `{other}`")),
         }

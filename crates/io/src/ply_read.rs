@@ -9,14 +9,21 @@
 
 use crate::ply_header::{self, Element, Encoding, PropertyType, Scalar};
 use crate::triangulate::push_fan;
-use crate::{FileError, LoadReport, read_input};
+use crate::{FileError, LoadLimits, LoadReport, read_input};
 use glam::{Vec2, Vec3, Vec4};
 use lodbake_mesh::Mesh;
 use std::path::Path;
 
-pub(crate) fn load(path: &Path) -> Result<(Mesh, LoadReport), FileError> {
+pub(crate) fn load(path: &Path, limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
     let bytes = read_input(path)?;
-    let header = ply_header::parse(&bytes).map_err(|e| FileError::new(path, e))?;
+    let (mesh, report) = parse(path, &bytes, limits)?;
+    drop(bytes);
+    crate::validated(path, mesh, report)
+}
+
+/// Reads the mesh in the bytes of a PLY file (`path` names it in errors), not yet validated.
+pub(crate) fn parse(path: &Path, bytes: &[u8], limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
+    let header = ply_header::parse(bytes).map_err(|e| FileError::new(path, e))?;
     let body = &bytes[header.body_offset..];
     let format = match header.encoding {
         Encoding::Ascii => "ply-ascii",
@@ -25,16 +32,16 @@ pub(crate) fn load(path: &Path) -> Result<(Mesh, LoadReport), FileError> {
     };
     let mut report = LoadReport::new(format);
     let result = match header.encoding {
-        Encoding::Ascii => read_body(&header.elements, Ascii { bytes: body, pos: 0 }, &mut report),
+        Encoding::Ascii => read_body(&header.elements, Ascii { bytes: body, pos: 0 }, limits, &mut report),
         encoding => read_body(
             &header.elements,
             Binary { bytes: body, pos: 0, big_endian: encoding == Encoding::BinaryBigEndian },
+            limits,
             &mut report,
         ),
     };
     let mesh = result.map_err(|e| FileError::new(path, e))?;
-    drop(bytes);
-    crate::validated(path, mesh, report)
+    Ok((mesh, report))
 }
 
 /// A stream of property values, whatever the encoding.
@@ -173,11 +180,17 @@ fn check_count(element: &Element, values: &impl Values) -> Result<(), String> {
     Ok(())
 }
 
-fn read_body(elements: &[Element], mut values: impl Values, report: &mut LoadReport) -> Result<Mesh, String> {
+fn read_body(
+    elements: &[Element],
+    mut values: impl Values,
+    limits: &LoadLimits,
+    report: &mut LoadReport,
+) -> Result<Mesh, String> {
     let vertex_element = elements.iter().find(|e| e.name == "vertex").ok_or("no vertex element")?;
-    if !elements.iter().any(|e| e.name == "face") {
-        return Err("no face element (a point cloud?)".to_string());
-    }
+    let face_element =
+        elements.iter().find(|e| e.name == "face").ok_or("no face element (a point cloud?)")?;
+    // Every face is at least one triangle.
+    limits.check_triangles(face_element.count as u64, "the face element declares at least")?;
     let vertex_count = vertex_element.count;
     if vertex_count > u32::MAX as usize {
         return Err(format!("{vertex_count} vertices do not fit 32-bit indices"));
@@ -229,6 +242,7 @@ fn read_body(elements: &[Element], mut values: impl Values, report: &mut LoadRep
         } else if element.name == "face" && !read_faces {
             read_faces = true;
             mesh.indices = read_faces_of(element, vertex_count, &mut values, report)?;
+            limits.check_triangles(mesh.indices.len() as u64 / 3, "the faces triangulate to")?;
         } else {
             report.ignore(format!("PLY element {} ({} items)", element.name, element.count));
             for i in 0..element.count {

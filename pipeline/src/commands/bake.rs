@@ -98,6 +98,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     if lodbake_io::Format::from_path(&args.output).map_err(CliError::bad_input)? != lodbake_io::Format::Glb {
         return Err(CliError::bad_input(format!("{}: the bake writes a .glb", args.output.display())));
     }
+    out.limits.check_texture_size("--size", args.size)?;
     let options = BakeOptions {
         size: args.size,
         samples: args.samples,
@@ -122,8 +123,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         },
         ..BakeOptions::default()
     };
-    let high = lodbake_io::load(&args.high).map_err(CliError::bad_input)?;
-    let low = lodbake_io::load(&args.low).map_err(CliError::bad_input)?;
+    let high = lodbake_io::load_with_limits(&args.high, &out.limits.load()).map_err(CliError::bad_input)?;
+    let low = lodbake_io::load_with_limits(&args.low, &out.limits.load()).map_err(CliError::bad_input)?;
     let progress = out.progress("bake", 0);
     let baked = bake_maps(&high.mesh, &low.mesh, &options, &progress).map_err(|e| match &e {
         BakeError::BadOption(_) => CliError::bad_input(e),
@@ -161,24 +162,28 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             json!({})
         },
     };
-    let save = save_glb_scene(
-        &args.output,
-        &[GlbMesh { name: "low", mesh: &low.mesh, material: Some(material) }],
-        SceneLayout::OneScene,
-    )
-    .map_err(CliError::internal)?;
     let write_png = |suffix: &str, bytes: &Option<Vec<u8>>| -> Result<Option<PathBuf>, CliError> {
         let Some(bytes) = bytes else { return Ok(None) };
         let path = sibling(&args.output, suffix);
         lodbake_io::write_file_atomically(&path, bytes).map_err(CliError::internal)?;
         Ok(Some(path))
     };
+    // The PNGs first and the .glb last: a run killed in between leaves no .glb, so a build step that
+    // waits for the .glb never pairs it with missing or stale maps.
+    let normal_png_path = write_png("normal", &normal_png)?;
+    let height_png_path = write_png("height", &height_png)?;
+    let save = save_glb_scene(
+        &args.output,
+        &[GlbMesh { name: "low", mesh: &low.mesh, material: Some(material) }],
+        SceneLayout::OneScene,
+    )
+    .map_err(CliError::internal)?;
     let report = Report {
         high: &args.high,
         low: &args.low,
         output: &args.output,
-        normal_png: write_png("normal", &normal_png)?,
-        height_png: write_png("height", &height_png)?,
+        normal_png: normal_png_path,
+        height_png: height_png_path,
         glb_normal_texture: glb_normal_png.is_some(),
         high_load: high.report,
         low_load: low.report,

@@ -121,8 +121,10 @@ fn load_render(path: &Path) -> Result<image::RgbaImage, CliError> {
 
 fn compare_meshes(args: &Args, out: &Output) -> Result<(), CliError> {
     let start = Instant::now();
-    let reference = lodbake_io::load(&args.reference).map_err(CliError::bad_input)?.mesh;
-    let test = lodbake_io::load(&args.test).map_err(CliError::bad_input)?.mesh;
+    let reference =
+        lodbake_io::load_with_limits(&args.reference, &out.limits.load()).map_err(CliError::bad_input)?.mesh;
+    let test =
+        lodbake_io::load_with_limits(&args.test, &out.limits.load()).map_err(CliError::bad_input)?.mesh;
     let load_seconds = start.elapsed().as_secs_f64();
     let options =
         GeometricErrorOptions { samples_per_side: args.samples, ..GeometricErrorOptions::default() };

@@ -33,16 +33,27 @@ struct Report {
 }
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    out.limits.check_texture_size("--size", args.view.size)?;
     let start = Instant::now();
-    let original = lodbake_io::load_asset(&args.original).map_err(CliError::bad_input)?;
-    let low = lodbake_io::load_asset(&args.low).map_err(CliError::bad_input)?;
+    let original = lodbake_io::load_asset_with_limits(
+        &args.original,
+        &lodbake_io::GltfOptions { scene: None, textures: true },
+        &out.limits.load(),
+    )
+    .map_err(CliError::bad_input)?;
+    let low = lodbake_io::load_asset_with_limits(
+        &args.low,
+        &lodbake_io::GltfOptions { scene: None, textures: true },
+        &out.limits.load(),
+    )
+    .map_err(CliError::bad_input)?;
     if low.normal_map.is_none() {
         return Err(CliError::bad_input(format!(
             "{}: no normal map in the material (bake one with `lodbake bake`)",
             args.low.display()
         )));
     }
-    let bounds = framing_bounds(&args.view, &original)?;
+    let bounds = framing_bounds(&args.view, &original, out)?;
     let options = render_options(&args.view, View::orbit(bounds, args.view.azimuth, args.view.elevation));
     let phong = RenderOptions { shading: Shading::Phong, ..options };
     let mapped = RenderOptions { shading: Shading::NormalMap, ..options };

@@ -44,7 +44,7 @@ struct Report {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let start = Instant::now();
-    let loaded = lodbake_io::load(&args.file).map_err(CliError::bad_input)?;
+    let loaded = lodbake_io::load_with_limits(&args.file, &out.limits.load()).map_err(CliError::bad_input)?;
     let load_seconds = start.elapsed().as_secs_f64();
     let mesh = loaded.mesh;
     let bounds = mesh.bounds();

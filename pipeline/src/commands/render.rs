@@ -115,9 +115,15 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     if args.views == 0 {
         return Err(CliError::bad_input("--views must be at least 1"));
     }
+    out.limits.check_texture_size("--size", args.view.size)?;
     let start = Instant::now();
-    let asset = lodbake_io::load_asset(&args.input).map_err(CliError::bad_input)?;
-    let bounds = framing_bounds(&args.view, &asset)?;
+    let asset = lodbake_io::load_asset_with_limits(
+        &args.input,
+        &lodbake_io::GltfOptions { scene: None, textures: true },
+        &out.limits.load(),
+    )
+    .map_err(CliError::bad_input)?;
+    let bounds = framing_bounds(&args.view, &asset, out)?;
     let load_seconds = start.elapsed().as_secs_f64();
     let shading = match args.shading {
         Some(s) => s.into(),
@@ -175,9 +181,12 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
 }
 
 /// The box the camera frames: `--frame-from`'s mesh, else the asset's own.
-pub(crate) fn framing_bounds(view: &ViewArgs, asset: &Asset) -> Result<Aabb, CliError> {
+pub(crate) fn framing_bounds(view: &ViewArgs, asset: &Asset, out: &Output) -> Result<Aabb, CliError> {
     match &view.frame_from {
-        Some(path) => Ok(lodbake_io::load(path).map_err(CliError::bad_input)?.mesh.bounds()),
+        Some(path) => Ok(lodbake_io::load_with_limits(path, &out.limits.load())
+            .map_err(CliError::bad_input)?
+            .mesh
+            .bounds()),
         None => Ok(asset.mesh.bounds()),
     }
 }

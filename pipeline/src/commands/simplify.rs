@@ -108,7 +108,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let chain = args.lods.is_some();
 
     let start = Instant::now();
-    let loaded = lodbake_io::load(&args.input).map_err(CliError::bad_input)?;
+    let loaded =
+        lodbake_io::load_with_limits(&args.input, &out.limits.load()).map_err(CliError::bad_input)?;
     let load_seconds = start.elapsed().as_secs_f64();
     let bad_mesh =
         |e: lodbake_simplify::SimplifyError| CliError::bad_input(format!("{}: {e}", args.input.display()));

@@ -49,10 +49,10 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     std::fs::create_dir_all(&args.output).map_err(|e| {
         CliError::bad_input(format!("{}: cannot create output folder: {e}", args.output.display()))
     })?;
-    let input = stages::input(&InputSource::File {
-        path: args.input.clone(),
-        shown: args.input.display().to_string(),
-    })?;
+    let input = stages::input(
+        &InputSource::File { path: args.input.clone(), shown: args.input.display().to_string() },
+        &out.limits.load(),
+    )?;
     let high = &input.mesh;
     let render = RenderPlan {
         size: args.render_size,

@@ -53,7 +53,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             args.output.display()
         )));
     }
-    let loaded = lodbake_io::load(&args.input).map_err(CliError::bad_input)?;
+    let loaded =
+        lodbake_io::load_with_limits(&args.input, &out.limits.load()).map_err(CliError::bad_input)?;
     let mut mesh = loaded.mesh;
     let tangents = generate_tangents(&mut mesh, args.mode.into()).map_err(|e| {
         let hint = match e {

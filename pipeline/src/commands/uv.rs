@@ -43,7 +43,9 @@ struct Report<'a> {
 }
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    let loaded = lodbake_io::load(&args.input).map_err(CliError::bad_input)?;
+    out.limits.check_texture_size("--resolution", args.resolution)?;
+    let loaded =
+        lodbake_io::load_with_limits(&args.input, &out.limits.load()).map_err(CliError::bad_input)?;
     let options = AtlasOptions {
         resolution: args.resolution,
         padding_texels: args.padding,

@@ -48,7 +48,11 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
     let dir = &plan.output.dir;
     let mut steps = Steps { meter: Meter::default(), out };
     // The input is checked before the output folder is made: a bad input leaves nothing behind.
-    let input = steps.run("input", |_| stages::input(&plan.input))?;
+    out.limits.check_texture_size("render size", plan.render.size)?;
+    for level in &plan.levels {
+        out.limits.check_texture_size("map size", level.map_size)?;
+    }
+    let input = steps.run("input", |_| stages::input(&plan.input, &out.limits.load()))?;
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::bad_input(format!("{}: cannot create output folder: {e}", dir.display())))?;
     let high = &input.mesh;

@@ -28,10 +28,10 @@ pub struct Input {
 }
 
 /// Loads the input file or runs the generator.
-pub fn input(source: &InputSource) -> Result<Input, CliError> {
+pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<Input, CliError> {
     match source {
         InputSource::File { path, shown } => {
-            let loaded = lodbake_io::load(path).map_err(CliError::bad_input)?;
+            let loaded = lodbake_io::load_with_limits(path, limits).map_err(CliError::bad_input)?;
             Ok(Input { mesh: loaded.mesh, source: shown.clone(), report: to_json(&loaded.report) })
         }
         InputSource::Generator { kind, triangles } => {

@@ -1,0 +1,297 @@
+//! Hostile inputs through the `lodbake` binary: every file of `tests/corpus/` (listed with its
+//! expectation in `MANIFEST.tsv`, written by `make_corpus.py`, described in its README) goes through
+//! `lodbake info`, `lodbake simplify --target 10`, `lodbake tangents` and, as the high mesh, `lodbake
+//! bake`. Each run must either succeed (files marked `ok`) or fail with exit status 2 and one line
+//! `lodbake: error: PATH: PROBLEM` naming the file; never a panic, a signal, a hang (each child is
+//! killed after [`TIME_LIMIT`]) or more memory than the input justifies (each child runs under an
+//! address-space limit, [`ADDRESS_SPACE_LIMIT_KIB`], so an allocation sized from a lying header
+//! aborts the child instead of succeeding, and the test sees the abort).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Wall-clock limit of one child: a small input that takes longer is hung.
+const TIME_LIMIT: Duration = Duration::from_secs(20);
+
+/// Address space (`ulimit -v`) of one child, in KiB. Measured on the debug binary: `lodbake info` on
+/// `obj_one_triangle.obj` runs in 24 MiB of address space and not in 16 MiB (the binary, libc, one
+/// malloc arena); `lodbake simplify` with its two rayon threads runs in 32 MiB; the peak RSS over the
+/// whole corpus is 9.6 MiB (`/usr/bin/time -f %M`, on `gltf_deep_chain_5000.gltf`). 128 MiB is 4x
+/// the largest need, while every corpus file is under 300 KiB: an allocation sized from a header's claim
+/// (4 billion vertices is 48 GB) fails, the child aborts, and the test sees the signal.
+const ADDRESS_SPACE_LIMIT_KIB: u64 = 128 * 1024;
+
+fn corpus_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/corpus")
+}
+
+/// What a run of the binary gave.
+struct Run {
+    /// Exit status, `None` when killed by a signal (abort, out of memory, our timeout).
+    code: Option<i32>,
+    stderr: String,
+    seconds: f64,
+}
+
+/// Runs `lodbake ARGS` under the address-space limit, killing it after [`TIME_LIMIT`].
+fn lodbake_limited(args: &[&str]) -> Run {
+    // `sh -c 'ulimit -v N; exec "$0" "$@"' BIN ARGS...`: the limit applies to the binary only.
+    let script = format!("ulimit -v {ADDRESS_SPACE_LIMIT_KIB} && exec \"$0\" \"$@\"");
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_lodbake"))
+        .args(args)
+        // Thread stacks count against the address space: as many threads as CI has cores.
+        .env("RAYON_NUM_THREADS", "2")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run sh");
+    let start = Instant::now();
+    // stderr is read on a thread so that a chatty child cannot block on a full pipe.
+    let mut pipe = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut text = Vec::new();
+        std::io::Read::read_to_end(&mut pipe, &mut text).unwrap();
+        String::from_utf8_lossy(&text).into_owned()
+    });
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > TIME_LIMIT {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("lodbake {args:?} hung: killed after {TIME_LIMIT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    Run { code: status.code(), stderr: reader.join().unwrap(), seconds: start.elapsed().as_secs_f64() }
+}
+
+/// One line of `MANIFEST.tsv`.
+struct Case {
+    file: String,
+    ok: bool,
+    description: String,
+}
+
+fn manifest() -> Vec<Case> {
+    let text = std::fs::read_to_string(corpus_dir().join("MANIFEST.tsv")).expect("tests/corpus/MANIFEST.tsv");
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .map(|line| {
+            let mut fields = line.splitn(3, '\t');
+            let (file, expect, description) =
+                (fields.next().unwrap(), fields.next().unwrap(), fields.next().unwrap());
+            assert!(expect == "ok" || expect == "error", "MANIFEST.tsv: bad expectation in {line}");
+            Case { file: file.to_string(), ok: expect == "ok", description: description.to_string() }
+        })
+        .collect()
+}
+
+/// Asserts that `run` is a clean refusal of `file`: exit 2, one line naming the file.
+fn assert_refused(run: &Run, file: &Path, what: &str) {
+    let name = file.display().to_string();
+    assert_eq!(run.code, Some(2), "{what}: expected exit 2, got {:?}: {}", run.code, run.stderr);
+    assert!(!run.stderr.contains("panicked"), "{what}: panic: {}", run.stderr);
+    let line = run.stderr.trim_end();
+    assert!(!line.contains('\n'), "{what}: error is not one line: {line}");
+    assert!(line.starts_with("lodbake: error: "), "{what}: {line}");
+    assert!(line.contains(&name), "{what}: error does not name {name}: {line}");
+}
+
+fn temp_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lodbake-e2e-hostile-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The corpus and its manifest agree, and it is big enough to mean something.
+#[test]
+fn manifest_lists_every_corpus_file() {
+    let cases = manifest();
+    assert!(cases.len() >= 30, "only {} corpus files", cases.len());
+    let mut listed: Vec<&str> = cases.iter().map(|c| c.file.as_str()).collect();
+    listed.sort_unstable();
+    let mut present: Vec<String> = std::fs::read_dir(corpus_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| !matches!(n.as_str(), "MANIFEST.tsv" | "README.md" | "make_corpus.py"))
+        .collect();
+    present.sort_unstable();
+    assert_eq!(listed, present);
+}
+
+#[test]
+fn info_refuses_every_bad_file_and_reads_every_good_one() {
+    let mut slowest = (0.0, String::new());
+    for case in manifest() {
+        let path = corpus_dir().join(&case.file);
+        let run = lodbake_limited(&["info", path.to_str().unwrap()]);
+        let what = format!("info {} ({})", case.file, case.description);
+        if case.ok {
+            assert_eq!(run.code, Some(0), "{what}: {}", run.stderr);
+        } else {
+            assert_refused(&run, &path, &what);
+        }
+        if run.seconds > slowest.0 {
+            slowest = (run.seconds, case.file.clone());
+        }
+    }
+    eprintln!("slowest info: {:.3} s on {}", slowest.0, slowest.1);
+}
+
+#[test]
+fn simplify_refuses_bad_files_without_writing_and_simplifies_good_ones() {
+    let dir = temp_dir("simplify");
+    for case in manifest() {
+        let path = corpus_dir().join(&case.file);
+        let out = dir.join(format!("{}.glb", case.file));
+        let run = lodbake_limited(&[
+            "simplify",
+            path.to_str().unwrap(),
+            "--target",
+            "10",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let what = format!("simplify {} ({})", case.file, case.description);
+        if case.ok {
+            assert_eq!(run.code, Some(0), "{what}: {}", run.stderr);
+            assert!(out.exists(), "{what}: no output");
+        } else {
+            assert_refused(&run, &path, &what);
+            assert!(!out.exists(), "{what}: output written for a refused input");
+        }
+    }
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.iter().all(|n| !n.to_string_lossy().contains(".tmp")), "temporary files left: {left:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// No corpus mesh has UVs, so `tangents` must refuse every one of them, good or bad, by name.
+#[test]
+fn tangents_refuse_meshes_without_uvs() {
+    let dir = temp_dir("tangents");
+    for case in manifest() {
+        let path = corpus_dir().join(&case.file);
+        let out = dir.join(format!("{}.glb", case.file));
+        let run = lodbake_limited(&["tangents", path.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let what = format!("tangents {} ({})", case.file, case.description);
+        assert_refused(&run, &path, &what);
+        if case.ok {
+            assert!(
+                run.stderr.to_lowercase().contains("uv"),
+                "{what}: the error does not say UVs: {}",
+                run.stderr
+            );
+        }
+        assert!(!out.exists(), "{what}: output written");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `bake` refuses a low mesh without UVs, and any bad high mesh, before baking anything.
+#[test]
+fn bake_refuses_a_low_mesh_without_uvs_and_bad_high_meshes() {
+    let dir = temp_dir("bake");
+    let low = corpus_dir().join("obj_no_uvs_quad.obj");
+    let high = corpus_dir().join("obj_polygon_2000_corners.obj");
+    let out = dir.join("baked.glb");
+    let bake = |high: &Path, low: &Path| {
+        lodbake_limited(&[
+            "bake",
+            "--high",
+            high.to_str().unwrap(),
+            "--low",
+            low.to_str().unwrap(),
+            "--size",
+            "64",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+    };
+    let run = bake(&high, &low);
+    assert_refused(&run, &low, "bake with a low mesh without UVs");
+    assert!(run.stderr.to_lowercase().contains("uv"), "{}", run.stderr);
+    for case in manifest().iter().filter(|c| !c.ok) {
+        let bad = corpus_dir().join(&case.file);
+        let run = bake(&bad, &low);
+        // Whichever file is checked first, the refusal names a file and exits 2.
+        let what = format!("bake --high {} ({})", case.file, case.description);
+        assert_eq!(run.code, Some(2), "{what}: {:?} {}", run.code, run.stderr);
+        assert!(!run.stderr.contains("panicked"), "{what}: {}", run.stderr);
+        assert!(!out.exists(), "{what}: output written");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--max-triangles` refuses an input mesh over the limit by name before reading it, and lets one at
+/// the limit through; `--max-texture-size` refuses a bake `--size` over it.
+#[test]
+fn user_limits_refuse_oversized_inputs_and_outputs() {
+    let dir = temp_dir("limits");
+    // 2000 corners fan into 1998 triangles.
+    let high = corpus_dir().join("obj_polygon_2000_corners.obj");
+    let low = corpus_dir().join("obj_no_uvs_quad.obj");
+    let out = dir.join("baked.glb");
+    let bake = |limit: &[&str], size: &str| {
+        let mut args = limit.to_vec();
+        let paths = [high.to_str().unwrap(), low.to_str().unwrap(), out.to_str().unwrap()];
+        args.extend(["bake", "--high", paths[0], "--low", paths[1], "--size", size, "-o", paths[2]]);
+        lodbake_limited(&args)
+    };
+    let run = bake(&["--max-triangles", "1997"], "64");
+    assert_refused(&run, &high, "--max-triangles 1997");
+    assert!(run.stderr.contains("the faces reach 1998 triangles, over the limit of 1997"), "{}", run.stderr);
+    // At the limit the high mesh loads, and the low mesh (no UVs) is what is refused.
+    let run = bake(&["--max-triangles", "1998"], "64");
+    assert_refused(&run, &low, "--max-triangles 1998");
+
+    let run = bake(&["--max-texture-size", "32"], "64");
+    assert_eq!(run.code, Some(2), "{}", run.stderr);
+    assert_eq!(
+        run.stderr.trim_end(),
+        "lodbake: error: --size 64 is over the limit of 32 texels a side (raise it with --max-texture-size)"
+    );
+    let run = bake(&["--max-texture-size", "0"], "64");
+    assert_eq!(run.code, Some(2), "a zero limit is a usage error: {}", run.stderr);
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The fuzz corpus (`fuzz/corpus/<format>/`: the seeds above plus inputs libFuzzer kept for new
+/// coverage, and crash reproducers such as `glb/crash-e7e06298...`, the missing-POSITION-accessor
+/// panic of gltf-json): `lodbake info` either reads each or refuses it with a one-line error.
+#[test]
+fn fuzz_corpus_is_read_or_refused_never_crashes() {
+    let dir = temp_dir("fuzz-corpus");
+    let mut counts = [0usize; 2];
+    for format in ["glb", "gltf", "obj", "ply"] {
+        let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus").join(format);
+        let mut entries: Vec<PathBuf> =
+            std::fs::read_dir(&folder).unwrap().map(|e| e.unwrap().path()).collect();
+        entries.sort();
+        assert!(entries.len() >= 20, "{}: only {} files", folder.display(), entries.len());
+        for entry in entries {
+            // The loaders pick the format by extension: give each input its folder's.
+            let path = dir.join(format!("{}.{format}", entry.file_name().unwrap().to_string_lossy()));
+            std::fs::copy(&entry, &path).unwrap();
+            let run = lodbake_limited(&["info", path.to_str().unwrap()]);
+            if run.code == Some(0) {
+                counts[0] += 1;
+            } else {
+                assert_refused(&run, &path, &format!("info on fuzz input {}", entry.display()));
+                counts[1] += 1;
+            }
+            std::fs::remove_file(&path).unwrap();
+        }
+    }
+    eprintln!("fuzz corpus: {} read, {} refused", counts[0], counts[1]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
