@@ -52,7 +52,7 @@ fn sphere_simplifies_to_500_triangles_with_a_full_report() {
     assert!(error_rel > 1e-4 && error_rel < 0.05, "{level}");
     assert!(level["error_rel_meshopt"].as_f64().unwrap() > error_rel);
     assert!(error_units > 0.0 && level["seconds"].as_f64().unwrap() > 0.0);
-    assert!(level["weld"]["tolerance"].as_f64().unwrap() > 0.0);
+    assert!(level["weld"]["tolerance_object_units"].as_f64().unwrap() > 0.0);
     let mesh = load(&output);
     assert_eq!(mesh.triangle_count() as u64, triangles);
     assert!(mesh.topology().is_closed_manifold());
