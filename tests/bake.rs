@@ -3,28 +3,10 @@
 use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4};
 use lodbake_procedural::ReliefPlane;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-bake-e2e-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
 
-fn lodbake(args: &[&str], threads: Option<&str>) -> Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_lodbake"));
-    command.args(args);
-    if let Some(n) = threads {
-        command.env("RAYON_NUM_THREADS", n);
-    }
-    command.output().unwrap()
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{lodbake, path, scratch};
 
 /// The relief plane (20k triangles) as PLY, and a 2-triangle quad over the same square at y = 0 with
 /// UVs u = (x + 1) / 2, v = (z + 1) / 2, normal +Y and tangent +X, w = +1 (B = -Z, decreasing v), as GLB.

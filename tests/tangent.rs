@@ -2,28 +2,10 @@
 
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-tangent-e2e-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
 
-fn lodbake(args: &[&str], threads: Option<&str>) -> Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_lodbake"));
-    command.args(args);
-    if let Some(n) = threads {
-        command.env("RAYON_NUM_THREADS", n);
-    }
-    command.output().unwrap()
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{lodbake, path, scratch};
 
 /// The 800-triangle relief plane (UVs, normals) written as PLY.
 fn relief_plane_file(dir: &Path) -> PathBuf {
