@@ -1,0 +1,438 @@
+//! lodbake-proxy: a closed, manifold, single-shell remeshing proxy of any triangle soup, for the lowest
+//! LODs (what Simplygon's remeshing, InstaLOD's remesh and Blender's voxel remesh make).
+//!
+//! In: a [`Mesh`] in object space, possibly many disconnected, open, intersecting parts (CAD assemblies,
+//! game assets with open shells, scans with holes); only positions and indices are read. Out
+//! ([`build_proxy`]): a new mesh that is closed, 2-manifold (every edge has two triangles, every
+//! vertex one fan), one connected piece, wound counter-clockwise seen from outside (positive volume),
+//! with no zero-area triangle and no attributes, lying about [`ProxyOptions::offset_voxels`] outside
+//! the input; and a [`ProxyReport`]. [`proxy_lod`] also simplifies it to a target with
+//! lodbake-simplify, which keeps its topology; [`choose_lod`] is the rule for when to use it.
+//!
+//! How, and why this way:
+//! - **Inside and outside** come from a shrink-wrap, not from a winding number: an unsigned distance
+//!   field on a grid, the outside flooded in from the grid's faces through points farther than
+//!   [`ProxyOptions::closing_voxels`] from the input and then brought down to the shell at
+//!   [`ProxyOptions::offset_voxels`]. It needs no orientation, closedness or consistency of the input,
+//!   so open shells, lone planes, fins and interpenetrating parts all get a solid around them: a lone
+//!   open surface becomes a slab `2 * offset` thick, gaps and openings narrower than about
+//!   `2 * closing` are capped, wider openings (an open box's missing side) are wrapped around, so the
+//!   proxy of an open box is its walls thickened. Enclosed empty space (inside closed parts, between
+//!   parts) is solid: the proxy has no interior shells.
+//! - **The surface** is fast-surface-nets' naive surface nets on that field, after the labelling is
+//!   made well composed (see `manifold.rs`), which is what makes surface nets' output 2-manifold.
+//! - **One piece**: enclosed outside pockets are filled, pieces smaller than
+//!   [`ProxyOptions::min_island_points`] are dropped and the others joined by thin bridges (tubes
+//!   about half a voxel across along shortest grid paths), all reported.
+//!
+//! Everything is sequential except the distance field, whose per-point minimum does not depend on the
+//! order of the triangles, so the output is byte-identical whatever the thread count.
+
+mod distance;
+mod extract;
+mod grid;
+mod label;
+mod manifold;
+
+use grid::Grid;
+use lodbake_mesh::Mesh;
+use lodbake_simplify::{SimplifyError, SimplifyOptions, SimplifyReport, Target};
+use serde::Serialize;
+use std::time::Instant;
+
+/// How [`build_proxy`] works. `Default` is what `--proxy` without other flags does.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProxyOptions {
+    /// Grid cells along the longest side of the input's bounding box (`--proxy-resolution`); the voxel
+    /// size is that side divided by this. Default 128, range 8 to 512 (memory about 20 bytes per grid
+    /// point: 0.1 GB at 128, 3 GB at 512); 0 is refused, like any value out of range.
+    pub resolution: u32,
+    /// Distance of the proxy surface outside the input, in voxels (default 0.75, range 0.5 to
+    /// `closing_voxels`). Under half a voxel a thin open surface could fall between grid points.
+    pub offset_voxels: f32,
+    /// Gap-closing radius, in voxels (default 2.0, range `offset_voxels` to 8): the outside does not
+    /// enter gaps and openings narrower than about twice this, which are capped instead.
+    pub closing_voxels: f32,
+    /// Solid pieces with fewer grid points than this are dropped instead of bridged to the rest
+    /// (default 8: pieces under about two voxels across); the largest piece always stays. 0 keeps all.
+    pub min_island_points: usize,
+}
+
+impl Default for ProxyOptions {
+    fn default() -> Self {
+        ProxyOptions { resolution: 128, offset_voxels: 0.75, closing_voxels: 2.0, min_island_points: 8 }
+    }
+}
+
+impl ProxyOptions {
+    pub const MIN_RESOLUTION: u32 = 8;
+    pub const MAX_RESOLUTION: u32 = 512;
+    const MAX_CLOSING_VOXELS: f32 = 8.0;
+
+    /// Rejects values out of their documented range, with the value in the message.
+    pub fn check(&self) -> Result<(), ProxyError> {
+        let bad = |message: String| Err(ProxyError::InvalidOptions(message));
+        if !(Self::MIN_RESOLUTION..=Self::MAX_RESOLUTION).contains(&self.resolution) {
+            return bad(format!(
+                "proxy resolution must be {} to {} cells along the longest side (got {})",
+                Self::MIN_RESOLUTION,
+                Self::MAX_RESOLUTION,
+                self.resolution
+            ));
+        }
+        if !(self.offset_voxels >= 0.5 && self.offset_voxels <= self.closing_voxels) {
+            return bad(format!(
+                "proxy offset must be 0.5 voxels to the closing radius of {} (got {})",
+                self.closing_voxels, self.offset_voxels
+            ));
+        }
+        if !(self.closing_voxels <= Self::MAX_CLOSING_VOXELS) {
+            return bad(format!(
+                "proxy closing radius must be at most {} voxels (got {})",
+                Self::MAX_CLOSING_VOXELS,
+                self.closing_voxels
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Input the proxy cannot be built from. Messages are one line, for the caller to prefix with the file.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ProxyError {
+    #[error("{0}")]
+    InvalidOptions(String),
+    #[error("{0}")]
+    InvalidMesh(String),
+    #[error("{0}")]
+    Simplify(#[from] SimplifyError),
+}
+
+/// What [`build_proxy`] did. `_rel` figures are relative to the input's bounding-box diagonal.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProxyReport {
+    pub resolution: u32,
+    /// Grid points along x, y and z, margins included.
+    pub grid_points: [usize; 3],
+    pub voxel_size_object_units: f32,
+    pub voxel_size_rel: f32,
+    /// How far outside the input the proxy lies (`offset_voxels` in object units).
+    pub offset_object_units: f32,
+    pub offset_rel: f32,
+    /// Gap-closing radius in object units.
+    pub closing_object_units: f32,
+    pub input_triangles: usize,
+    pub output_triangles: usize,
+    pub output_vertices: usize,
+    /// Enclosed empty regions (interior bubbles: the inside of closed parts, cavities) made solid.
+    pub interior_cavities_filled: usize,
+    /// Outside pockets cut off by the manifold repair or the bridges and filled.
+    pub pockets_filled: usize,
+    /// Solid pieces before joining them.
+    pub pieces: usize,
+    /// Pieces under `min_island_points` dropped.
+    pub islands_dropped: usize,
+    /// Bridges added to join the remaining pieces into one.
+    pub bridges: usize,
+    /// Grid points along the bridges, times the voxel size: their total length in object units.
+    pub bridge_length_object_units: f32,
+    /// Grid points turned solid so that the surface is manifold.
+    pub manifold_repair_points: usize,
+    pub distance_seconds: f64,
+    /// Surface nets and the mesh conversion.
+    pub extract_seconds: f64,
+    /// The whole build.
+    pub seconds: f64,
+}
+
+/// The proxy of `mesh` (see the crate documentation for what it is). Errors for bad options, a mesh
+/// with invalid indices, non-finite positions or no extent, and a grid too small to hold any of it.
+pub fn build_proxy(mesh: &Mesh, options: &ProxyOptions) -> Result<(Mesh, ProxyReport), ProxyError> {
+    let start = Instant::now();
+    options.check()?;
+    mesh.check_structure().map_err(|e| ProxyError::InvalidMesh(e.to_string()))?;
+    if mesh.indices.is_empty() {
+        return Err(ProxyError::InvalidMesh("mesh has no triangles to build a proxy around".into()));
+    }
+    let bounds = mesh.bounds();
+    let diagonal = bounds.diagonal();
+    if !(diagonal > 0.0 && diagonal.is_finite()) {
+        return Err(ProxyError::InvalidMesh(format!(
+            "mesh has no extent to build a proxy around (bounding-box diagonal {diagonal})"
+        )));
+    }
+    // Margin: the closing radius plus two cells, so the faces of the grid are outside and the outside
+    // surrounds the asset.
+    let margin = options.closing_voxels.ceil() as usize + 2;
+    let grid = Grid::around(bounds, options.resolution, margin);
+    // Exact distances are needed where the flood decides (up to `closing`) and where the surface is
+    // interpolated (up to two cells, a cube's diagonal and a bit, beyond the offset).
+    let band = options.closing_voxels.max(options.offset_voxels + 2.0) + 0.5;
+    let distance = distance::unsigned_distance(mesh, &grid, band);
+    let distance_seconds = start.elapsed().as_secs_f64();
+
+    let (mut phi, interior_cavities_filled) =
+        label::shrink_wrap(&distance, &grid, options.offset_voxels, options.closing_voxels);
+    drop(distance);
+    let mut manifold_repair_points = manifold::make_well_composed(&mut phi, &grid, label::FILLED);
+    let mut pockets_filled = label::fill_pockets(&mut phi, &grid);
+    let union = label::unite(&mut phi, &grid, options.min_island_points);
+    if union.bridges > 0 {
+        // Bridges can touch other solid points diagonally and enclose outside space.
+        manifold_repair_points += manifold::make_well_composed(&mut phi, &grid, label::FILLED);
+        pockets_filled += label::fill_pockets(&mut phi, &grid);
+    }
+
+    let extract_start = Instant::now();
+    let proxy = extract::surface(&phi, &grid);
+    let extract_seconds = extract_start.elapsed().as_secs_f64();
+    if proxy.indices.is_empty() {
+        return Err(ProxyError::InvalidMesh(format!(
+            "mesh is too thin to fill any grid point at proxy resolution {}",
+            options.resolution
+        )));
+    }
+    let voxel = grid.voxel;
+    let report = ProxyReport {
+        resolution: options.resolution,
+        grid_points: grid.dims,
+        voxel_size_object_units: voxel,
+        voxel_size_rel: voxel / diagonal,
+        offset_object_units: options.offset_voxels * voxel,
+        offset_rel: options.offset_voxels * voxel / diagonal,
+        closing_object_units: options.closing_voxels * voxel,
+        input_triangles: mesh.triangle_count(),
+        output_triangles: proxy.triangle_count(),
+        output_vertices: proxy.vertex_count(),
+        interior_cavities_filled,
+        pockets_filled,
+        pieces: union.pieces,
+        islands_dropped: union.islands_dropped,
+        bridges: union.bridges,
+        bridge_length_object_units: union.bridge_points as f32 * voxel,
+        manifold_repair_points,
+        distance_seconds,
+        extract_seconds,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    Ok((proxy, report))
+}
+
+/// [`build_proxy`], then lodbake-simplify's [`lodbake_simplify::simplify`] to `target` with `simplify`
+/// (its defaults suit: without `allow_sloppy` meshoptimizer keeps the topology, so the LOD is still
+/// closed, manifold and one piece), except that welding is turned off: the proxy's vertices are
+/// already shared, and welding two that are merely close could pinch the surface. The proxy has no
+/// UVs, so nothing stops the simplifier before the target but the 4 triangles a closed piece needs.
+pub fn proxy_lod(
+    mesh: &Mesh,
+    target: Target,
+    proxy: &ProxyOptions,
+    simplify: &SimplifyOptions,
+) -> Result<(Mesh, ProxyReport, SimplifyReport), ProxyError> {
+    let (surface, proxy_report) = build_proxy(mesh, proxy)?;
+    let (low, simplify_report) = simplify_proxy(&surface, target, simplify)?;
+    Ok((low, proxy_report, simplify_report))
+}
+
+/// Simplifications [`simplify_proxy`] tries, the target eased a little each time, before it gives
+/// the proxy back unsimplified.
+const SIMPLIFY_TRIES: usize = 12;
+
+/// The simplification step of [`proxy_lod`] alone, for a proxy built once and simplified to several
+/// targets (an LOD chain). meshoptimizer keeps the topology in the sense of borders and seams, but
+/// may still collapse a thin tube or slab (a bridge, the two sides of a thin wall) into edges of more
+/// than two triangles; so the result is checked, and when it is not a closed, manifold single shell
+/// the simplification is run again from the proxy with the target eased by a quarter (more triangles,
+/// or a smaller error bound), up to [`SIMPLIFY_TRIES`] times, after which the proxy itself is given
+/// back. The report's warnings say when that happened, and `target_reached` is then false.
+pub fn simplify_proxy(
+    proxy: &Mesh,
+    target: Target,
+    simplify: &SimplifyOptions,
+) -> Result<(Mesh, SimplifyReport), ProxyError> {
+    let options = SimplifyOptions { weld_tolerance_rel: 0.0, ..simplify.clone() };
+    let mut tried = target;
+    for attempt in 0..SIMPLIFY_TRIES {
+        let (low, mut report) = lodbake_simplify::simplify(proxy, tried, &options)?;
+        if is_closed_single_shell(&low) {
+            if attempt > 0 {
+                let warning = format!(
+                    "simplifying the proxy to {target} pinched its surface; eased to {tried} ({} triangles) \
+                     after {attempt} tries",
+                    low.triangle_count()
+                );
+                report.warnings.push(warning.clone());
+                report.stop_reason = Some(warning);
+                report.target_reached = false;
+            }
+            return Ok((low, report));
+        }
+        tried = match tried {
+            Target::Triangles(n) => Target::Triangles(n + n.div_ceil(4)),
+            Target::Ratio(r) => Target::Ratio(r * 1.25),
+            Target::MaxError { value, absolute } => Target::MaxError { value: value * 0.75, absolute },
+        };
+    }
+    let (low, mut report) = lodbake_simplify::simplify(proxy, Target::Ratio(1.0), &options)?;
+    let warning = format!(
+        "simplifying the proxy to {target} pinched its surface even eased to {tried}: the proxy is given \
+         unsimplified"
+    );
+    report.target = target;
+    report.warnings.push(warning.clone());
+    report.stop_reason = Some(warning);
+    report.target_reached = false;
+    Ok((low, report))
+}
+
+/// Closed, 2-manifold at edges and vertices, consistently wound and in one piece.
+fn is_closed_single_shell(mesh: &Mesh) -> bool {
+    let topology = mesh.topology();
+    topology.is_closed_manifold()
+        && topology.inconsistently_oriented_edges == 0
+        && topology.connected_components == 1
+        && non_manifold_vertices(mesh) == 0
+}
+
+/// Which mesh an LOD is made from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LodSource {
+    /// The input simplified with its own topology.
+    KeepTopology,
+    /// The remeshing proxy simplified.
+    Proxy,
+}
+
+/// [`choose_lod`]'s answer and its reason, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LodChoice {
+    pub source: LodSource,
+    pub reason: String,
+}
+
+/// How far above a triangle target the keep-topology LOD may stop and still be used (10%).
+pub const TARGET_SLACK: f64 = 0.1;
+
+/// The rule of issue 14: keep the topology when its simplification reached `target_triangles` within
+/// [`TARGET_SLACK`] and its error (`error_rel`, relative to the diagonal: meshoptimizer's estimate from
+/// [`SimplifyReport::error_rel`] or a measured Hausdorff distance) is at most `max_error_rel`; else
+/// build the proxy.
+pub fn choose_lod(
+    target_triangles: usize,
+    reached_triangles: usize,
+    error_rel: f64,
+    max_error_rel: f64,
+) -> LodChoice {
+    let limit = (target_triangles as f64 * (1.0 + TARGET_SLACK)).floor() as usize;
+    let (source, reason) = if reached_triangles > limit {
+        (
+            LodSource::Proxy,
+            format!(
+                "keeping the topology stops at {reached_triangles} triangles, over {limit} (target \
+                 {target_triangles} + 10%)"
+            ),
+        )
+    } else if !(error_rel <= max_error_rel) {
+        (
+            LodSource::Proxy,
+            format!(
+                "keeping the topology costs an error of {error_rel:.4} of the diagonal, over {max_error_rel}"
+            ),
+        )
+    } else {
+        (
+            LodSource::KeepTopology,
+            format!(
+                "keeping the topology reaches {reached_triangles} triangles (target {target_triangles}) \
+                 with an error of {error_rel:.4} of the diagonal, at most {max_error_rel}"
+            ),
+        )
+    };
+    LodChoice { source, reason }
+}
+
+/// Vertices whose triangles do not form one fan (one cycle of neighbours, or one open path on a
+/// border): a pinch where two sheets of surface touch at a point. lodbake-mesh's
+/// [`lodbake_mesh::TopologyStats`] counts non-manifold edges but not these, which surface nets can make.
+pub fn non_manifold_vertices(mesh: &Mesh) -> usize {
+    // (vertex, link edge from, link edge to) for each corner: the edge opposite the corner, in the
+    // triangle's direction.
+    let mut links: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.indices.len());
+    for [a, b, c] in mesh.triangles() {
+        links.extend([(a, b, c), (b, c, a), (c, a, b)]);
+    }
+    links.sort_unstable();
+    links
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter(|fan| {
+            let next = |from: u32| fan.binary_search_by_key(&from, |l| l.1).ok().map(|k| fan[k].2);
+            if fan.windows(2).any(|w| w[0].1 == w[1].1) {
+                return true;
+            }
+            let mut targets: Vec<u32> = fan.iter().map(|l| l.2).collect();
+            targets.sort_unstable();
+            if targets.windows(2).any(|w| w[0] == w[1]) {
+                return true;
+            }
+            // A border vertex's fan starts where no link edge arrives; an inner one anywhere.
+            let start =
+                fan.iter().map(|l| l.1).find(|f| targets.binary_search(f).is_err()).unwrap_or(fan[0].1);
+            let (mut at, mut visited) = (start, 0);
+            while let Some(to) = next(at) {
+                visited += 1;
+                at = to;
+                if at == start {
+                    break;
+                }
+            }
+            visited != fan.len()
+        })
+        .count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pinched_vertices_are_counted() {
+        use lodbake_mesh::Vec3;
+        // Two triangles sharing only vertex 0: a bow tie.
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, -Vec3::X, -Vec3::Y];
+        let bow_tie = Mesh::new(p.clone(), vec![0, 1, 2, 0, 3, 4]);
+        assert_eq!(non_manifold_vertices(&bow_tie), 1);
+        // A fan of two triangles is one open path around vertex 0.
+        assert_eq!(non_manifold_vertices(&Mesh::new(p, vec![0, 1, 2, 0, 2, 3])), 0);
+        // A closed tetrahedron has none.
+        let tetrahedron =
+            Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z], vec![0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3]);
+        assert_eq!(non_manifold_vertices(&tetrahedron), 0);
+    }
+
+    #[test]
+    fn options_out_of_range_are_refused_with_the_value() {
+        assert!(ProxyOptions::default().check().is_ok());
+        for resolution in [0, 7, 513] {
+            let message = ProxyOptions { resolution, ..Default::default() }.check().unwrap_err().to_string();
+            assert!(message.contains(&format!("got {resolution}")), "{message}");
+        }
+        for offset in [0.4, f32::NAN, 2.5] {
+            assert!(
+                ProxyOptions { offset_voxels: offset, ..Default::default() }.check().is_err(),
+                "{offset}"
+            );
+        }
+        assert!(ProxyOptions { closing_voxels: 9.0, ..Default::default() }.check().is_err());
+    }
+
+    #[test]
+    fn choice_keeps_the_topology_only_near_the_target_and_under_the_bound() {
+        assert_eq!(choose_lod(500, 550, 0.01, 0.02).source, LodSource::KeepTopology);
+        let over = choose_lod(500, 551, 0.01, 0.02);
+        assert_eq!(over.source, LodSource::Proxy);
+        assert!(over.reason.contains("551") && over.reason.contains("550"), "{}", over.reason);
+        assert_eq!(choose_lod(500, 400, 0.03, 0.02).source, LodSource::Proxy);
+        assert_eq!(choose_lod(500, 400, f64::NAN, 0.02).source, LodSource::Proxy);
+    }
+}
