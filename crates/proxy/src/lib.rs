@@ -44,8 +44,9 @@ use std::time::Instant;
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ProxyOptions {
     /// Grid cells along the longest side of the input's bounding box (`--proxy-resolution`); the voxel
-    /// size is that side divided by this. Default 128, range 8 to 512 (memory about 20 bytes per grid
-    /// point: 0.1 GB at 128, 3 GB at 512); 0 is refused, like any value out of range.
+    /// size is that side divided by this. Default 128, range 8 to 512 (memory up to about 30 bytes per
+    /// grid point: 80 MB at 128, 4 GB at 512 for a cube-shaped input); 0 is refused, like any value out
+    /// of range.
     pub resolution: u32,
     /// Distance of the proxy surface outside the input, in voxels (default 0.75, range 0.5 to
     /// `closing_voxels`). Under half a voxel a thin open surface could fall between grid points.
@@ -245,6 +246,10 @@ const SIMPLIFY_TRIES: usize = 12;
 /// the simplification is run again from the proxy with the target eased by a quarter (more triangles,
 /// or a smaller error bound), up to [`SIMPLIFY_TRIES`] times, after which the proxy itself is given
 /// back. The report's warnings say when that happened, and `target_reached` is then false.
+/// Measured (test build, loaded machine): the sphere and the open box reach 200 triangles, the
+/// 20-part assembly pinches under about 2 300, the ReciprocatingSaw's proxy at 7 300 already (thin
+/// slabs of open shells), so it is given back unsimplified: a link-condition check inside the
+/// simplifier, not a retry, is what would let such proxies reach a few hundred triangles.
 pub fn simplify_proxy(
     proxy: &Mesh,
     target: Target,
