@@ -1,9 +1,11 @@
 //! The bake itself: coverage and rays tile by tile in parallel, then dilation and encoding.
 
+use crate::ambient::AmbientOcclusion;
 use crate::coverage::UvRaster;
+use crate::material::{HighHit, HighMaterial, MaterialSample, MaterialSum, TexelMaterial};
 use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, low_triangles};
-use crate::tracer::HighMesh;
+use crate::tracer::{HighMesh, Hit};
 use crate::{
     BakeError, BakeOptions, BakeReport, Space, SurfacePoint, TexelCoverage, dilate, distances, encode,
 };
@@ -21,6 +23,14 @@ pub struct BakeOutput {
     pub normal_map: Option<DynamicImage>,
     /// `size` x `size` Luma16: 0 at `height_range.0`, 65535 at `height_range.1`, if asked for.
     pub height_map: Option<DynamicImage>,
+    /// `size` x `size` Rgba8, sRGB colour and linear alpha, if [`crate::MapSet::base_color`].
+    pub base_color_map: Option<DynamicImage>,
+    /// `size` x `size` Rgb8, linear: R occlusion (the material's times ambient occlusion), G roughness,
+    /// B metallic (glTF's ORM packing), if any of those maps was asked for; channels not asked for hold
+    /// the values of glTF's default material (1, 1, 1).
+    pub orm_map: Option<DynamicImage>,
+    /// `size` x `size` Rgb8, sRGB, if [`crate::MapSet::emissive`].
+    pub emissive_map: Option<DynamicImage>,
     /// (min, max) signed distance from low to high surface along the low normal, object units, positive
     /// outwards, over covered texels. `max > min` always (widened when the high surface is flat).
     pub height_range: (f32, f32),
@@ -47,8 +57,30 @@ pub fn bake_maps(
     options: &BakeOptions,
     progress: &ProgressBar,
 ) -> Result<BakeOutput, BakeError> {
+    bake_maps_with_material(high, None, low, options, progress)
+}
+
+/// [`bake_maps`] with the high asset's material: every sample's hit is looked up in `material`
+/// (its triangle and barycentrics, see [`HighHit`]), the material maps (base colour, metallic-roughness,
+/// occlusion, emissive) average what it returns, and the normal map takes its shading normal when it
+/// has one (the high's own normal map). Ambient occlusion (`ao`) needs no material. Asking for a
+/// material map without a material is a [`BakeError::BadOption`].
+pub fn bake_maps_with_material(
+    high: &Mesh,
+    material: Option<&dyn HighMaterial>,
+    low: &Mesh,
+    options: &BakeOptions,
+    progress: &ProgressBar,
+) -> Result<BakeOutput, BakeError> {
     let start = Instant::now();
     options.check()?;
+    if options.maps.needs_material() && material.is_none() {
+        return Err(BakeError::BadOption(
+            "base colour, metallic-roughness, occlusion and emissive maps need the high mesh's material, \
+             and it has none"
+                .into(),
+        ));
+    }
     let low_triangles = low_triangles(low)?;
     let raster = UvRaster::new(&low_triangles, options.size);
     if raster.triangles_without_uv_area() == low_triangles.len() {
@@ -87,6 +119,12 @@ pub fn bake_maps(
         cage,
         max_distance,
         fallback_reach: high.bounds().diagonal().max(diagonal) * 2.0,
+        material,
+        ambient: options.maps.ao.then(|| {
+            let distance = options.ao_distance.unwrap_or_else(|| high.bounds().diagonal());
+            AmbientOcclusion::new(options.ao_rays, distance, options.seed)
+        }),
+        texel_materials: options.maps.needs_material() || options.maps.ao,
     };
     let results: Vec<TileResult> = (0..tiles)
         .into_par_iter()
@@ -102,16 +140,22 @@ pub fn bake_maps(
     let mut normals = vec![Vec3::Z; texel_count];
     let mut heights = vec![0.0f32; texel_count];
     let mut coverage = vec![TexelCoverage::Empty; texel_count];
-    let (mut rays, mut misses, mut unresolved) = (0u64, 0u64, 0u64);
+    let mut materials =
+        if tracer.texel_materials { vec![TexelMaterial::default(); texel_count] } else { Vec::new() };
+    let (mut rays, mut misses, mut unresolved, mut ao_rays) = (0u64, 0u64, 0u64, 0u64);
     let mut height_range = (f32::INFINITY, f32::NEG_INFINITY);
     for result in &results {
         rays += result.rays;
         misses += result.misses;
         unresolved += result.unresolved;
+        ao_rays += result.ao_rays;
         for texel in &result.texels {
             let t = texel.index as usize;
             normals[t] = texel.normal;
             heights[t] = texel.height;
+            if let Some(material) = texel.material {
+                materials[t] = material;
+            }
             coverage[t] = TexelCoverage::Covered;
             height_range = (height_range.0.min(texel.height), height_range.1.max(texel.height));
         }
@@ -133,6 +177,9 @@ pub fn bake_maps(
     for &(texel, source) in &padded {
         normals[texel as usize] = normals[source as usize];
         heights[texel as usize] = heights[source as usize];
+        if !materials.is_empty() {
+            materials[texel as usize] = materials[source as usize];
+        }
     }
     // Outside the padding: the flat tangent normal, and zero height (clamped into the range).
     let dilation_seconds = phase.elapsed().as_secs_f64();
@@ -142,6 +189,9 @@ pub fn bake_maps(
     let normal_map =
         options.maps.normal.then(|| encode::normal_map(&normals, options.size, options.bits, options.green));
     let height_map = options.maps.height.then(|| encode::height_map(&heights, options.size, height_range));
+    let base_color_map = options.maps.base_color.then(|| encode::base_color_map(&materials, options.size));
+    let orm_map = options.maps.orm().then(|| encode::orm_map(&materials, options.size));
+    let emissive_map = options.maps.emissive.then(|| encode::emissive_map(&materials, options.size));
     let encode_seconds = phase.elapsed().as_secs_f64();
     progress.finish_and_clear();
 
@@ -168,6 +218,9 @@ pub fn bake_maps(
         miss_fraction: fraction(misses),
         unresolved,
         unresolved_fraction: fraction(unresolved),
+        material_sampled: material.is_some(),
+        ao_rays_per_sample: options.maps.ao.then_some(options.ao_rays),
+        ao_rays,
         cage_distance: cage,
         cage_distance_rel: cage / diagonal,
         max_distance,
@@ -183,7 +236,16 @@ pub fn bake_maps(
         total_seconds: start.elapsed().as_secs_f64(),
         mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
     };
-    Ok(BakeOutput { normal_map, height_map, height_range, coverage, report })
+    Ok(BakeOutput {
+        normal_map,
+        height_map,
+        base_color_map,
+        orm_map,
+        emissive_map,
+        height_range,
+        coverage,
+        report,
+    })
 }
 
 /// One covered texel's averaged result.
@@ -193,6 +255,8 @@ struct TexelValue {
     normal: Vec3,
     /// Mean signed low-to-high distance.
     height: f32,
+    /// Mean material and ambient occlusion, when a material or ambient-occlusion map is baked.
+    material: Option<TexelMaterial>,
 }
 
 #[derive(Default)]
@@ -201,6 +265,7 @@ struct TileResult {
     rays: u64,
     misses: u64,
     unresolved: u64,
+    ao_rays: u64,
 }
 
 /// Everything a tile needs, shared read-only by all threads.
@@ -216,6 +281,10 @@ struct TileTracer<'a> {
     max_distance: f32,
     /// How far the fallback ray looks: past anything in either mesh.
     fallback_reach: f32,
+    material: Option<&'a dyn HighMaterial>,
+    ambient: Option<AmbientOcclusion>,
+    /// Whether texels carry a [`TexelMaterial`] (a material or ambient-occlusion map is baked).
+    texel_materials: bool,
 }
 
 impl TileTracer<'_> {
@@ -231,13 +300,36 @@ impl TileTracer<'_> {
             let (triangle, barycentrics) = self.raster.locate(texel_triangles, corner + 0.5);
             let frame = self.low[triangle as usize].point(barycentrics);
             let (mut normal_sum, mut height_sum) = (Vec3::ZERO, 0.0f32);
+            let mut material_sum = MaterialSum::default();
             for s in 0..self.samples {
                 let at = corner + self.sampler.offset(index as u64, s);
                 let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
-                let (normal, height) =
-                    self.sample(&self.low[triangle as usize].point(barycentrics), &mut result);
+                let seen = self.sample(&self.low[triangle as usize].point(barycentrics), &mut result);
+                let mut normal = seen.normal;
+                if let Some((hit, position)) = &seen.hit {
+                    let looked_up = self.material.map(|material| {
+                        material.sample(&HighHit {
+                            triangle: hit.triangle,
+                            barycentrics: hit.barycentrics,
+                            position: *position,
+                            normal: hit.normal,
+                        })
+                    });
+                    // The high's own normal map is part of its surface: the normal map bakes it too.
+                    if let Some(shading) = looked_up.and_then(|m| m.normal) {
+                        normal = shading;
+                    }
+                    if self.texel_materials {
+                        let ambient = self.ambient.as_ref().map_or(1.0, |ambient| {
+                            result.ao_rays += u64::from(ambient.rays());
+                            let key = index as u64 * u64::from(self.samples) + u64::from(s);
+                            ambient.at(self.high, hit, *position, key)
+                        });
+                        material_sum.add(&looked_up.unwrap_or_else(MaterialSample::default), ambient);
+                    }
+                }
                 normal_sum += normal;
-                height_sum += height;
+                height_sum += seen.height;
             }
             let normal = match self.space {
                 Space::Tangent => frame.to_tangent_space(normal_sum),
@@ -247,28 +339,42 @@ impl TileTracer<'_> {
                 index,
                 normal: normal.try_normalize().unwrap_or(Vec3::Z),
                 height: height_sum / self.samples as f32,
+                material: self.texel_materials.then(|| material_sum.mean()),
             });
         });
         result
     }
 
-    /// The object-space high normal and the signed height seen from one low surface point.
-    fn sample(&self, point: &SurfacePoint, counts: &mut TileResult) -> (Vec3, f32) {
+    /// What one low surface point sees of the high surface.
+    fn sample(&self, point: &SurfacePoint, counts: &mut TileResult) -> Seen {
         counts.rays += 1;
         let origin = point.position + point.normal * self.cage;
         let seen = match self.high.trace(origin, -point.normal, self.cage + self.max_distance) {
-            Some(hit) => Some((hit.normal, self.cage - hit.t)),
+            Some(hit) => Some((hit, origin - point.normal * hit.t, self.cage - hit.t)),
             None => {
                 counts.misses += 1;
                 counts.rays += 1;
                 self.high
                     .trace(point.position, point.normal, self.fallback_reach)
-                    .map(|hit| (hit.normal, hit.t))
+                    .map(|hit| (hit, point.position + point.normal * hit.t, hit.t))
             }
         };
-        seen.unwrap_or_else(|| {
-            counts.unresolved += 1;
-            (point.normal, 0.0)
-        })
+        match seen {
+            Some((hit, position, height)) => Seen { normal: hit.normal, height, hit: Some((hit, position)) },
+            None => {
+                counts.unresolved += 1;
+                Seen { normal: point.normal, height: 0.0, hit: None }
+            }
+        }
     }
+}
+
+/// One sample's view of the high surface.
+struct Seen {
+    /// The interpolated high normal at the hit, object space (the low normal when nothing was hit).
+    normal: Vec3,
+    /// Signed low-to-high distance along the low normal (0 when nothing was hit).
+    height: f32,
+    /// The hit and its position, when there was one.
+    hit: Option<(Hit, Vec3)>,
 }

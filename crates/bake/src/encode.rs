@@ -1,9 +1,10 @@
 //! Float maps to images: unit normals as rgb = n * 0.5 + 0.5 (green negated for DirectX), heights
 //! mapped linearly from [min, max] to [0, 1], both rounded to the nearest code.
 
+use crate::material::TexelMaterial;
 use crate::{Bits, Green};
 use glam::Vec3;
-use image::{DynamicImage, ImageBuffer, Luma, Rgb};
+use image::{DynamicImage, ImageBuffer, Luma, Rgb, Rgba};
 use rayon::prelude::*;
 
 pub(crate) fn normal_map(normals: &[Vec3], size: u32, bits: Bits, green: Green) -> DynamicImage {
@@ -37,6 +38,41 @@ pub(crate) fn height_map(heights: &[f32], size: u32, range: (f32, f32)) -> Dynam
         .map(|&h| (((h - range.0) * scale).clamp(0.0, 1.0) * 65535.0).round() as u16)
         .collect();
     DynamicImage::ImageLuma16(ImageBuffer::<Luma<u16>, _>::from_raw(size, size, data).expect("size^2 texels"))
+}
+
+/// Base colour: sRGB-encoded RGB, linear alpha (glTF's `baseColorTexture`).
+pub(crate) fn base_color_map(materials: &[TexelMaterial], size: u32) -> DynamicImage {
+    let data: Vec<u8> = materials
+        .par_iter()
+        .flat_map_iter(|m| {
+            let c = m.base_color;
+            [srgb8(c.x), srgb8(c.y), srgb8(c.z), linear8(c.w)]
+        })
+        .collect();
+    DynamicImage::ImageRgba8(ImageBuffer::<Rgba<u8>, _>::from_raw(size, size, data).expect("size^2 texels"))
+}
+
+/// Occlusion, roughness, metallic in R, G, B, linear (glTF's ORM packing).
+pub(crate) fn orm_map(materials: &[TexelMaterial], size: u32) -> DynamicImage {
+    let data: Vec<u8> = materials.par_iter().flat_map_iter(|m| m.orm.to_array().map(linear8)).collect();
+    DynamicImage::ImageRgb8(ImageBuffer::<Rgb<u8>, _>::from_raw(size, size, data).expect("size^2 texels"))
+}
+
+/// Emissive colour, sRGB-encoded (glTF's `emissiveTexture`), clamped to [0, 1].
+pub(crate) fn emissive_map(materials: &[TexelMaterial], size: u32) -> DynamicImage {
+    let data: Vec<u8> = materials.par_iter().flat_map_iter(|m| m.emissive.to_array().map(srgb8)).collect();
+    DynamicImage::ImageRgb8(ImageBuffer::<Rgb<u8>, _>::from_raw(size, size, data).expect("size^2 texels"))
+}
+
+fn linear8(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value, as an 8-bit code.
+fn srgb8(linear: f32) -> u8 {
+    let v = linear.clamp(0.0, 1.0);
+    let encoded = if v <= 0.003_130_8 { v * 12.92 } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 };
+    linear8(encoded)
 }
 
 /// The normal a texel decodes to: rgb * 2 - 1 (green negated back for DirectX), not renormalised.

@@ -11,13 +11,21 @@
 //! normal towards the surface; the hit's interpolated high normal taken into the sample's (T, B, N)
 //! frame, averaged and renormalised per texel; empty texels near charts dilated from the nearest covered
 //! one. Tiles of 16 x 16 texels run in parallel on rayon; results never depend on the thread count.
+//!
+//! Material baking ([`bake_maps_with_material`]): the same rays find the high point's material through
+//! a caller's [`HighMaterial`] (its textures sampled at the hit's texture coordinates), averaged into
+//! base-colour, ORM (occlusion, roughness, metallic) and emissive maps, and the high's own normal map
+//! taken into the normal map; ambient occlusion of the high geometry (cosine-weighted hemisphere rays at
+//! each hit) goes into the ORM map's red channel. A multi-material high becomes one set of maps.
 
+mod ambient;
 mod bake;
 mod coverage;
 mod dilate;
 mod distances;
 mod encode;
 mod error;
+mod material;
 mod options;
 mod report;
 mod sampling;
@@ -25,10 +33,11 @@ mod surface;
 mod texels;
 mod tracer;
 
-pub use bake::{BakeOutput, bake_maps};
+pub use bake::{BakeOutput, bake_maps, bake_maps_with_material};
 pub use encode::decode_normal;
 pub use error::BakeError;
-pub use options::{BakeOptions, Bits, Green, MAX_SAMPLES, MAX_SIZE, MapSet, Space};
+pub use material::{HighHit, HighMaterial, MaterialSample, perturbed_normal};
+pub use options::{BakeOptions, Bits, Green, MAX_AO_RAYS, MAX_SAMPLES, MAX_SIZE, MapSet, Space};
 pub use report::BakeReport;
 pub use surface::SurfacePoint;
 pub use texels::{TexelCoverage, texel_centre_points};

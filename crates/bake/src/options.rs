@@ -37,16 +37,58 @@ pub enum Bits {
     Sixteen,
 }
 
-/// The maps to produce.
+/// The maps to produce. The material maps (all but `normal` and `height`) need the high asset's
+/// material ([`crate::HighMaterial`]), except `ao`, which only needs its geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct MapSet {
+    /// Tangent- or object-space normal map; with a material whose [`crate::MaterialSample::normal`] is
+    /// set, of the high's shading normal (its own normal map included).
     pub normal: bool,
+    /// Signed low-to-high distance along the low normal.
     pub height: bool,
+    /// Base colour (sRGB) and alpha.
+    pub base_color: bool,
+    /// Roughness (green) and metallic (blue), linear.
+    pub metallic_roughness: bool,
+    /// The high material's occlusion texture (red, linear), times `ao` when both are asked for.
+    pub occlusion: bool,
+    /// Emissive colour (sRGB).
+    pub emissive: bool,
+    /// Ambient occlusion of the high geometry (red, linear), see [`BakeOptions::ao_rays`].
+    pub ao: bool,
+}
+
+impl MapSet {
+    /// No map at all: the start of a set built field by field.
+    pub const NONE: MapSet = MapSet {
+        normal: false,
+        height: false,
+        base_color: false,
+        metallic_roughness: false,
+        occlusion: false,
+        emissive: false,
+        ao: false,
+    };
+
+    /// Whether any map needs the high material.
+    pub fn needs_material(&self) -> bool {
+        self.base_color || self.metallic_roughness || self.occlusion || self.emissive
+    }
+
+    /// Whether the occlusion-roughness-metallic image is produced (any of its channels is asked for).
+    pub fn orm(&self) -> bool {
+        self.metallic_roughness || self.occlusion || self.ao
+    }
+
+    fn any(&self) -> bool {
+        self.normal || self.height || self.needs_material() || self.ao
+    }
 }
 
 impl Default for MapSet {
+    /// The normal and height maps.
     fn default() -> MapSet {
-        MapSet { normal: true, height: true }
+        MapSet { normal: true, height: true, ..MapSet::NONE }
     }
 }
 
@@ -80,6 +122,13 @@ pub struct BakeOptions {
     pub green: Green,
     /// Seed of the sample jitter. Default 0x1234_5678; the same seed gives byte-identical maps.
     pub seed: u64,
+    /// Ambient-occlusion rays per bake sample (cosine-weighted over the hemisphere of the high surface
+    /// at the hit), 1..=[`MAX_AO_RAYS`]; only used for [`MapSet::ao`]. Default 32: with 4 samples per
+    /// texel, 128 rays a texel, a standard deviation under 0.05 of the occlusion value.
+    pub ao_rays: u32,
+    /// How far, object units, an occluder still darkens ambient occlusion. `None`: unlimited (the high
+    /// mesh's bounding-box diagonal). Must be > 0.
+    pub ao_distance: Option<f32>,
 }
 
 impl Default for BakeOptions {
@@ -95,6 +144,8 @@ impl Default for BakeOptions {
             bits: Bits::Eight,
             green: Green::Up,
             seed: 0x1234_5678,
+            ao_rays: 32,
+            ao_distance: None,
         }
     }
 }
@@ -103,6 +154,8 @@ impl Default for BakeOptions {
 pub const MAX_SIZE: u32 = 16384;
 /// Largest sample count accepted per texel.
 pub const MAX_SAMPLES: u32 = 256;
+/// Largest ambient-occlusion ray count accepted per sample.
+pub const MAX_AO_RAYS: u32 = 4096;
 
 impl BakeOptions {
     pub(crate) fn check(&self) -> Result<(), BakeError> {
@@ -118,8 +171,19 @@ impl BakeOptions {
                 self.samples
             )));
         }
-        if !self.maps.normal && !self.maps.height {
-            return Err(BakeError::BadOption("no map to bake (ask for normal, height or both)".into()));
+        if !self.maps.any() {
+            return Err(BakeError::BadOption("no map to bake (ask for at least one)".into()));
+        }
+        if self.ao_rays == 0 || self.ao_rays > MAX_AO_RAYS {
+            return Err(BakeError::BadOption(format!(
+                "ao rays must be 1..={MAX_AO_RAYS} per sample, got {}",
+                self.ao_rays
+            )));
+        }
+        if let Some(d) = self.ao_distance
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(BakeError::BadOption(format!("ao distance must be a finite distance > 0, got {d}")));
         }
         for (name, value) in [("cage", self.cage), ("max distance", self.max_distance)] {
             if let Some(d) = value

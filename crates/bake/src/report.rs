@@ -36,6 +36,12 @@ pub struct BakeReport {
     /// Samples whose fallback ray missed too: they keep the low normal and zero height.
     pub unresolved: u64,
     pub unresolved_fraction: f64,
+    /// Whether the high material was looked up at the hits (material maps, the high's own normal map).
+    pub material_sampled: bool,
+    /// Ambient-occlusion rays per sample, when the `ao` map was baked.
+    pub ao_rays_per_sample: Option<u32>,
+    /// Ambient-occlusion rays cast in all (not counted in `rays`).
+    pub ao_rays: u64,
     /// Where rays start, outside the low surface along its normal.
     pub cage_distance: f32,
     pub cage_distance_rel: f32,

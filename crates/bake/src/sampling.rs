@@ -48,7 +48,7 @@ impl TexelSampler {
 }
 
 /// splitmix64's finaliser: a bijective 64-bit mixer with full avalanche.
-fn mix(mut z: u64) -> u64 {
+pub(crate) fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -56,7 +56,7 @@ fn mix(mut z: u64) -> u64 {
 }
 
 /// The low 24 bits as a float in [0, 1).
-fn unit(bits: u64) -> f32 {
+pub(crate) fn unit(bits: u64) -> f32 {
     (bits & 0xFF_FFFF) as f32 / (1u32 << 24) as f32
 }
 

@@ -1,6 +1,7 @@
 //! The high mesh as a ray target: an obvhs CWBVH (8-wide compressed BVH, its fastest CPU traversal) over
 //! its triangles, stored in BVH order so that a leaf's triangles are contiguous and no index indirection
-//! is paid per intersection; a hit returns the distance and the interpolated high vertex normal.
+//! is paid per intersection; a hit returns the distance, the interpolated high vertex normal and where on
+//! which triangle it lies (for material lookups), and occlusion rays stop at the first triangle met.
 
 use crate::BakeError;
 use glam::{Vec3, Vec3A};
@@ -21,6 +22,12 @@ pub(crate) struct Hit {
     pub t: f32,
     /// Interpolated high vertex normal at the hit, unit.
     pub normal: Vec3,
+    /// The hit triangle's unit geometric normal (counter-clockwise winding).
+    pub face_normal: Vec3,
+    /// The hit triangle's index in the high mesh as given (`indices` / 3).
+    pub triangle: u32,
+    /// Weights of the triangle's corners 0, 1, 2 at the hit.
+    pub barycentrics: Vec3,
 }
 
 pub(crate) struct HighMesh {
@@ -32,6 +39,7 @@ pub(crate) struct HighMesh {
     normals: Vec<Vec3>,
     /// Whether the high mesh came without normals and they were computed (angle-weighted).
     pub normals_computed: bool,
+    diagonal: f32,
 }
 
 impl HighMesh {
@@ -66,6 +74,7 @@ impl HighMesh {
             corners,
             normals_computed: high.normals.is_none(),
             normals: normals.into_owned(),
+            diagonal: high.bounds().diagonal(),
         })
     }
 
@@ -83,11 +92,26 @@ impl HighMesh {
         let triangle = &self.triangles[id];
         // RtTriangle's barycentrics are the weights of corners 1 and 2 (the Möller-Trumbore u, v).
         let uv = triangle.compute_barycentric(&ray);
+        let barycentrics = Vec3::new(1.0 - uv.x - uv.y, uv.x, uv.y);
         let [a, b, c] = self.corners[id].map(|i| self.normals[i as usize]);
-        let normal = (a * (1.0 - uv.x - uv.y) + b * uv.x + c * uv.y)
+        let face_normal = Vec3::from(triangle.compute_normal()).try_normalize().unwrap_or(Vec3::Z);
+        let normal = (a * barycentrics.x + b * barycentrics.y + c * barycentrics.z)
             .try_normalize()
-            .unwrap_or_else(|| Vec3::from(triangle.compute_normal()));
-        Some(Hit { t: hit.t, normal })
+            .unwrap_or(face_normal);
+        let triangle = self.bvh.primitive_indices[id];
+        Some(Hit { t: hit.t, normal, face_normal, triangle, barycentrics })
+    }
+
+    /// Whether anything of the high surface lies along `origin + t * direction`, t in [0, t_max]
+    /// (`direction` unit): an any-hit traversal, cheaper than [`HighMesh::trace`].
+    pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+        let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
+        !self.bvh.ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
+    }
+
+    /// Length of the high mesh's bounding-box diagonal, object units.
+    pub(crate) fn diagonal(&self) -> f32 {
+        self.diagonal
     }
 }
 
@@ -109,5 +133,10 @@ mod tests {
         assert!(hit.normal.distance(expected) < 1e-5, "{:?} vs {expected:?}", hit.normal);
         assert_eq!(high.trace(Vec3::new(0.9, 0.05, 1.0), -Vec3::Z, 0.5), None);
         assert_eq!(high.trace(Vec3::new(0.9, 0.9, 1.0), -Vec3::Z, 2.0), None);
+        assert_eq!((hit.triangle, hit.face_normal), (0, Vec3::Z));
+        assert!((hit.barycentrics - Vec3::new(0.05, 0.9, 0.05)).length() < 1e-5);
+        assert!(high.occluded(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 2.0));
+        assert!(!high.occluded(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 0.5));
+        assert!(!high.occluded(Vec3::new(0.2, 0.2, 1.0), Vec3::Z, 2.0));
     }
 }

@@ -173,7 +173,7 @@ fn tangent_space_map_converts_to_the_object_space_map() {
     let options = BakeOptions {
         size,
         samples: 4,
-        maps: MapSet { normal: true, height: false },
+        maps: MapSet { normal: true, height: false, ..MapSet::NONE },
         ..BakeOptions::default()
     };
     let tangent = bake(high, low, &options).normal_map.unwrap().to_rgb32f().into_raw();
@@ -290,7 +290,7 @@ fn bad_input_is_a_clear_error() {
     assert!(message.starts_with("high mesh: POSITION of vertex 3 is not finite"), "{message}");
     assert!(error(high, low, &BakeOptions { size: 0, ..options.clone() }).contains("size must be"));
     assert!(error(high, low, &BakeOptions { samples: 0, ..options.clone() }).contains("samples must be"));
-    let none = MapSet { normal: false, height: false };
+    let none = MapSet::NONE;
     assert!(matches!(
         bake_maps(high, low, &BakeOptions { maps: none, ..options.clone() }, &ProgressBar::hidden()),
         Err(BakeError::BadOption(_))

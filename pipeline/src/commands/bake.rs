@@ -109,6 +109,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         maps: MapSet {
             normal: args.maps.contains(&MapArg::Normal),
             height: args.maps.contains(&MapArg::Height),
+            ..MapSet::NONE
         },
         cage: args.cage,
         max_distance: args.max_distance,

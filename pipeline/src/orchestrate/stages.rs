@@ -106,7 +106,7 @@ pub fn bake(
     let options = lodbake_bake::BakeOptions {
         size: map_size,
         samples: plan.samples,
-        maps: lodbake_bake::MapSet { normal: true, height: plan.height_map },
+        maps: lodbake_bake::MapSet { normal: true, height: plan.height_map, ..lodbake_bake::MapSet::NONE },
         ..lodbake_bake::BakeOptions::default()
     };
     let baked = lodbake_bake::bake_maps(high, low, &options, progress)
