@@ -1,17 +1,23 @@
 //! Release benchmark of the simplify stage against its goals (`cargo bench -p lodbake-simplify`):
-//! 4M -> 500 triangles of the bumpy sphere in under 4 s on 2 cores, and the whole stage (checks,
-//! welding, setup, compaction, normals) under 1.15x a bare `meshopt::simplify` call on the same
-//! buffers. Prints wall times, peak memory (VmHWM, reset before each measured run), triangles reached,
+//! 4M -> 500 triangles of the bumpy sphere in under 4 s on 2 cores, the single pass (one partition)
+//! under 1.15x a bare `meshopt::simplify` call on the same buffers, and the partitioned stage on 2
+//! threads at most 0.6x the single pass's wall time on 1 thread with at most 1.1x its RMS distance.
+//! Prints wall times, peak memory (VmHWM, reset before each measured run), triangles reached,
 //! meshoptimizer's error and a measured distance between the result and the true surface.
+//!
+//! The thread comparison is always wall-clock (CPU time adds the threads up), the best of
+//! `LODBAKE_BENCH_REPEATS` runs (default 3) so that other work on a shared machine disturbs it less.
 
 use lodbake_mesh::{Mesh, Vec3};
 use lodbake_procedural::BumpySphere;
-use lodbake_simplify::{NormalMode, SimplifyOptions, Target, simplify};
+use lodbake_simplify::{NormalMode, SimplifyExtras, SimplifyOptions, Target, simplify_with};
 use std::time::Instant;
 
 const TARGET_TRIANGLES: usize = 500;
 const GOAL_SECONDS: f64 = 4.0;
 const GOAL_RATIO: f64 = 1.15;
+const GOAL_THREAD_RATIO: f64 = 0.6;
+const GOAL_RMS_RATIO: f64 = 1.1;
 
 fn main() {
     let clock = if std::env::var_os("LODBAKE_BENCH_CPU_TIME").is_some_and(|v| v == "1") {
@@ -37,14 +43,18 @@ fn main() {
             "bare simplify_with_update:   {update_seconds:6.3} s, {update_triangles} triangles (the stage's call)"
         );
 
+        compare_threads(&sphere, &mesh);
+
+        let single = SimplifyExtras { partitions: 1, ..Default::default() };
         reset_peak_memory();
         let ((low, report), seconds) = measure(|| {
-            simplify(&mesh, Target::Triangles(TARGET_TRIANGLES), &SimplifyOptions::default()).unwrap()
+            simplify_with(&mesh, Target::Triangles(TARGET_TRIANGLES), &SimplifyOptions::default(), &single)
+                .unwrap()
         });
         let peak = peak_memory_mib();
         let ratio = seconds / bare_seconds;
         println!(
-            "stage (default options):    {seconds:6.3} s (goal < {GOAL_SECONDS} s: {}), peak {peak:.0} MiB, \
+            "stage, single pass:         {seconds:6.3} s (goal < {GOAL_SECONDS} s: {}), peak {peak:.0} MiB, \
              {} triangles (peak resident memory of the process, input mesh included)",
             verdict(seconds < GOAL_SECONDS),
             report.output_triangles,
@@ -53,18 +63,67 @@ fn main() {
             "stage / bare meshopt::simplify = {ratio:.3} (goal < {GOAL_RATIO}: {})",
             verdict(ratio < GOAL_RATIO)
         );
-        print_quality("default", &sphere, &mesh, &low, report.error_rel);
+        print_quality("single pass", &sphere, &mesh, &low, report.error_rel);
 
         for (name, options) in [
             ("keep input positions", SimplifyOptions { keep_input_positions: true, ..Default::default() }),
             ("normals carried", SimplifyOptions { normals: NormalMode::Carry, ..Default::default() }),
         ] {
-            let ((low, report), seconds) =
-                measure(|| simplify(&mesh, Target::Triangles(TARGET_TRIANGLES), &options).unwrap());
+            let ((low, report), seconds) = measure(|| {
+                simplify_with(&mesh, Target::Triangles(TARGET_TRIANGLES), &options, &single).unwrap()
+            });
             println!("{name:<27} {seconds:6.3} s, {} triangles", report.output_triangles);
             print_quality(name, &sphere, &mesh, &low, report.error_rel);
         }
     }
+}
+
+/// The single pass on 1 thread against the default (partitioned) stage on 1 and 2 threads: best
+/// wall-clock of the repeats, the ratios to the goals, and the distances of each result.
+fn compare_threads(sphere: &BumpySphere, mesh: &Mesh) {
+    let repeats: usize =
+        std::env::var("LODBAKE_BENCH_REPEATS").ok().and_then(|r| r.parse().ok()).unwrap_or(3).max(1);
+    let target = Target::Triangles(TARGET_TRIANGLES);
+    let run = |threads: usize, partitions: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let extras = SimplifyExtras { partitions, ..Default::default() };
+        let mut best = f64::MAX;
+        let mut result = None;
+        for _ in 0..repeats {
+            let start = Instant::now();
+            let out = pool.install(|| simplify_with(mesh, target, &SimplifyOptions::default(), &extras).unwrap());
+            best = best.min(start.elapsed().as_secs_f64());
+            result = Some(out);
+        }
+        let (low, report) = result.unwrap();
+        (low, report, best)
+    };
+    let (single_low, single_report, single_seconds) = run(1, 1);
+    println!(
+        "single pass, 1 thread:      {single_seconds:6.3} s wall (best of {repeats}), {} triangles",
+        single_report.output_triangles
+    );
+    let single_rms = print_quality("single pass", sphere, mesh, &single_low, single_report.error_rel);
+    let (_, one_report, one_seconds) = run(1, 0);
+    println!(
+        "default, {} partitions, 1 thread: {one_seconds:6.3} s wall ({:.3} s in the partitions)",
+        one_report.partitions, one_report.partition_seconds
+    );
+    let (low, report, two_seconds) = run(2, 0);
+    println!(
+        "default, {} partitions, 2 threads: {two_seconds:6.3} s wall ({:.3} s in the partitions), {} triangles, \
+         {} shared vertices",
+        report.partitions, report.partition_seconds, report.output_triangles, report.partition_shared_vertices
+    );
+    let rms = print_quality("partitioned", sphere, mesh, &low, report.error_rel);
+    let (time_ratio, rms_ratio) = (two_seconds / single_seconds, rms / single_rms);
+    println!(
+        "2 threads / single pass on 1 thread = {time_ratio:.3} (goal <= {GOAL_THREAD_RATIO}: {}); \
+         2 threads / 1 thread, same partitions = {:.3}; RMS ratio {rms_ratio:.3} (goal <= {GOAL_RMS_RATIO}: {})",
+        verdict(time_ratio <= GOAL_THREAD_RATIO),
+        two_seconds / one_seconds,
+        verdict(rms_ratio <= GOAL_RMS_RATIO)
+    );
 }
 
 /// meshoptimizer alone, on the buffers the stage gets (the sphere is welded already), no error bound.
@@ -106,7 +165,8 @@ fn bare_meshopt_simplify_with_update(indices: &mut [u32], positions: &mut [Vec3]
 /// Distances between the result and the analytic surface, relative to the diagonal: from a sample of
 /// the input's vertices (which lie on the surface) to the nearest point of the result, and from points
 /// spread over the result's triangles radially to the surface (an upper bound of their distance).
-fn print_quality(name: &str, sphere: &BumpySphere, high: &Mesh, low: &Mesh, error_rel: f32) {
+/// Returns the input->result RMS, in % of the diagonal.
+fn print_quality(name: &str, sphere: &BumpySphere, high: &Mesh, low: &Mesh, error_rel: f32) -> f64 {
     let diagonal = high.bounds().diagonal() as f64;
     let step = (high.vertex_count() / 20_000).max(1);
     let high_to_low: Vec<f64> = high
@@ -142,6 +202,7 @@ fn print_quality(name: &str, sphere: &BumpySphere, high: &Mesh, low: &Mesh, erro
         max(&low_to_high),
         error_rel * 100.0
     );
+    rms(&high_to_low)
 }
 
 /// Distance from `p` to the triangle (closest-point regions of Ericson, Real-Time Collision Detection 5.1.5).
@@ -178,7 +239,7 @@ fn distance_to_triangle(p: Vec3, [a, b, c]: [Vec3; 3]) -> f64 {
 }
 
 /// Runs `f` and returns its value and its seconds: wall-clock, or with `LODBAKE_BENCH_CPU_TIME=1` this
-/// process's CPU time, which a busy shared machine disturbs far less (everything measured here is
+/// process's CPU time, which a busy shared machine disturbs far less (everything measured with it is
 /// single-threaded).
 fn measure<T>(f: impl FnOnce() -> T) -> (T, f64) {
     let use_cpu_time = std::env::var_os("LODBAKE_BENCH_CPU_TIME").is_some_and(|v| v == "1");

@@ -18,16 +18,21 @@
 //! meshoptimizer is single-threaded and the rest is sequential, so the output is byte-identical whatever
 //! the thread count.
 
+mod fit;
 mod lod_chain;
 mod normals;
+mod partition;
+mod parts;
+mod repair;
 mod report;
 mod simplify;
 mod target;
 
-pub use lod_chain::simplify_lod_chain;
+pub use lod_chain::{simplify_lod_chain, simplify_lod_chain_with};
 pub use lodbake_mesh::Mesh;
+pub use parts::{Part, merge_parts, simplify_parts};
 pub use report::{SimplifyError, SimplifyReport};
-pub use simplify::simplify;
+pub use simplify::{simplify, simplify_with};
 pub use target::Target;
 
 use serde::Serialize;
@@ -103,6 +108,66 @@ impl Default for SimplifyOptions {
             regularize: Regularization::Light,
             keep_input_positions: false,
         }
+    }
+}
+
+/// The stage's settings for large inputs (parallel partitions) and for hard-surface and multi-part
+/// input (welding by position, pruning small parts, output repair). Apart from [`SimplifyOptions`] so
+/// that code building that struct field by field keeps compiling; [`simplify`] and
+/// [`simplify_lod_chain`] use `SimplifyExtras::default()`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimplifyExtras {
+    /// Spatial partitions simplified in parallel (each with the vertices it shares with the others
+    /// locked) before one final pass over the stitched result. 0 (default): chosen from the triangle
+    /// count after welding, 1 below 1M triangles, then a power of two leaving at least 500k triangles
+    /// per partition, at most 16 (8 for 4M). 1: a single pass, the stage as it was before partitions.
+    /// Never depends on the thread count, so the output does not either; `RAYON_NUM_THREADS` only
+    /// changes how many partitions run at once. On the 4M bumpy sphere to 500 triangles 8 partitions
+    /// cost about 1.05x the single pass's RMS distance (see `cargo bench -p lodbake-simplify`).
+    pub partitions: usize,
+    /// Weld by position alone before simplifying (default false), dropping the input's UVs and
+    /// normals, so that UV and normal seams no longer hold collapses back: for LODs that get a new
+    /// atlas and a baked normal map. Normals are recomputed; `NormalMode::Carry` is ignored.
+    pub geometry_only: bool,
+    /// Before simplifying, remove every connected part (connected through shared positions) whose
+    /// bounding-box diagonal is under this size, in object units (default 0: none; the report gives
+    /// the count and area removed). Lets the triangle budget go to the parts that are seen.
+    pub prune_smaller_than: f32,
+    /// After simplifying, remove triangle pairs on the same three positions with opposite winding
+    /// (both: a zero-volume fin that viewers draw differently), repeated same-winding copies (all but
+    /// one) and triangles of zero area (under 1e-12 of the squared diagonal). Default true; no
+    /// manifold surface has any of these, so results on clean input are unchanged.
+    pub repair: bool,
+    /// Gauss-Newton passes after meshoptimizer that move the result's vertices towards the input's
+    /// surface, lowering the RMS distance from the input's vertices to the result (0: none, the
+    /// default; 2 to 4 are enough, each costs about one closest-point query per sampled input vertex,
+    /// at most 400k). Borders stay put with `lock_border`; nothing moves with
+    /// `keep_input_positions`. The report gives the RMS before and after.
+    pub fit_passes: usize,
+}
+
+impl Default for SimplifyExtras {
+    fn default() -> Self {
+        SimplifyExtras {
+            partitions: 0,
+            geometry_only: false,
+            prune_smaller_than: 0.0,
+            repair: true,
+            fit_passes: 0,
+        }
+    }
+}
+
+impl SimplifyExtras {
+    /// Rejects a prune size that is negative or not finite.
+    pub fn check(&self) -> Result<(), SimplifyError> {
+        let size = self.prune_smaller_than;
+        if !(size.is_finite() && size >= 0.0) {
+            return Err(SimplifyError::InvalidOptions(format!(
+                "prune size must be a finite number of at least 0 (got {size})"
+            )));
+        }
+        Ok(())
     }
 }
 

@@ -2,7 +2,7 @@
 //! the levels nest), with the error accumulated along the chain.
 
 use crate::simplify::{pass_through, position_adapter, simplify_level};
-use crate::{Mesh, SimplifyError, SimplifyOptions, SimplifyReport, Target};
+use crate::{Mesh, SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target};
 use std::time::Instant;
 
 /// Simplifies `mesh` to each of `targets` in turn, each level from the previous level's result.
@@ -15,6 +15,17 @@ pub fn simplify_lod_chain(
     mesh: &Mesh,
     targets: &[Target],
     options: &SimplifyOptions,
+) -> Result<Vec<(Mesh, SimplifyReport)>, SimplifyError> {
+    simplify_lod_chain_with(mesh, targets, options, &SimplifyExtras::default())
+}
+
+/// [`simplify_lod_chain`] with the settings of [`SimplifyExtras`], applied to every level (pruning
+/// and position welding act on the first; later levels have nothing left for them to do).
+pub fn simplify_lod_chain_with(
+    mesh: &Mesh,
+    targets: &[Target],
+    options: &SimplifyOptions,
+    extras: &SimplifyExtras,
 ) -> Result<Vec<(Mesh, SimplifyReport)>, SimplifyError> {
     if targets.is_empty() {
         return Err(SimplifyError::InvalidTarget("the LOD list is empty".into()));
@@ -47,6 +58,7 @@ pub fn simplify_lod_chain(
                         previous,
                         Target::MaxError { value: budget, absolute: true },
                         options,
+                        extras,
                         first,
                     )?
                 } else {
@@ -54,7 +66,7 @@ pub fn simplify_lod_chain(
                     pass_through(previous, target, warning, Instant::now())
                 }
             }
-            step_target => simplify_level(previous, step_target, options, first)?,
+            step_target => simplify_level(previous, step_target, options, extras, first)?,
         };
         report.target = target;
         accumulated += report.error_object_units;

@@ -5,19 +5,13 @@
 //! seam. Computing the normals on the position-welded connectivity and copying them back to every
 //! vertex at that position gives each point one normal.
 
-use lodbake_mesh::{Mesh, NormalWeighting, Vec3};
+use crate::repair::position_remap;
+use lodbake_mesh::{Mesh, NormalWeighting};
 
 /// Sets `mesh.normals` to angle-weighted normals shared by all vertices at one position (+Z where all
 /// faces around a position have zero area).
 pub(crate) fn compute_seamless_normals(mesh: &mut Mesh) {
-    let adapter = meshopt::VertexDataAdapter::new(
-        meshopt::typed_to_bytes(&mesh.positions),
-        std::mem::size_of::<Vec3>(),
-        0,
-    )
-    .expect("Vec3 positions are 12-byte vertices");
-    // remap[v] is the first vertex with v's exact position.
-    let remap = meshopt::generate_position_remap(&adapter);
+    let remap = position_remap(&mesh.positions);
     let mut welded =
         Mesh::new(mesh.positions.clone(), mesh.indices.iter().map(|&i| remap[i as usize]).collect());
     welded.compute_normals(NormalWeighting::Angle);
@@ -28,7 +22,7 @@ pub(crate) fn compute_seamless_normals(mesh: &mut Mesh) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lodbake_mesh::Vec2;
+    use lodbake_mesh::{Vec2, Vec3};
 
     #[test]
     fn split_vertices_of_a_fold_get_one_normal() {

@@ -62,6 +62,28 @@ pub struct SimplifyReport {
     pub pruned_components: Option<usize>,
     /// Zero-area triangles left by the collapses and removed.
     pub degenerate_triangles_removed: usize,
+    /// Parts under `SimplifyExtras::prune_smaller_than` removed before simplifying.
+    pub pruned_small_parts: usize,
+    /// Their surface area, in squared object units.
+    pub pruned_area: f32,
+    /// Their share of the input's surface area (0 to 1).
+    pub pruned_area_fraction: f32,
+    /// Pairs of coincident, oppositely wound triangles removed after simplifying (both of each pair).
+    pub coincident_pairs_removed: usize,
+    /// Repeated copies of a triangle (same positions, same winding) removed after simplifying.
+    pub duplicate_triangles_removed: usize,
+    /// Spatial partitions simplified in parallel before the final pass (1: a single pass).
+    pub partitions: usize,
+    /// Vertices locked because two partitions share them (0 with one partition).
+    pub partition_shared_vertices: usize,
+    /// Seconds spent on the partitions (included in `meshopt_seconds`).
+    pub partition_seconds: f64,
+    /// RMS distance from the sampled input vertices to the result before and after the fitting
+    /// passes (`SimplifyExtras::fit_passes`), relative to the diagonal; 0 without them.
+    pub fit_rms_before_rel: f32,
+    pub fit_rms_after_rel: f32,
+    /// Seconds spent fitting.
+    pub fit_seconds: f64,
     /// Everything a build log should show: pass-through, stalls, sloppy fallback, dropped data.
     pub warnings: Vec<String>,
     /// Whole stage: checks, welding, simplification, compaction, normals.

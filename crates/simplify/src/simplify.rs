@@ -4,34 +4,54 @@
 use crate::normals::compute_seamless_normals;
 use crate::{NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport, Target};
 use lodbake_mesh::{Mesh, MeshError, Vec2, Vec3, WeldOptions};
-use meshopt::SimplifyOptions as Flags;
+use crate::partition::{auto_partition_count, presimplify, stitched_target};
+use crate::SimplifyExtras;
+use crate::fit::{border_vertices, fit_to_samples};
+use crate::repair::{prune_small_parts, repair};
+use meshopt::{SimplifyOptions as Flags, SimplifyVertex};
 use std::time::Instant;
 
 /// A result under this fraction of a count target is reported: the input allowed more triangles.
 const COUNT_TARGET_MIN_FRACTION: f64 = 0.9;
+/// The fitting passes match input vertices up to twice meshoptimizer's error from the result, and at
+/// least this fraction of the diagonal.
+const FIT_MIN_REACH_REL: f32 = 0.005;
 
-/// Simplifies `mesh` to `target`. Errors only for a bad target, bad options, a mesh with invalid
-/// indices or non-finite values, or a result with no triangle left; a target at or above the input's size returns the input unchanged
-/// with a warning (one recipe can run over assets of every size).
+/// Simplifies `mesh` to `target` with [`SimplifyExtras::default`]. Errors only for a bad target, bad
+/// options, a mesh with invalid indices or non-finite values, or a result with no triangle left; a
+/// target at or above the input's size returns the input unchanged with a warning (one recipe can run
+/// over assets of every size).
 pub fn simplify(
     mesh: &Mesh,
     target: Target,
     options: &SimplifyOptions,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
-    simplify_level(mesh, target, options, true)
+    simplify_with(mesh, target, options, &SimplifyExtras::default())
 }
 
-/// [`simplify`]; `given_normals` says whether `mesh`'s normals came from the caller (worth a warning
-/// when they are replaced) rather than from the previous level of an LOD chain.
+/// [`simplify`] with the settings of [`SimplifyExtras`].
+pub fn simplify_with(
+    mesh: &Mesh,
+    target: Target,
+    options: &SimplifyOptions,
+    extras: &SimplifyExtras,
+) -> Result<(Mesh, SimplifyReport), SimplifyError> {
+    simplify_level(mesh, target, options, extras, true)
+}
+
+/// [`simplify_with`]; `given_normals` says whether `mesh`'s normals came from the caller (worth a
+/// warning when they are replaced) rather than from the previous level of an LOD chain.
 pub(crate) fn simplify_level(
     mesh: &Mesh,
     target: Target,
     options: &SimplifyOptions,
+    extras: &SimplifyExtras,
     given_normals: bool,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
     let start = Instant::now();
     target.check()?;
     options.check()?;
+    extras.check()?;
     check_mesh(mesh)?;
     let input_triangles = mesh.triangle_count();
     let target_triangles = target.triangles_for(input_triangles)?;
@@ -41,17 +61,20 @@ pub(crate) fn simplify_level(
     }
 
     let mut report = empty_report(mesh, target, target_triangles);
-    let carry_normals = options.normals == NormalMode::Carry && mesh.normals.is_some();
+    let carry_normals = options.normals == NormalMode::Carry && mesh.normals.is_some() && !extras.geometry_only;
     // Tangents describe the input's surface and UV frame; the tangent stage recomputes them.
     let mut work = Mesh {
         positions: mesh.positions.clone(),
         normals: if carry_normals { mesh.normals.clone() } else { None },
-        uvs: mesh.uvs.clone(),
+        uvs: if extras.geometry_only { None } else { mesh.uvs.clone() },
         tangents: None,
         indices: mesh.indices.clone(),
     };
     if mesh.tangents.is_some() {
         report.dropped_attributes.push("TANGENT");
+    }
+    if extras.geometry_only && mesh.uvs.is_some() {
+        report.dropped_attributes.push("TEXCOORD_0");
     }
     report.normals = Some(if carry_normals { NormalMode::Carry } else { NormalMode::Recompute });
     if given_normals && mesh.normals.is_some() && !carry_normals {
@@ -59,8 +82,22 @@ pub(crate) fn simplify_level(
     }
 
     let diagonal = mesh.bounds().diagonal();
-    let weld = work
-        .weld(WeldOptions { tolerance: options.weld_tolerance_rel * diagonal, keep_attribute_seams: true });
+    let weld = work.weld(WeldOptions {
+        tolerance: options.weld_tolerance_rel * diagonal,
+        keep_attribute_seams: !extras.geometry_only,
+    });
+    if extras.prune_smaller_than > 0.0 {
+        let pruned = prune_small_parts(&mut work, extras.prune_smaller_than);
+        if work.indices.is_empty() {
+            return Err(SimplifyError::NothingLeft(format!(
+                "every part is smaller than the prune size of {} object units",
+                extras.prune_smaller_than
+            )));
+        }
+        report.pruned_small_parts = pruned.parts;
+        report.pruned_area = pruned.area as f32;
+        report.pruned_area_fraction = pruned.fraction() as f32;
+    }
     let components_before = options.prune.then(|| work.connected_components().1);
     let extent = meshopt::simplify_scale(&position_adapter(&work.positions));
     report.meshopt_extent_object_units = extent;
@@ -73,7 +110,6 @@ pub(crate) fn simplify_level(
         (None, _) => unreachable!("only error bounds resolve to no triangle count"),
     };
     let layout = AttributeLayout::new(&work, options);
-    let mut attributes = layout.interleave(&work);
     let mut flags = Flags::ErrorAbsolute;
     flags |= match options.regularize {
         Regularization::Off => Flags::None,
@@ -86,41 +122,37 @@ pub(crate) fn simplify_level(
     if options.prune {
         flags |= Flags::Prune;
     }
+    let mut settings = Collapse { error_limit, flags, keep_input_positions: options.keep_input_positions };
+
+    let meshopt_start = Instant::now();
+    let mut error = 0.0f32;
+    let partitions = match extras.partitions {
+        0 => auto_partition_count(work.triangle_count()),
+        n => n,
+    };
+    if partitions > 1 {
+        // Count targets: the partitions stop at a multiple of the target. Error bounds: half the
+        // bound for the partitions, what they left for the final pass (the errors add up).
+        let stitched = target_triangles.map(|n| stitched_target(work.triangle_count(), n));
+        let partition_settings = Collapse {
+            error_limit: if target_triangles.is_some() { f32::MAX } else { error_limit / 2.0 },
+            ..settings
+        };
+        let presimplified = presimplify(&mut work, &layout, partitions, stitched, &partition_settings);
+        error = presimplified.error;
+        if target_triangles.is_none() {
+            settings.error_limit = (error_limit - error).max(0.0);
+        }
+        report.partitions = partitions;
+        report.partition_shared_vertices = presimplified.shared_vertices;
+        report.partition_seconds = meshopt_start.elapsed().as_secs_f64();
+    }
 
     // One run: with no error bound meshoptimizer collapses pass after pass until the target or until no
     // collapse keeps the topology, and a second run on its result was measured to add nothing (spot.obj
     // to 30 triangles, the border-locked relief plane to 500).
-    let meshopt_start = Instant::now();
-    let mut error = 0.0f32;
-    let mut index_count = if options.keep_input_positions {
-        let kept = meshopt::simplify_with_attributes_and_locks(
-            &work.indices,
-            &position_adapter(&work.positions),
-            &attributes,
-            &layout.weights,
-            layout.stride_bytes(),
-            &vec![false; work.positions.len()],
-            target_index_count,
-            error_limit,
-            flags,
-            Some(&mut error),
-        );
-        work.indices[..kept.len()].copy_from_slice(&kept);
-        kept.len()
-    } else {
-        meshopt::simplify_with_update(
-            &mut work.indices,
-            bytemuck::cast_slice_mut(&mut work.positions),
-            &mut attributes,
-            &layout.weights,
-            layout.stride_bytes(),
-            None,
-            target_index_count,
-            error_limit,
-            flags,
-            Some(&mut error),
-        )
-    };
+    error += collapse(&mut work, &layout, None, target_index_count, &settings);
+    let mut index_count = work.indices.len();
 
     if let Some(n) = target_triangles
         && index_count > 3 * n
@@ -153,17 +185,30 @@ pub(crate) fn simplify_level(
     report.meshopt_seconds = meshopt_start.elapsed().as_secs_f64();
 
     work.indices.truncate(index_count);
-    layout.write_back(&attributes, &mut work);
-    work.remove_unreferenced_vertices();
     report.degenerate_triangles_removed = work.remove_degenerate_triangles();
-    if report.degenerate_triangles_removed > 0 {
-        work.remove_unreferenced_vertices();
+    if extras.repair {
+        let repaired = repair(&mut work, diagonal);
+        report.degenerate_triangles_removed += repaired.zero_area;
+        report.coincident_pairs_removed = repaired.opposite_pairs;
+        report.duplicate_triangles_removed = repaired.duplicates;
     }
+    work.remove_unreferenced_vertices();
     if work.indices.is_empty() {
         return Err(SimplifyError::NothingLeft(format!(
             "simplifying to {target} left no triangle of {input_triangles} (zero-area input, or a target \
              below the 4 triangles a closed piece needs)"
         )));
+    }
+    if extras.fit_passes > 0 && !options.keep_input_positions {
+        let fit_start = Instant::now();
+        let fixed =
+            if options.lock_border { border_vertices(&work) } else { vec![false; work.vertex_count()] };
+        // Samples farther than this belong to pieces pruned or collapsed away: not the result's to fit.
+        let reach = (2.0 * error).max(FIT_MIN_REACH_REL * diagonal);
+        let fit = fit_to_samples(&mut work, &mesh.positions, &fixed, extras.fit_passes, reach);
+        report.fit_rms_before_rel = (fit.rms_before / diagonal as f64) as f32;
+        report.fit_rms_after_rel = (fit.rms_after / diagonal as f64) as f32;
+        report.fit_seconds = fit_start.elapsed().as_secs_f64();
     }
     finish_normals(&mut work, carry_normals);
     if let Some(before) = components_before {
@@ -227,6 +272,17 @@ fn empty_report(mesh: &Mesh, target: Target, target_triangles: Option<usize>) ->
         dropped_attributes: Vec::new(),
         pruned_components: None,
         degenerate_triangles_removed: 0,
+        pruned_small_parts: 0,
+        pruned_area: 0.0,
+        pruned_area_fraction: 0.0,
+        coincident_pairs_removed: 0,
+        duplicate_triangles_removed: 0,
+        partitions: 1,
+        partition_shared_vertices: 0,
+        partition_seconds: 0.0,
+        fit_rms_before_rel: 0.0,
+        fit_rms_after_rel: 0.0,
+        fit_seconds: 0.0,
         warnings: Vec::new(),
         seconds: 0.0,
         meshopt_seconds: 0.0,
@@ -271,9 +327,75 @@ fn finish_normals(mesh: &mut Mesh, carried: bool) {
     }
 }
 
+/// How one meshoptimizer run collapses edges.
+#[derive(Clone, Copy)]
+pub(crate) struct Collapse {
+    /// meshoptimizer's error bound, in object units (`Flags::ErrorAbsolute` is always set).
+    pub error_limit: f32,
+    pub flags: Flags,
+    pub keep_input_positions: bool,
+}
+
+/// One meshoptimizer run on `mesh` towards `target_index_count` indices (0: as far as the error bound
+/// allows), `locks` marking vertices that must not move. On return `mesh.indices` is the result
+/// (referencing the same vertex buffer) and the positions and the attributes `layout` weighs are
+/// where meshoptimizer moved them. Returns meshoptimizer's error in object units.
+pub(crate) fn collapse(
+    mesh: &mut Mesh,
+    layout: &AttributeLayout,
+    locks: Option<&[SimplifyVertex]>,
+    target_index_count: usize,
+    settings: &Collapse,
+) -> f32 {
+    let mut attributes = layout.interleave(mesh);
+    let mut error = 0.0f32;
+    // meshoptimizer asserts that the target is at most the input.
+    let target_index_count = target_index_count.min(mesh.indices.len());
+    let index_count = if settings.keep_input_positions {
+        let unlocked;
+        let locks = match locks {
+            Some(locks) => locks,
+            None => {
+                unlocked = vec![SimplifyVertex::None; mesh.positions.len()];
+                &unlocked
+            }
+        };
+        let kept = meshopt::simplify_with_attributes_and_locks(
+            &mesh.indices,
+            &position_adapter(&mesh.positions),
+            &attributes,
+            &layout.weights,
+            layout.stride_bytes(),
+            locks,
+            target_index_count,
+            settings.error_limit,
+            settings.flags,
+            Some(&mut error),
+        );
+        mesh.indices[..kept.len()].copy_from_slice(&kept);
+        kept.len()
+    } else {
+        meshopt::simplify_with_update(
+            &mut mesh.indices,
+            bytemuck::cast_slice_mut(&mut mesh.positions),
+            &mut attributes,
+            &layout.weights,
+            layout.stride_bytes(),
+            locks,
+            target_index_count,
+            settings.error_limit,
+            settings.flags,
+            Some(&mut error),
+        )
+    };
+    mesh.indices.truncate(index_count);
+    layout.write_back(&attributes, mesh);
+    error
+}
+
 /// The vertex attributes meshoptimizer weighs, interleaved per vertex: u, v, then the normal when it
 /// is carried.
-struct AttributeLayout {
+pub(crate) struct AttributeLayout {
     uv: bool,
     normal: bool,
     weights: Vec<f32>,

@@ -4,7 +4,8 @@
 use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4, WeldOptions};
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use lodbake_simplify::{
-    NormalMode, SimplifyError, SimplifyOptions, SimplifyReport, Target, simplify, simplify_lod_chain,
+    NormalMode, SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target, simplify,
+    simplify_lod_chain, simplify_with,
 };
 
 fn run(mesh: &Mesh, target: Target, options: &SimplifyOptions) -> (Mesh, SimplifyReport) {
@@ -384,7 +385,13 @@ fn chart_of(p: Vec3, uv: Vec2) -> u8 {
 fn tiny_and_degenerate_meshes_are_errors_not_panics_or_empty_meshes() {
     let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
     let tetrahedron = Mesh::new(p, vec![0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3]);
-    let (out, report) = run(&tetrahedron, Target::Triangles(3), &SimplifyOptions::default());
+    // One collapse leaves two triangles on the same three vertices, back to back: a zero-volume pair
+    // that the repair removes, leaving nothing; without the repair they are the result.
+    let error = simplify(&tetrahedron, Target::Triangles(3), &SimplifyOptions::default()).unwrap_err();
+    assert!(matches!(error, SimplifyError::NothingLeft(_)), "{error}");
+    let unrepaired = SimplifyExtras { repair: false, ..Default::default() };
+    let (out, report) =
+        simplify_with(&tetrahedron, Target::Triangles(3), &SimplifyOptions::default(), &unrepaired).unwrap();
     assert_eq!(out.triangle_count(), 2, "{report:?}");
     // meshoptimizer collapses a closed piece below 4 triangles to nothing.
     let error = simplify(&tetrahedron, Target::Triangles(1), &SimplifyOptions::default()).unwrap_err();

@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""Peer benchmark: lodbake's simplify stage against MeshLab's quadric edge collapse, one metric.
+
+Runs, on the 4M-triangle bumpy sphere and on each scan in ../shared/meshes (said clearly when that
+folder or a file is missing), at the same target triangle count:
+  - lodbake: `cargo run --release -p lodbake-simplify --example simplify_file` (default stage, then
+    again with `--fit PASSES` fitting passes);
+  - MeshLab: pymeshlab's `meshing_decimation_quadric_edge_collapse` (default parameters);
+and measures every result with MeshLab's own Hausdorff filter (`get_hausdorff_distance`), sampling
+the original's vertices and measuring to the result: RMS and max, in % of the original's bounding-box
+diagonal. Seconds are the simplification alone (lodbake: the stage's own report; MeshLab: the filter
+call), wall-clock: on a shared machine repeat and take the best.
+
+Setup: python3 -m venv /tmp/meshlab-venv && /tmp/meshlab-venv/bin/pip install pymeshlab numpy
+Run from the repository root: /tmp/meshlab-venv/bin/python benches/peers/meshlab_simplify.py
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCANS = ["nefertiti.obj", "armadillo.obj", "spot.obj", "fandisk.obj", "rocker-arm.obj"]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--target", type=int, default=500, help="triangles (default 500)")
+    parser.add_argument("--sphere-triangles", type=int, default=4_000_000, help="0 skips the sphere")
+    parser.add_argument("--fit", type=int, default=3, help="lodbake fitting passes of the second run")
+    parser.add_argument("--meshes", default=os.path.join(ROOT, "..", "shared", "meshes"))
+    parser.add_argument("--only", nargs="*", help="scan file names to run (default: all five)")
+    args = parser.parse_args()
+    try:
+        import pymeshlab
+    except ImportError:
+        sys.exit("pymeshlab is not installed: python3 -m venv /tmp/meshlab-venv && "
+                 "/tmp/meshlab-venv/bin/pip install pymeshlab numpy")
+
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "lodbake-simplify", "--example", "simplify_file"],
+                   cwd=ROOT, check=True)
+    tool = os.path.join(ROOT, "target", "release", "examples", "simplify_file")
+    work = tempfile.mkdtemp(prefix="lodbake-meshlab-")
+
+    inputs = []
+    if args.sphere_triangles > 0:
+        inputs.append((f"bumpy sphere {args.sphere_triangles}", f"bumpy-sphere:{args.sphere_triangles}"))
+    if not os.path.isdir(args.meshes):
+        print(f"MISSING: {args.meshes} does not exist: the shared scans are not measured")
+    else:
+        for name in args.only or SCANS:
+            path = os.path.join(args.meshes, name)
+            if os.path.exists(path):
+                inputs.append((name, path))
+            else:
+                print(f"MISSING: {path}: not measured")
+
+    print(f"target {args.target} triangles; distances: MeshLab Hausdorff, original's vertices -> result, "
+          f"% of the original's diagonal; seconds: the simplification alone")
+    print(f"{'model':<26} {'method':<22} {'triangles':>9} {'RMS %':>8} {'max %':>8} {'seconds':>8}")
+    for name, source in inputs:
+        original = os.path.join(work, "original.ply")
+        rows = []
+        for method, extra in [("lodbake", []), (f"lodbake --fit {args.fit}", ["--fit", str(args.fit)])]:
+            low = os.path.join(work, "lodbake.ply")
+            command = [tool, source, low, str(args.target), *extra]
+            if not rows:
+                command += ["--write-input", original]
+            out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+            report = json.loads(out.strip().splitlines()[-1])
+            rows.append((method, low, report["output_triangles"], report["seconds"]))
+            measure_and_print(pymeshlab, name, rows[-1], original)
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(original)
+        start = time.perf_counter()
+        ms.meshing_decimation_quadric_edge_collapse(targetfacenum=args.target)
+        seconds = time.perf_counter() - start
+        low = os.path.join(work, "meshlab.ply")
+        ms.save_current_mesh(low)
+        measure_and_print(pymeshlab, name, ("MeshLab quadric", low, ms.current_mesh().face_number(), seconds),
+                          original)
+
+
+def measure_and_print(pymeshlab, name, row, original):
+    method, low, triangles, seconds = row
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(original)
+    ms.load_new_mesh(low)
+    # Every vertex of the original is a sample.
+    distance = ms.get_hausdorff_distance(sampledmesh=0, targetmesh=1, samplevert=True, sampleface=False,
+                                         sampleedge=False, samplenum=ms.mesh(0).vertex_number())
+    diagonal = ms.mesh(0).bounding_box().diagonal()
+    print(f"{name:<26} {method:<22} {triangles:>9} {100 * distance['RMS'] / diagonal:>8.3f} "
+          f"{100 * distance['max'] / diagonal:>8.3f} {seconds:>8.2f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
