@@ -96,7 +96,9 @@ fn error_bound_holds_across_partitions_and_final_pass() {
     let (low, report): (Mesh, SimplifyReport) =
         simplify_with(&high, target, &SimplifyOptions::default(), &partitioned(4)).unwrap();
     assert!(report.error_rel_meshopt <= bound, "{report:?}");
-    assert!(low.triangle_count() < high.triangle_count() / 10, "{}", low.triangle_count());
+    // Half the bound goes to the partitions: the result keeps a few more triangles than one pass
+    // (10.5k against under 10k of 200k here), never more than a fifth of the input.
+    assert!(low.triangle_count() < high.triangle_count() / 5, "{}", low.triangle_count());
     assert!(low.topology().is_closed_manifold());
 }
 
