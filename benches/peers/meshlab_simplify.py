@@ -3,8 +3,9 @@
 
 Runs, on the 4M-triangle bumpy sphere and on each scan in ../shared/meshes (said clearly when that
 folder or a file is missing), at the same target triangle count:
-  - lodbake: `cargo run --release -p lodbake-simplify --example simplify_file` (default stage, then
-    again with `--fit PASSES` fitting passes);
+  - lodbake: the `lodbake` command (`generate bumpy-sphere`, then `simplify --target N --json`), with
+    `--lodbake-args` appended to `simplify` (e.g. the fitting passes once the CLI exposes
+    `SimplifyExtras::fit_passes`);
   - MeshLab: pymeshlab's `meshing_decimation_quadric_edge_collapse` (default parameters);
 and measures every result with MeshLab's own Hausdorff filter (`get_hausdorff_distance`), sampling
 the original's vertices and measuring to the result: RMS and max, in % of the original's bounding-box
@@ -31,7 +32,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--target", type=int, default=500, help="triangles (default 500)")
     parser.add_argument("--sphere-triangles", type=int, default=4_000_000, help="0 skips the sphere")
-    parser.add_argument("--fit", type=int, default=3, help="lodbake fitting passes of the second run")
+    parser.add_argument("--lodbake-args", default="", help="extra arguments of `lodbake simplify`")
     parser.add_argument("--meshes", default=os.path.join(ROOT, "..", "shared", "meshes"))
     parser.add_argument("--only", nargs="*", help="scan file names to run (default: all five)")
     args = parser.parse_args()
@@ -41,9 +42,8 @@ def main():
         sys.exit("pymeshlab is not installed: python3 -m venv /tmp/meshlab-venv && "
                  "/tmp/meshlab-venv/bin/pip install pymeshlab numpy")
 
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "lodbake-simplify", "--example", "simplify_file"],
-                   cwd=ROOT, check=True)
-    tool = os.path.join(ROOT, "target", "release", "examples", "simplify_file")
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "lodbake"], cwd=ROOT, check=True)
+    tool = os.path.join(ROOT, "target", "release", "lodbake")
     work = tempfile.mkdtemp(prefix="lodbake-meshlab-")
 
     inputs = []
@@ -64,16 +64,26 @@ def main():
     print(f"{'model':<26} {'method':<22} {'triangles':>9} {'RMS %':>8} {'max %':>8} {'seconds':>8}")
     for name, source in inputs:
         original = os.path.join(work, "original.ply")
-        rows = []
-        for method, extra in [("lodbake", []), (f"lodbake --fit {args.fit}", ["--fit", str(args.fit)])]:
-            low = os.path.join(work, "lodbake.ply")
-            command = [tool, source, low, str(args.target), *extra]
-            if not rows:
-                command += ["--write-input", original]
-            out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
-            report = json.loads(out.strip().splitlines()[-1])
-            rows.append((method, low, report["output_triangles"], report["seconds"]))
-            measure_and_print(pymeshlab, name, rows[-1], original)
+        if source.startswith("bumpy-sphere:"):
+            triangles = source.split(":")[1]
+            subprocess.run([tool, "generate", "bumpy-sphere", "--triangles", triangles, "-o", original],
+                           check=True, capture_output=True)
+        else:
+            # MeshLab reads the same file lodbake does: the original as lodbake loaded it.
+            subprocess.run([tool, "simplify", source, "-o", original, "--ratio", "1.0"], check=True,
+                           capture_output=True)
+        low = os.path.join(work, "lodbake.ply")
+        command = [tool, "simplify", original, "-o", low, "--target", str(args.target), "--json",
+                   *args.lodbake_args.split()]
+        start = time.perf_counter()
+        out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+        seconds = time.perf_counter() - start
+        report = json.loads(out)
+        levels = report.get("levels") or [report]
+        simplify = levels[0].get("simplify", levels[0])
+        triangles = simplify.get("output_triangles", "?")
+        seconds = simplify.get("seconds", seconds)
+        measure_and_print(pymeshlab, name, ("lodbake " + args.lodbake_args, low, triangles, seconds), original)
         ms = pymeshlab.MeshSet()
         ms.load_new_mesh(original)
         start = time.perf_counter()

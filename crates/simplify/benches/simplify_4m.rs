@@ -27,7 +27,12 @@ fn main() {
     };
     println!("seconds are {clock}");
     let sphere = BumpySphere::default();
-    for input_triangles in [4_000_000, 1_000_000] {
+    // LODBAKE_BENCH_SIZES=4000000 runs one size.
+    let sizes: Vec<usize> = std::env::var("LODBAKE_BENCH_SIZES")
+        .ok()
+        .map(|list| list.split(',').filter_map(|n| n.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![4_000_000, 1_000_000]);
+    for input_triangles in sizes {
         let mesh = sphere.mesh(input_triangles);
         println!("\n== bumpy sphere, {} triangles -> {TARGET_TRIANGLES}", mesh.triangle_count());
 
@@ -91,7 +96,8 @@ fn compare_threads(sphere: &BumpySphere, mesh: &Mesh) {
         let mut result = None;
         for _ in 0..repeats {
             let start = Instant::now();
-            let out = pool.install(|| simplify_with(mesh, target, &SimplifyOptions::default(), &extras).unwrap());
+            let out =
+                pool.install(|| simplify_with(mesh, target, &SimplifyOptions::default(), &extras).unwrap());
             best = best.min(start.elapsed().as_secs_f64());
             result = Some(out);
         }
@@ -113,7 +119,10 @@ fn compare_threads(sphere: &BumpySphere, mesh: &Mesh) {
     println!(
         "default, {} partitions, 2 threads: {two_seconds:6.3} s wall ({:.3} s in the partitions), {} triangles, \
          {} shared vertices",
-        report.partitions, report.partition_seconds, report.output_triangles, report.partition_shared_vertices
+        report.partitions,
+        report.partition_seconds,
+        report.output_triangles,
+        report.partition_shared_vertices
     );
     let rms = print_quality("partitioned", sphere, mesh, &low, report.error_rel);
     let (time_ratio, rms_ratio) = (two_seconds / single_seconds, rms / single_rms);
@@ -124,6 +133,18 @@ fn compare_threads(sphere: &BumpySphere, mesh: &Mesh) {
         two_seconds / one_seconds,
         verdict(rms_ratio <= GOAL_RMS_RATIO)
     );
+
+    let fitted = SimplifyExtras { fit_passes: 3, ..Default::default() };
+    let start = Instant::now();
+    let (low, report) = simplify_with(mesh, target, &SimplifyOptions::default(), &fitted).unwrap();
+    println!(
+        "default + 3 fitting passes: {:6.3} s wall ({:.3} s fitting), sampled RMS {:.3}% -> {:.3}%",
+        start.elapsed().as_secs_f64(),
+        report.fit_seconds,
+        report.fit_rms_before_rel * 100.0,
+        report.fit_rms_after_rel * 100.0
+    );
+    print_quality("fitted", sphere, mesh, &low, report.error_rel);
 }
 
 /// meshoptimizer alone, on the buffers the stage gets (the sphere is welded already), no error bound.

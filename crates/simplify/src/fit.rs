@@ -28,13 +28,18 @@ const CG_ITERATIONS: usize = 40;
 pub(crate) struct Fit {
     pub rms_before: f64,
     pub rms_after: f64,
-    pub samples: usize,
 }
 
 /// Moves `low`'s vertices (except those `fixed`) over `passes` passes to lower the RMS distance from
 /// `high`'s vertices; samples farther than `max_distance` from `low` are ignored (pieces pruned or
 /// collapsed away).
-pub(crate) fn fit_to_samples(low: &mut Mesh, high: &[Vec3], fixed: &[bool], passes: usize, max_distance: f32) -> Fit {
+pub(crate) fn fit_to_samples(
+    low: &mut Mesh,
+    high: &[Vec3],
+    fixed: &[bool],
+    passes: usize,
+    max_distance: f32,
+) -> Fit {
     let step = high.len().div_ceil(MAX_SAMPLES).max(1);
     let samples: Vec<Vec3> = high.iter().step_by(step).copied().collect();
     let remap = position_remap(&low.positions);
@@ -64,7 +69,7 @@ pub(crate) fn fit_to_samples(low: &mut Mesh, high: &[Vec3], fixed: &[bool], pass
         let matches = match_samples(&samples, &x, &triangles, max_distance);
         let rms = rms_of(&matches);
         if pass == 0 {
-            (fit.rms_before, fit.samples) = (rms, matches.len());
+            fit.rms_before = rms;
         }
         let delta = solve(&matches, &triangles, &locked, x.len());
         let before = x.clone();
@@ -172,8 +177,8 @@ fn solve(matches: &[Match], triangles: &[[u32; 3]], locked: &[bool], unknowns: u
         }
     }
     let free = |v: usize| !locked[v] && diagonal[v] > 0.0;
-    let mean_diagonal =
-        diagonal.iter().enumerate().filter(|&(v, _)| free(v)).map(|(_, d)| d).sum::<f64>() / unknowns.max(1) as f64;
+    let mean_diagonal = diagonal.iter().enumerate().filter(|&(v, _)| free(v)).map(|(_, d)| d).sum::<f64>()
+        / unknowns.max(1) as f64;
     let lambda = (DAMPING * mean_diagonal) as f32;
     let mask = |v: &mut [Vec3]| {
         for (i, value) in v.iter_mut().enumerate() {
@@ -200,14 +205,14 @@ fn solve(matches: &[Match], triangles: &[[u32; 3]], locked: &[bool], unknowns: u
         }
         mask(&mut ap);
         let alpha = rr / dot(&p, &ap);
-        for i in 0..unknowns {
-            d[i] += p[i] * alpha as f32;
-            r[i] -= ap[i] * alpha as f32;
+        for ((d, r), (p, ap)) in d.iter_mut().zip(r.iter_mut()).zip(p.iter().zip(&ap)) {
+            *d += *p * alpha as f32;
+            *r -= *ap * alpha as f32;
         }
         let rr_new = dot(&r, &r);
         let beta = (rr_new / rr) as f32;
-        for i in 0..unknowns {
-            p[i] = r[i] + p[i] * beta;
+        for (p, r) in p.iter_mut().zip(&r) {
+            *p = *r + *p * beta;
         }
         rr = rr_new;
     }
@@ -355,12 +360,17 @@ mod tests {
     #[test]
     fn a_plane_offset_from_its_samples_moves_onto_them() {
         // Samples on z = 0; the result is a square at z = 0.01 whose corners are free.
-        let samples: Vec<Vec3> =
-            (0..=20).flat_map(|i| (0..=20).map(move |j| Vec3::new(i as f32 / 20.0, j as f32 / 20.0, 0.0))).collect();
-        let positions = vec![Vec3::new(0.0, 0.0, 0.01), Vec3::new(1.0, 0.0, 0.01), Vec3::new(1.0, 1.0, 0.01), Vec3::new(0.0, 1.0, 0.01)];
+        let samples: Vec<Vec3> = (0..=20)
+            .flat_map(|i| (0..=20).map(move |j| Vec3::new(i as f32 / 20.0, j as f32 / 20.0, 0.0)))
+            .collect();
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.01),
+            Vec3::new(1.0, 0.0, 0.01),
+            Vec3::new(1.0, 1.0, 0.01),
+            Vec3::new(0.0, 1.0, 0.01),
+        ];
         let mut low = Mesh::new(positions, vec![0, 1, 2, 0, 2, 3]);
         let fit = fit_to_samples(&mut low, &samples, &[false; 4], 3, 0.1);
-        assert_eq!(fit.samples, samples.len());
         assert!((fit.rms_before - 0.01).abs() < 1e-6, "{fit:?}");
         assert!(fit.rms_after < 1e-4, "{fit:?}");
         for p in &low.positions {

@@ -15,8 +15,21 @@
 //! 0.308% when the input positions are kept and 0.440% when normals are weighed in the metric. So
 //! positions drive the metric; UVs are attributes (their seams and distortion matter to the bake),
 //! normals are not by default: the baked normal map carries the shading, and they are recomputed.
-//! meshoptimizer is single-threaded and the rest is sequential, so the output is byte-identical whatever
-//! the thread count.
+//!
+//! Large inputs (1M triangles and up, [`SimplifyExtras::partitions`]) are first cut into spatial
+//! partitions simplified in parallel with their shared vertices locked, then finished in one pass:
+//! meshoptimizer is single-threaded, this keeps every core busy. The partition count comes from the
+//! triangle count, not the thread count, and each partition is sequential inside, so the output is
+//! byte-identical whatever the thread count; with one partition it is the single pass of before.
+//!
+//! For hard-surface and multi-part input ([`SimplifyExtras`], [`simplify_parts`]): welding by position
+//! alone (UV and normal seams no longer stop the collapses, for LODs that get a new atlas), parts
+//! under a size pruned before simplifying with the count and area reported, parts placed by
+//! transforms merged into one world-space mesh, and a repair after simplifying that removes
+//! coincident opposite-wound pairs, repeated triangles and zero-area triangles. Open borders are
+//! weighed by meshoptimizer's own border quadrics, and edge collapses never join separate shells.
+//! Optional fitting passes ([`SimplifyExtras::fit_passes`]) move the result's vertices towards the
+//! input's surface after meshoptimizer.
 
 mod fit;
 mod lod_chain;

@@ -84,12 +84,15 @@ pub(crate) fn presimplify(
         .par_iter()
         .map(|triangles| {
             let (globals, mut piece) = extract(source, triangles);
-            let locks: Vec<SimplifyVertex> = globals
-                .iter()
-                .map(|&g| if owner[g as usize] == SHARED { SimplifyVertex::Lock } else { SimplifyVertex::None })
-                .collect();
-            let target_index_count = stitched_triangles
-                .map_or(0, |n| 3 * (n * triangles.len()).div_ceil(triangle_count).max(1));
+            let locks: Vec<SimplifyVertex> =
+                globals
+                    .iter()
+                    .map(|&g| {
+                        if owner[g as usize] == SHARED { SimplifyVertex::Lock } else { SimplifyVertex::None }
+                    })
+                    .collect();
+            let target_index_count =
+                stitched_triangles.map_or(0, |n| 3 * (n * triangles.len()).div_ceil(triangle_count).max(1));
             let error = collapse(&mut piece, layout, Some(&locks), target_index_count, collapse_settings);
             (globals, piece, error)
         })
@@ -176,7 +179,13 @@ fn split(triangles: &mut [u32], centroids: &[Vec3], count: usize) {
         (lo.min(c), hi.max(c))
     });
     let size = max - min;
-    let axis = if size.x >= size.y && size.x >= size.z { 0 } else if size.y >= size.z { 1 } else { 2 };
+    let axis = if size.x >= size.y && size.x >= size.z {
+        0
+    } else if size.y >= size.z {
+        1
+    } else {
+        2
+    };
     let (mid, left_count) = left_share(triangles.len(), count);
     if mid > 0 && mid < triangles.len() {
         // Ties broken by triangle index: a total order, so the split does not depend on anything else.

@@ -114,8 +114,12 @@ pub(crate) fn repair(mesh: &mut Mesh, diagonal: f32) -> Repaired {
         }
     }
     let indices = std::mem::take(&mut mesh.indices);
-    mesh.indices =
-        indices.chunks_exact(3).zip(&keep).filter(|(_, k)| **k).flat_map(|(tri, _)| tri.iter().copied()).collect();
+    mesh.indices = indices
+        .chunks_exact(3)
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .flat_map(|(tri, _)| tri.iter().copied())
+        .collect();
     repaired
 }
 

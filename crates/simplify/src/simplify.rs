@@ -1,13 +1,13 @@
 //! One simplification: weld, collapse edges with meshoptimizer (sloppy fallback only where allowed),
 //! compact, normals.
 
-use crate::normals::compute_seamless_normals;
-use crate::{NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport, Target};
-use lodbake_mesh::{Mesh, MeshError, Vec2, Vec3, WeldOptions};
-use crate::partition::{auto_partition_count, presimplify, stitched_target};
 use crate::SimplifyExtras;
 use crate::fit::{border_vertices, fit_to_samples};
+use crate::normals::compute_seamless_normals;
+use crate::partition::{auto_partition_count, presimplify, stitched_target};
 use crate::repair::{prune_small_parts, repair};
+use crate::{NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport, Target};
+use lodbake_mesh::{Mesh, MeshError, Vec2, Vec3, WeldOptions};
 use meshopt::{SimplifyOptions as Flags, SimplifyVertex};
 use std::time::Instant;
 
@@ -61,7 +61,8 @@ pub(crate) fn simplify_level(
     }
 
     let mut report = empty_report(mesh, target, target_triangles);
-    let carry_normals = options.normals == NormalMode::Carry && mesh.normals.is_some() && !extras.geometry_only;
+    let carry_normals =
+        options.normals == NormalMode::Carry && mesh.normals.is_some() && !extras.geometry_only;
     // Tangents describe the input's surface and UV frame; the tangent stage recomputes them.
     let mut work = Mesh {
         positions: mesh.positions.clone(),

@@ -89,7 +89,9 @@ fn open_cylinder(radius: f32, height: f32, around: u32, along: u32) -> Mesh {
             let angle = std::f32::consts::TAU * i as f32 / around as f32;
             let y = height * (j as f32 / along as f32 - 0.5);
             mesh.positions.push(Vec3::new(radius * angle.cos(), y, -radius * angle.sin()));
-            mesh.uvs.get_or_insert_default().push(Vec2::new(i as f32 / around as f32, j as f32 / along as f32));
+            mesh.uvs
+                .get_or_insert_default()
+                .push(Vec2::new(i as f32 / around as f32, j as f32 / along as f32));
         }
     }
     for j in 0..along {
@@ -133,11 +135,15 @@ fn an_assembly_is_simplified_together_with_its_fasteners_pruned() {
         parts.push(Part { mesh: &block, transform: Mat4::from_translation(at) });
         parts.push(Part {
             mesh: &tube,
-            transform: Mat4::from_rotation_translation(Quat::from_rotation_z(0.3 * i as f32), at + Vec3::Y * 1.5),
+            transform: Mat4::from_rotation_translation(
+                Quat::from_rotation_z(0.3 * i as f32),
+                at + Vec3::Y * 1.5,
+            ),
         });
     }
     // A mirrored block: its winding is reversed so that it still faces outwards.
-    let mirror = Mat4::from_translation(Vec3::new(0.0, 0.0, 3.0)) * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    let mirror =
+        Mat4::from_translation(Vec3::new(0.0, 0.0, 3.0)) * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
     parts.push(Part { mesh: &block, transform: mirror });
     let bolts = 30;
     for i in 0..bolts {
@@ -147,9 +153,9 @@ fn an_assembly_is_simplified_together_with_its_fasteners_pruned() {
     let merged = merge_parts(&parts).unwrap();
     assert_eq!(merged.triangle_count(), 5 * block.triangle_count() + 4 * tube.triangle_count() + bolts * 192);
 
-    let extras =
-        SimplifyExtras { geometry_only: true, prune_smaller_than: 0.1, ..Default::default() };
-    let (low, report) = simplify_parts(&parts, Target::Triangles(500), &SimplifyOptions::default(), &extras).unwrap();
+    let extras = SimplifyExtras { geometry_only: true, prune_smaller_than: 0.1, ..Default::default() };
+    let (low, report) =
+        simplify_parts(&parts, Target::Triangles(500), &SimplifyOptions::default(), &extras).unwrap();
     assert_clean_and_within_10_percent(&low, &report, 500);
     assert_eq!(report.pruned_small_parts, bolts);
     let bolt_area = 6.0 * 0.02f64 * 0.02;
@@ -165,11 +171,8 @@ fn an_assembly_is_simplified_together_with_its_fasteners_pruned() {
     assert_eq!(components, 9);
     // The closed blocks keep their volume's sign and size: 5 blocks of 2 m^3, the tubes enclose none.
     let mut closed_only = low.clone();
-    closed_only.indices = low
-        .triangles()
-        .filter(|t| t.iter().all(|&v| low.positions[v as usize].y < 0.51))
-        .flatten()
-        .collect();
+    closed_only.indices =
+        low.triangles().filter(|t| t.iter().all(|&v| low.positions[v as usize].y < 0.51)).flatten().collect();
     let v = volume(&closed_only);
     assert!(v > 0.0, "{v}");
 }
@@ -194,13 +197,22 @@ fn uv_charts_stop_the_simplifier_unless_welded_by_position() {
     }
     split.weld(lodbake_mesh::WeldOptions { tolerance: 0.0, keep_attribute_seams: true });
     let target = 100;
-    let (kept, report) =
-        simplify_with(&split, Target::Triangles(target), &SimplifyOptions::default(), &SimplifyExtras::default())
-            .unwrap();
-    assert!(!report.target_reached && 2 * kept.triangle_count() > 3 * target, "{} {report:?}", kept.triangle_count());
+    let (kept, report) = simplify_with(
+        &split,
+        Target::Triangles(target),
+        &SimplifyOptions::default(),
+        &SimplifyExtras::default(),
+    )
+    .unwrap();
+    assert!(
+        !report.target_reached && 2 * kept.triangle_count() > 3 * target,
+        "{} {report:?}",
+        kept.triangle_count()
+    );
     let geometry_only = SimplifyExtras { geometry_only: true, ..Default::default() };
     let (low, report) =
-        simplify_with(&split, Target::Triangles(target), &SimplifyOptions::default(), &geometry_only).unwrap();
+        simplify_with(&split, Target::Triangles(target), &SimplifyOptions::default(), &geometry_only)
+            .unwrap();
     assert_clean_and_within_10_percent(&low, &report, target);
     assert!(low.topology().is_closed_manifold());
     assert!((volume(&low) - 1.0).abs() < 0.01, "{}", volume(&low));

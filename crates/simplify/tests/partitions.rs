@@ -21,9 +21,9 @@ fn bits(mesh: &Mesh) -> Vec<u32> {
 
 /// FNV-1a over `bits`: a short fingerprint to compare with a value recorded before partitions existed.
 fn fingerprint(bits: &[u32]) -> u64 {
-    bits.iter().flat_map(|b| b.to_le_bytes()).fold(0xcbf2_9ce4_8422_2325, |h, byte| {
-        (h ^ byte as u64).wrapping_mul(0x0100_0000_01b3)
-    })
+    bits.iter()
+        .flat_map(|b| b.to_le_bytes())
+        .fold(0xcbf2_9ce4_8422_2325, |h, byte| (h ^ byte as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
@@ -82,7 +82,8 @@ fn partitioned_sphere_is_closed_reaches_the_target_and_stays_near_the_surface() 
     assert_eq!(low.vertex_count() as i64 - topology.edges as i64 + low.triangle_count() as i64, 2);
     // The reported error (partitions plus final pass) bounds the kept vertices' distance to the true
     // surface, and is of the single pass's size.
-    let worst = |m: &Mesh| m.positions.iter().map(|&p| (p - sphere.surface_point(p)).length()).fold(0.0, f32::max);
+    let worst =
+        |m: &Mesh| m.positions.iter().map(|&p| (p - sphere.surface_point(p)).length()).fold(0.0, f32::max);
     assert!(worst(&low) <= report.error_object_units, "{} > {}", worst(&low), report.error_object_units);
     assert!(worst(&low) < 1.5 * worst(&one), "{} vs {}", worst(&low), worst(&one));
     assert!(report.error_object_units < 2.0 * one_report.error_object_units, "{report:?}");
@@ -110,7 +111,10 @@ fn locked_border_of_an_open_mesh_survives_partitions() {
     assert!(report.target_reached && (1800..=2000).contains(&low.triangle_count()), "{report:?}");
     let topology = low.topology();
     // The square's outline, 4 x 158 edges, is all that is open: the cuts closed up again.
-    assert_eq!((topology.boundary_edges, topology.non_manifold_edges, topology.connected_components), (632, 0, 1));
+    assert_eq!(
+        (topology.boundary_edges, topology.non_manifold_edges, topology.connected_components),
+        (632, 0, 1)
+    );
     for p in &low.positions {
         if p.x.abs() == 1.0 || p.z.abs() == 1.0 {
             assert!(high.positions.contains(p), "border vertex {p} moved");
