@@ -133,10 +133,11 @@ pub struct SimplifyExtras {
     /// Spatial partitions simplified in parallel (each with the vertices it shares with the others
     /// locked) before one final pass over the stitched result. 0 (default): chosen from the triangle
     /// count after welding, 1 below 1M triangles, then a power of two leaving at least 500k triangles
-    /// per partition, at most 16 (8 for 4M). 1: a single pass, the stage as it was before partitions.
-    /// Never depends on the thread count, so the output does not either; `RAYON_NUM_THREADS` only
-    /// changes how many partitions run at once. On the 4M bumpy sphere to 500 triangles 8 partitions
-    /// cost about 1.05x the single pass's RMS distance (see `cargo bench -p lodbake-simplify`).
+    /// per partition, at most 16 (4 for the demo's bumpy sphere, 3,995,148 triangles once welded).
+    /// 1: a single pass, the stage as it was before partitions, byte for byte. Never depends on the
+    /// thread count, so the output does not either; `RAYON_NUM_THREADS` only changes how many
+    /// partitions run at once. On that sphere to 500 triangles the 4 partitions gave an RMS distance
+    /// of 0.248% of the diagonal against the single pass's 0.272% (`cargo bench -p lodbake-simplify`).
     pub partitions: usize,
     /// Weld by position alone before simplifying (default false), dropping the input's UVs and
     /// normals, so that UV and normal seams no longer hold collapses back: for LODs that get a new
@@ -154,7 +155,9 @@ pub struct SimplifyExtras {
     /// Gauss-Newton passes after meshoptimizer that move the result's vertices towards the input's
     /// surface, lowering the RMS distance from the input's vertices to the result (0: none, the
     /// default; 2 to 4 are enough, each costs about one closest-point query per sampled input vertex,
-    /// at most 400k). Borders stay put with `lock_border`; nothing moves with
+    /// at most 400k). On the 4M bumpy sphere to 500 triangles 3 passes took the RMS from 0.248% to
+    /// 0.150% of the diagonal and the max from 1.53% to 0.74% (MeshLab's quadric decimation: 0.202%
+    /// and 0.997%); off by default until measured on more inputs. Borders stay put with `lock_border`; nothing moves with
     /// `keep_input_positions`. The report gives the RMS before and after.
     pub fit_passes: usize,
 }

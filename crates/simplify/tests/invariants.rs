@@ -403,3 +403,50 @@ fn tiny_and_degenerate_meshes_are_errors_not_panics_or_empty_meshes() {
     let error = simplify(&line, Target::Triangles(1), &SimplifyOptions::default()).unwrap_err();
     assert!(matches!(error, SimplifyError::NothingLeft(_)), "{error}");
 }
+
+#[test]
+fn fitting_passes_bring_the_result_closer_to_the_input() {
+    let sphere = BumpySphere::default();
+    let high = sphere.mesh(50_000);
+    let fitted = SimplifyExtras { fit_passes: 3, ..Default::default() };
+    let (plain, _) = run(&high, Target::Triangles(300), &SimplifyOptions::default());
+    let (low, report) =
+        simplify_with(&high, Target::Triangles(300), &SimplifyOptions::default(), &fitted).unwrap();
+    assert!(report.fit_rms_after_rel < 0.8 * report.fit_rms_before_rel, "{report:?}");
+    assert_eq!(low.triangle_count(), plain.triangle_count());
+    assert!(low.topology().is_closed_manifold());
+    assert_clean(&low);
+    // Measured independently: a sample of the input's vertices to their nearest point of the result,
+    // by brute force.
+    let rms = |m: &Mesh| {
+        let samples: Vec<Vec3> = high.positions.iter().step_by(13).copied().collect();
+        let d: f64 = samples
+            .iter()
+            .map(|&p| {
+                (0..m.triangle_count())
+                    .map(|t| distance_to_triangle(p, m.triangle_positions(t)))
+                    .fold(f64::MAX, f64::min)
+                    .powi(2)
+            })
+            .sum();
+        (d / samples.len() as f64).sqrt()
+    };
+    assert!(rms(&low) < 0.8 * rms(&plain), "{} vs {}", rms(&low), rms(&plain));
+}
+
+/// Distance from `p` to triangle abc: to its plane when the projection falls inside, else to the
+/// nearest edge.
+fn distance_to_triangle(p: Vec3, [a, b, c]: [Vec3; 3]) -> f64 {
+    let to_segment = |a: Vec3, b: Vec3| {
+        let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+        (p - (a + (b - a) * t)).length()
+    };
+    let n = (b - a).cross(c - a);
+    let inside = [(a, b), (b, c), (c, a)].iter().all(|&(u, v)| (v - u).cross(p - u).dot(n) >= 0.0);
+    let d = if inside {
+        (p - a).dot(n).abs() / n.length()
+    } else {
+        to_segment(a, b).min(to_segment(b, c)).min(to_segment(c, a))
+    };
+    d as f64
+}
