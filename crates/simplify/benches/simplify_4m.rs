@@ -92,15 +92,20 @@ fn compare_threads(sphere: &BumpySphere, mesh: &Mesh) {
     let run = |threads: usize, partitions: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         let extras = SimplifyExtras { partitions, ..Default::default() };
-        let mut best = f64::MAX;
+        let (mut best, mut cpu) = (f64::MAX, f64::MAX);
         let mut result = None;
         for _ in 0..repeats {
-            let start = Instant::now();
+            let (start, cpu_start) = (Instant::now(), process_cpu_seconds());
             let out =
                 pool.install(|| simplify_with(mesh, target, &SimplifyOptions::default(), &extras).unwrap());
             best = best.min(start.elapsed().as_secs_f64());
+            cpu = cpu.min(process_cpu_seconds() - cpu_start);
             result = Some(out);
         }
+        // CPU time of all threads: the work done, which a busy machine disturbs less than wall time.
+        println!(
+            "  ({threads} thread(s), partitions option {partitions}: {cpu:.2} s CPU time, best of {repeats})"
+        );
         let (low, report) = result.unwrap();
         (low, report, best)
     };
