@@ -32,20 +32,40 @@ pub struct Renderer {
 
 impl Renderer {
     /// Opens the best adapter (a discrete GPU over an integrated one over a software renderer) of the
-    /// backends `WGPU_BACKEND` allows (Vulkan, Metal and DX12 by default; `WGPU_BACKEND=gl` for GL), with the adapter's full buffer and texture size
-    /// limits so that multi-million-triangle meshes fit.
+    /// backends `WGPU_BACKEND` allows (Vulkan, Metal and DX12 by default; `WGPU_BACKEND=gl` for GL), with
+    /// the adapter's full buffer and texture size limits so that multi-million-triangle meshes fit.
     pub fn new() -> Result<Renderer, RenderError> {
+        let adapter = Renderer::request_adapter(&Renderer::instance(), None)?;
+        Renderer::from_adapter(&adapter)
+    }
+
+    /// The wgpu instance [`Renderer::new`] uses: the backends `WGPU_BACKEND` allows. A window creates its
+    /// surface from it, then opens the renderer with [`Renderer::request_adapter`] and
+    /// [`Renderer::from_adapter`].
+    pub fn instance() -> wgpu::Instance {
         // Vulkan, Metal or DX12 unless WGPU_BACKEND says otherwise: probing GL as well would only find the
         // same drivers again (and Mesa's EGL complains on stderr when there is no display).
         let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         descriptor.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
-        let instance = wgpu::Instance::new(descriptor);
+        wgpu::Instance::new(descriptor)
+    }
+
+    /// The best adapter of `instance` (high-performance preference), one that can present to
+    /// `compatible_surface` when given.
+    pub fn request_adapter(
+        instance: &wgpu::Instance,
+        compatible_surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<wgpu::Adapter, RenderError> {
         let options = wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
+            compatible_surface,
             ..Default::default()
         };
-        let adapter = pollster::block_on(instance.request_adapter(&options))
-            .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        pollster::block_on(instance.request_adapter(&options)).map_err(|e| RenderError::NoAdapter(e.to_string()))
+    }
+
+    /// Opens `adapter`'s device with its full buffer and texture size limits.
+    pub fn from_adapter(adapter: &wgpu::Adapter) -> Result<Renderer, RenderError> {
         let adapter_info = adapter.get_info();
         let available = adapter.limits();
         let required_limits = wgpu::Limits {
@@ -74,6 +94,16 @@ impl Renderer {
     /// The adapter's name and backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
     pub fn adapter_name(&self) -> String {
         format!("{} ({:?})", self.adapter_info.name, self.adapter_info.backend)
+    }
+
+    /// The device, for a caller that draws its own passes (a window's presentation) with it.
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The device's queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
     }
 
     /// Whether the adapter is a software renderer (lavapipe, llvmpipe, WARP).

@@ -66,7 +66,7 @@ pub fn label_panels(panels: &[(RgbaImage, String)]) -> RgbaImage {
 
 /// Draws `text` in black with its top-left corner at (`x`, `y`), each font pixel `scale` x `scale`;
 /// characters the font lacks are drawn as '?'. Clipped at the canvas's edges.
-fn draw_text(canvas: &mut RgbaImage, text: &str, x: u32, y: u32, scale: u32) {
+pub fn draw_text(canvas: &mut RgbaImage, text: &str, x: u32, y: u32, scale: u32) {
     for (k, ch) in text.chars().enumerate() {
         let glyph = font8x8::BASIC_FONTS.get(ch).or_else(|| font8x8::BASIC_FONTS.get('?')).unwrap_or([0; 8]);
         for (row, bits) in glyph.iter().enumerate() {

@@ -22,7 +22,7 @@ mod upload;
 
 pub use camera::{FIELD_OF_VIEW_DEG, View};
 pub use device::{RenderError, Renderer};
-pub use label::{PANEL_LABEL_HEIGHT, label_panels, seed_figure};
+pub use label::{PANEL_LABEL_HEIGHT, draw_text, label_panels, seed_figure};
 pub use lighting::{Colours, blinn_phong, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
 pub use textures::{MipLevel, height_gradient_mips, normal_map_mips};
 pub use upload::{GpuMaterial, GpuMesh};
