@@ -61,7 +61,8 @@ impl Renderer {
             compatible_surface,
             ..Default::default()
         };
-        pollster::block_on(instance.request_adapter(&options)).map_err(|e| RenderError::NoAdapter(e.to_string()))
+        pollster::block_on(instance.request_adapter(&options))
+            .map_err(|e| RenderError::NoAdapter(e.to_string()))
     }
 
     /// Opens `adapter`'s device with its full buffer and texture size limits.

@@ -8,7 +8,9 @@ use crate::state::{Button, Layout, ViewState};
 use crate::{STAND_IN_TRIANGLES, ViewerConfig, ViewerError, ViewerReport};
 use image::RgbaImage;
 use lodbake_mesh::{Aabb, Mesh, Vec3};
-use lodbake_render::{GpuMaterial, GpuMesh, HeightMap, Material, RenderError, RenderOptions, Renderer, Shading, View};
+use lodbake_render::{
+    GpuMaterial, GpuMesh, HeightMap, Material, RenderError, RenderOptions, Renderer, Shading, View,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, TryRecvError};
@@ -22,7 +24,11 @@ use winit::window::{Window, WindowId};
 /// Wheel pixels (touchpads) per line.
 const PIXELS_PER_LINE: f64 = 40.0;
 
-pub(crate) fn run_window(config: &ViewerConfig, scene: Scene, script: Script) -> Result<ViewerReport, ViewerError> {
+pub(crate) fn run_window(
+    config: &ViewerConfig,
+    scene: Scene,
+    script: Script,
+) -> Result<ViewerReport, ViewerError> {
     let event_loop = event_loop()?;
     let after_frames = match (config.after_frames, &config.screenshot) {
         (Some(n), _) => Some(n.max(1)),
@@ -246,10 +252,12 @@ impl App<'_> {
         let attributes = Window::default_attributes()
             .with_title("lodbake view")
             .with_inner_size(winit::dpi::PhysicalSize::new(self.config.width, self.config.height));
-        let window = Arc::new(event_loop.create_window(attributes).map_err(|e| ViewerError::Display(e.to_string()))?);
+        let window =
+            Arc::new(event_loop.create_window(attributes).map_err(|e| ViewerError::Display(e.to_string()))?);
         let instance = Renderer::instance();
-        let surface =
-            instance.create_surface(window.clone()).map_err(|e| ViewerError::Display(format!("window surface: {e}")))?;
+        let surface = instance
+            .create_surface(window.clone())
+            .map_err(|e| ViewerError::Display(format!("window surface: {e}")))?;
         let adapter = Renderer::request_adapter(&instance, Some(&surface))?;
         let renderer = Renderer::from_adapter(&adapter)?;
         let size = window.inner_size();
@@ -260,7 +268,8 @@ impl App<'_> {
         let format = [F::Bgra8UnormSrgb, F::Rgba8UnormSrgb, F::Bgra8Unorm, F::Rgba8Unorm]
             .into_iter()
             .find(|f| capabilities.formats.contains(f));
-        let (Some(format), true) = (format, capabilities.usages.contains(wgpu::TextureUsages::COPY_DST)) else {
+        let (Some(format), true) = (format, capabilities.usages.contains(wgpu::TextureUsages::COPY_DST))
+        else {
             return Err(ViewerError::Display(format!(
                 "the window surface on {} takes no copies of 8-bit RGBA (formats {:?}, usages {:?})",
                 renderer.adapter_name(),
@@ -282,24 +291,49 @@ impl App<'_> {
         for lod in &self.scene.lods {
             let material = Material {
                 normal_map: lod.normal_map.as_ref(),
-                height_map: lod.height_map.as_ref().map(|(image, min, max)| HeightMap { image, min: *min, max: *max }),
+                height_map: lod.height_map.as_ref().map(|(image, min, max)| HeightMap {
+                    image,
+                    min: *min,
+                    max: *max,
+                }),
                 ..Default::default()
             };
             lods.push((renderer.upload_mesh(&lod.mesh)?, renderer.upload_material(&material)?));
         }
         let no_material = renderer.upload_material(&Material::default())?;
-        let stand_in_job = self.stand_in_triangles(renderer.is_software()).map(|target| {
-            let (sender, receiver) = std::sync::mpsc::channel();
-            let mesh = self.scene.original.clone();
-            std::thread::spawn(move || {
-                let options = lodbake_simplify::SimplifyOptions::default();
-                let result = lodbake_simplify::simplify(&mesh, lodbake_simplify::Target::Triangles(target), &options);
-                // A stand-in that cannot be made is no stand-in: the original is drawn throughout.
-                let _ = sender.send(result.ok().map(|(m, _)| m));
-            });
-            receiver
-        });
-        Ok(Gpu { window, surface, surface_config, renderer, original, stand_in: None, stand_in_job, lods, no_material })
+        let simplified = |mesh: &Mesh, target: usize| {
+            let options = lodbake_simplify::SimplifyOptions::default();
+            // A stand-in that cannot be made is no stand-in: the original is drawn throughout.
+            lodbake_simplify::simplify(mesh, lodbake_simplify::Target::Triangles(target), &options)
+                .ok()
+                .map(|(m, _)| m)
+        };
+        let (mut stand_in, mut stand_in_job) = (None, None);
+        match (self.stand_in_triangles(renderer.is_software()), self.config.stand_in_triangles) {
+            (None, _) => {}
+            // Asked for explicitly: made before the first frame, so scripted sessions see it from the start.
+            (Some(target), Some(_)) => {
+                stand_in =
+                    simplified(&self.scene.original, target).map(|m| renderer.upload_mesh(&m)).transpose()?
+            }
+            (Some(target), None) => {
+                let (sender, receiver) = std::sync::mpsc::channel();
+                let mesh = self.scene.original.clone();
+                std::thread::spawn(move || sender.send(simplified(&mesh, target)));
+                stand_in_job = Some(receiver);
+            }
+        }
+        Ok(Gpu {
+            window,
+            surface,
+            surface_config,
+            renderer,
+            original,
+            stand_in,
+            stand_in_job,
+            lods,
+            no_material,
+        })
     }
 
     /// The stand-in's triangle budget, if the original gets one.
@@ -335,7 +369,9 @@ impl App<'_> {
         }
         if std::mem::take(&mut self.state.screenshot_requested) {
             self.screenshot_counter += 1;
-            screenshots.push(self.config.screenshot_dir.join(format!("lodbake-view-{:04}.png", self.screenshot_counter)));
+            screenshots.push(
+                self.config.screenshot_dir.join(format!("lodbake-view-{:04}.png", self.screenshot_counter)),
+            );
         }
         if self.after_frames == Some(frame) {
             screenshots.extend(self.config.screenshot.clone());
@@ -404,12 +440,19 @@ impl App<'_> {
         }
         let (_, original_image) = self.cache.original.as_ref().expect("rendered above");
         let (_, lod_image) = self.cache.lod.as_ref().expect("rendered above");
-        if self.state.heat_map && self.cache.heat_map.as_ref().is_none_or(|(k, _, _)| *k != (original_key, lod_key)) {
+        if self.state.heat_map
+            && self.cache.heat_map.as_ref().is_none_or(|(k, _, _)| *k != (original_key, lod_key))
+        {
             let comparison = if original_key.width == lod_key.width {
                 lodbake_metrics::compare_images(original_image, lod_image, &Default::default()).ok()
             } else {
                 // Side by side with an odd width the halves differ by a column: compare at the LOD's.
-                let original = render(&gpu.renderer, &gpu.original, &gpu.no_material, &RenderKey { width: lod_width, ..original_key })?;
+                let original = render(
+                    &gpu.renderer,
+                    &gpu.original,
+                    &gpu.no_material,
+                    &RenderKey { width: lod_width, ..original_key },
+                )?;
                 lodbake_metrics::compare_images(&original, lod_image, &Default::default()).ok()
             };
             self.cache.heat_map = comparison.map(|c| {
@@ -443,13 +486,31 @@ impl App<'_> {
         if self.state.wireframe {
             let projection = view.view_projection(lod_width, view_height);
             let mesh = &self.scene.lods[level].mesh;
-            compose::draw_wireframe(&mut canvas, mesh, projection, (lod_left, lod_width, view_height), lod_columns);
+            compose::draw_wireframe(
+                &mut canvas,
+                mesh,
+                projection,
+                (lod_left, lod_width, view_height),
+                lod_columns,
+            );
         }
         if self.state.layout == Layout::Split {
-            compose::draw_split_line(&mut canvas, (self.state.split * width as f32).round() as u32, view_height);
+            compose::draw_split_line(
+                &mut canvas,
+                (self.state.split * width as f32).round() as u32,
+                view_height,
+            );
         }
         let stand_in_triangles = gpu.stand_in.as_ref().filter(|_| stand_in).map(|m| m.triangle_count);
-        let rows = status_rows(&self.scene, &self.state, &self.cache, &self.report, &geometry, level, stand_in_triangles);
+        let rows = status_rows(
+            &self.scene,
+            &self.state,
+            &self.cache,
+            &self.report,
+            &geometry,
+            level,
+            stand_in_triangles,
+        );
         compose::draw_status(&mut canvas, &geometry, &rows);
         let compose_ms = compose_start.elapsed().as_secs_f64() * 1e3;
 
@@ -509,8 +570,13 @@ fn status_rows(
         Some(map) => format!("map {}x{}", map.width(), map.height()),
         None => "no map".into(),
     };
-    let lod_text =
-        format!("LOD {}/{} {} tris {map} {}", level + 1, scene.lods.len(), lod.mesh.triangle_count(), lod.name);
+    let lod_text = format!(
+        "LOD {}/{} {} tris {map} {}",
+        level + 1,
+        scene.lods.len(),
+        lod.mesh.triangle_count(),
+        lod.name
+    );
     let on = |b: bool| if b { "on" } else { "off" };
     let flip = match cache.last_flip {
         Some(f) => format!("{f:.3}"),
@@ -546,7 +612,12 @@ fn shading_name(shading: Shading) -> &'static str {
 
 /// The renderer's image for `key` (its MSAA, colours and shininess are `RenderOptions::new`'s, as
 /// `lodbake render`'s defaults).
-fn render(renderer: &Renderer, mesh: &GpuMesh, material: &GpuMaterial, key: &RenderKey) -> Result<RgbaImage, ViewerError> {
+fn render(
+    renderer: &Renderer,
+    mesh: &GpuMesh,
+    material: &GpuMaterial,
+    key: &RenderKey,
+) -> Result<RgbaImage, ViewerError> {
     let options = RenderOptions {
         shading: key.shading,
         width: key.width,
@@ -573,7 +644,10 @@ fn present(gpu: &mut Gpu, canvas: &RgbaImage) -> Result<(), ViewerError> {
     if (size.width, size.height) != canvas.dimensions() {
         return Ok(());
     }
-    let bgra = matches!(texture.texture.format(), wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb);
+    let bgra = matches!(
+        texture.texture.format(),
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
     let bytes: Vec<u8> = if bgra {
         canvas.pixels().flat_map(|p| [p[2], p[1], p[0], p[3]]).collect()
     } else {
@@ -582,7 +656,11 @@ fn present(gpu: &mut Gpu, canvas: &RgbaImage) -> Result<(), ViewerError> {
     gpu.renderer.queue().write_texture(
         texture.texture.as_image_copy(),
         &bytes,
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(size.width * 4), rows_per_image: Some(size.height) },
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(size.width * 4),
+            rows_per_image: Some(size.height),
+        },
         size,
     );
     gpu.renderer.queue().submit([]);
@@ -592,8 +670,10 @@ fn present(gpu: &mut Gpu, canvas: &RgbaImage) -> Result<(), ViewerError> {
 }
 
 fn write_png(path: &Path, image: &RgbaImage) -> Result<(), ViewerError> {
-    lodbake_io::write_atomically(path, |w| image.write_to(w, image::ImageFormat::Png).map_err(std::io::Error::other))
-        .map_err(|e| ViewerError::BadInput(e.to_string()))
+    lodbake_io::write_atomically(path, |w| {
+        image.write_to(w, image::ImageFormat::Png).map_err(std::io::Error::other)
+    })
+    .map_err(|e| ViewerError::BadInput(e.to_string()))
 }
 
 /// `--stats`' closing line: frame counts and times by what the frame drew.
@@ -605,7 +685,12 @@ fn stats_summary(report: &ViewerReport) -> String {
         }
         times.sort_by(f64::total_cmp);
         let mean = times.iter().sum::<f64>() / times.len() as f64;
-        format!("{} frames, mean {mean:.1} ms, median {:.1} ms, max {:.1} ms", times.len(), times[times.len() / 2], times[times.len() - 1])
+        format!(
+            "{} frames, mean {mean:.1} ms, median {:.1} ms, max {:.1} ms",
+            times.len(),
+            times[times.len() / 2],
+            times[times.len() - 1]
+        )
     };
     let all: Vec<u32> = (1..=report.frames).collect();
     format!(

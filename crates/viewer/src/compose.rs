@@ -47,7 +47,12 @@ impl Geometry {
 /// Copies `image` over the background into `canvas` at column `left`, only columns `columns` of the
 /// image (its own coordinates). The renderer's alpha is coverage (straight colour), so this is the
 /// usual "over", in sRGB values as the figures do.
-pub fn put_over_background(canvas: &mut RgbaImage, image: &RgbaImage, left: u32, columns: std::ops::Range<u32>) {
+pub fn put_over_background(
+    canvas: &mut RgbaImage,
+    image: &RgbaImage,
+    left: u32,
+    columns: std::ops::Range<u32>,
+) {
     for y in 0..image.height().min(canvas.height()) {
         for x in columns.start..columns.end.min(image.width()) {
             if left + x < canvas.width() {
@@ -98,7 +103,13 @@ pub fn draw_wireframe(
 }
 
 /// A line from `p` to `q` (panel pixels), one sample per pixel along its longer axis.
-fn draw_line(canvas: &mut RgbaImage, p: glam::Vec2, q: glam::Vec2, (left, height): (u32, u32), columns: &std::ops::Range<u32>) {
+fn draw_line(
+    canvas: &mut RgbaImage,
+    p: glam::Vec2,
+    q: glam::Vec2,
+    (left, height): (u32, u32),
+    columns: &std::ops::Range<u32>,
+) {
     let steps = (q - p).abs().max_element().ceil().min(8192.0) as u32;
     for k in 0..=steps {
         let point = p + (q - p) * (k as f32 / steps.max(1) as f32);

@@ -55,9 +55,14 @@ fn load_original(path: &Path) -> Result<Mesh, ViewerError> {
 /// format; `count` when the caller knows how many scenes there are.
 fn load_levels(path: &Path, count: Option<usize>) -> Result<Vec<Lod>, ViewerError> {
     let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let is_gltf = matches!(lodbake_io::Format::from_path(path), Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf));
+    let is_gltf =
+        matches!(lodbake_io::Format::from_path(path), Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf));
     if !is_gltf {
-        return Ok(vec![lod(path, file_name, lodbake_io::load_asset(path).map_err(|e| ViewerError::BadInput(e.to_string()))?)?]);
+        return Ok(vec![lod(
+            path,
+            file_name,
+            lodbake_io::load_asset(path).map_err(|e| ViewerError::BadInput(e.to_string()))?,
+        )?]);
     }
     let mut levels = Vec::new();
     for scene in 0.. {
@@ -67,7 +72,13 @@ fn load_levels(path: &Path, count: Option<usize>) -> Result<Vec<Lod>, ViewerErro
         match lodbake_io::load_asset_with(path, &GltfOptions { scene: Some(scene), textures: true }) {
             Ok(asset) => levels.push(lod(path, format!("{file_name}#{scene}"), asset)?),
             // The loader names a scene index past the end this way: that is where the chain stops.
-            Err(e) if count.is_none() && scene > 0 && e.to_string().contains(&format!("scene {scene} requested")) => break,
+            Err(e)
+                if count.is_none()
+                    && scene > 0
+                    && e.to_string().contains(&format!("scene {scene} requested")) =>
+            {
+                break;
+            }
             Err(e) => return Err(ViewerError::BadInput(e.to_string())),
         }
     }
@@ -112,7 +123,10 @@ fn load_folder(dir: &Path) -> Result<Scene, ViewerError> {
                 .into_iter()
                 .find(|p| p.is_file())
                 .ok_or_else(|| {
-                    bad(&report_path, format!("the original `{source}` is not a file here: pass HIGH and the LODs instead"))
+                    bad(
+                        &report_path,
+                        format!("the original `{source}` is not a file here: pass HIGH and the LODs instead"),
+                    )
                 })?;
             load_original(&path)?
         }
@@ -144,7 +158,9 @@ fn only_glb(dir: &Path) -> Result<PathBuf, ViewerError> {
     found.sort();
     match found.len() {
         1 => Ok(found.remove(0)),
-        n => Err(bad(dir, format!("{n} .glb files and report.json names none: pass HIGH and the LOD instead"))),
+        n => {
+            Err(bad(dir, format!("{n} .glb files and report.json names none: pass HIGH and the LOD instead")))
+        }
     }
 }
 

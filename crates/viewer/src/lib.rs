@@ -68,7 +68,9 @@ impl Inputs {
     /// The command line's positional paths: one folder, or HIGH followed by LOD files.
     pub fn from_paths(paths: &[PathBuf]) -> Result<Inputs, ViewerError> {
         match paths {
-            [] => Err(ViewerError::BadInput("nothing to view: pass HIGH [LOD.glb ...] or an output folder".into())),
+            [] => Err(ViewerError::BadInput(
+                "nothing to view: pass HIGH [LOD.glb ...] or an output folder".into(),
+            )),
             [dir] if dir.is_dir() => Ok(Inputs::Folder(dir.clone())),
             [high, lods @ ..] => Ok(Inputs::Files { high: high.clone(), lods: lods.to_vec() }),
         }
@@ -92,8 +94,9 @@ pub struct ViewerConfig {
     /// Print each frame's time on stderr and a summary at the end.
     pub stats: bool,
     /// Triangles of the stand-in drawn while the camera moves: `None` = [`STAND_IN_TRIANGLES`] on a
-    /// software adapter for originals above twice that, none on a GPU; `Some(0)` = never; `Some(n)` =
-    /// always (any adapter) when the original has more than n.
+    /// software adapter for originals above twice that, none on a GPU, made in the background while the
+    /// window is open; `Some(0)` = never; `Some(n)` = on any adapter when the original has more than n,
+    /// made before the first frame.
     pub stand_in_triangles: Option<usize>,
     /// Where the screenshot key writes. Default the current directory.
     pub screenshot_dir: PathBuf,
@@ -193,7 +196,8 @@ fn check_display() -> Result<(), ViewerError> {
         ))
     } else {
         Err(ViewerError::NoDisplay(
-            "neither DISPLAY nor WAYLAND_DISPLAY is set (for a headless run: xvfb-run lodbake view ...)".into(),
+            "neither DISPLAY nor WAYLAND_DISPLAY is set (for a headless run: xvfb-run lodbake view ...)"
+                .into(),
         ))
     }
 }

@@ -53,7 +53,8 @@ impl Script {
             }
             let at = |problem: String| format!("line {}: {problem}", index + 1);
             let words: Vec<&str> = line.split_whitespace().collect();
-            let frame: u32 = words[0].parse().map_err(|_| at(format!("`{}` is not a frame number", words[0])))?;
+            let frame: u32 =
+                words[0].parse().map_err(|_| at(format!("`{}` is not a frame number", words[0])))?;
             if frame == 0 {
                 return Err(at("frames count from 1".into()));
             }
@@ -65,7 +66,11 @@ impl Script {
                     .ok_or_else(|| at(format!("`{word}` is not a number")))
             };
             let arity = |n: usize| -> Result<(), String> {
-                if words.len() == n { Ok(()) } else { Err(at(format!("`{line}`: expected {} values after the frame", n - 1))) }
+                if words.len() == n {
+                    Ok(())
+                } else {
+                    Err(at(format!("`{line}`: expected {} values after the frame", n - 1)))
+                }
             };
             match words.get(1).copied() {
                 Some("key") => {
@@ -83,7 +88,11 @@ impl Script {
                     let from = [number(3)?, number(4)?];
                     let to = [number(5)?, number(6)?];
                     let steps = match words.get(7) {
-                        Some(w) => w.parse::<u32>().ok().filter(|&n| n > 0).ok_or_else(|| at(format!("`{w}` is not a step count")))?,
+                        Some(w) => w
+                            .parse::<u32>()
+                            .ok()
+                            .filter(|&n| n > 0)
+                            .ok_or_else(|| at(format!("`{w}` is not a step count")))?,
                         None => 1,
                     };
                     events.push((frame, Event::Press(button, from)));
@@ -106,7 +115,9 @@ impl Script {
                     arity(2)?;
                     events.push((frame, Event::Quit));
                 }
-                Some(other) => return Err(at(format!("unknown event `{other}` (key, drag, scroll, screenshot, quit)"))),
+                Some(other) => {
+                    return Err(at(format!("unknown event `{other}` (key, drag, scroll, screenshot, quit)")));
+                }
                 None => return Err(at("a frame number without an event".into())),
             }
         }

@@ -112,7 +112,12 @@ pub struct Camera {
 
 impl Camera {
     pub fn framed() -> Camera {
-        Camera { azimuth_deg: START_AZIMUTH_DEG, elevation_deg: START_ELEVATION_DEG, distance: 1.0, pan: Vec2::ZERO }
+        Camera {
+            azimuth_deg: START_AZIMUTH_DEG,
+            elevation_deg: START_ELEVATION_DEG,
+            distance: 1.0,
+            pan: Vec2::ZERO,
+        }
     }
 
     /// The camera looking at `bounds`; at distance 1 without pan it is exactly `View::orbit`.
@@ -123,7 +128,8 @@ impl Camera {
         }
         let radius = (0.5 * bounds.diagonal()).max(f32::MIN_POSITIVE);
         let shift = radius
-            * (self.pan.x * base.camera_to_world_direction(Vec3::X) + self.pan.y * base.camera_to_world_direction(Vec3::Y));
+            * (self.pan.x * base.camera_to_world_direction(Vec3::X)
+                + self.pan.y * base.camera_to_world_direction(Vec3::Y));
         let offset = (base.eye - base.target) * self.distance;
         let distance = offset.length();
         View {
@@ -258,7 +264,10 @@ impl ViewState {
     /// split line when pressed on it), middle pans, right moves the light.
     pub fn press(&mut self, button: Button, at: [f32; 2], width: u32) {
         let kind = match button {
-            Button::Left if self.layout == Layout::Split && (at[0] - self.split * width as f32).abs() <= SPLIT_GRAB_PX => {
+            Button::Left
+                if self.layout == Layout::Split
+                    && (at[0] - self.split * width as f32).abs() <= SPLIT_GRAB_PX =>
+            {
                 Drag::Split
             }
             Button::Left => Drag::Orbit,
@@ -330,7 +339,11 @@ mod tests {
         state.light_dir = Vec3::Z;
         state.pointer_moved([180.0, -60.0], 100, 100);
         // 30 degrees up.
-        assert!(state.light_dir.abs_diff_eq(Vec3::new(0.0, 0.5, 0.75f32.sqrt()), 1e-6), "{}", state.light_dir);
+        assert!(
+            state.light_dir.abs_diff_eq(Vec3::new(0.0, 0.5, 0.75f32.sqrt()), 1e-6),
+            "{}",
+            state.light_dir
+        );
     }
 
     #[test]

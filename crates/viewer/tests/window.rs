@@ -29,7 +29,10 @@ impl Xvfb {
     fn start() -> Xvfb {
         let number = (0..100)
             .map(|k| 90 + (std::process::id() as usize + k) % 400)
-            .find(|n| !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() && !Path::new(&format!("/tmp/.X{n}-lock")).exists())
+            .find(|n| {
+                !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                    && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            })
             .expect("a free X display number");
         let display = format!(":{number}");
         let child = Command::new("Xvfb")
@@ -130,10 +133,34 @@ fn scripted_session_matches_the_headless_renders() {
     let start_light = START_LIGHT.normalize();
     let moved_light = Quat::from_rotation_y(30f32.to_radians()) * start_light;
     let steps = [
-        Step { name: "orbit", azimuth_deg: orbited, light: start_light, original: Shading::Phong, lod: Shading::NormalMap },
-        Step { name: "map-off", azimuth_deg: orbited, light: start_light, original: Shading::Phong, lod: Shading::Phong },
-        Step { name: "bump", azimuth_deg: orbited, light: start_light, original: Shading::Phong, lod: Shading::Bump },
-        Step { name: "light", azimuth_deg: orbited, light: moved_light, original: Shading::Phong, lod: Shading::Bump },
+        Step {
+            name: "orbit",
+            azimuth_deg: orbited,
+            light: start_light,
+            original: Shading::Phong,
+            lod: Shading::NormalMap,
+        },
+        Step {
+            name: "map-off",
+            azimuth_deg: orbited,
+            light: start_light,
+            original: Shading::Phong,
+            lod: Shading::Phong,
+        },
+        Step {
+            name: "bump",
+            azimuth_deg: orbited,
+            light: start_light,
+            original: Shading::Phong,
+            lod: Shading::Bump,
+        },
+        Step {
+            name: "light",
+            azimuth_deg: orbited,
+            light: moved_light,
+            original: Shading::Phong,
+            lod: Shading::Bump,
+        },
     ];
 
     let renderer = Renderer::new().unwrap();
@@ -179,10 +206,18 @@ fn scripted_session_matches_the_headless_renders() {
         // The step changed what the LOD panel (or, for the orbit, both panels) shows.
         let (before_original, before_lod) = previous.take().unwrap_or_else(|| {
             let start = Step { azimuth_deg: START_AZIMUTH_DEG, ..*step };
-            (reference(&original, &no_material, &start, start.original, left_width), reference(&lod, &lod_material, &start, start.lod, right_width))
+            (
+                reference(&original, &no_material, &start, start.original, left_width),
+                reference(&lod, &lod_material, &start, start.lod, right_width),
+            )
         });
-        let changed = flip(&masked_pair(&shot, right, &before_lod).1, &shown_lod).max(flip(&masked_pair(&shot, left, &before_original).1, &shown));
-        assert!(changed > 0.03, "{}: the screenshot is no different from the previous step's ({changed})", step.name);
+        let changed = flip(&masked_pair(&shot, right, &before_lod).1, &shown_lod)
+            .max(flip(&masked_pair(&shot, left, &before_original).1, &shown));
+        assert!(
+            changed > 0.03,
+            "{}: the screenshot is no different from the previous step's ({changed})",
+            step.name
+        );
         previous = Some((original_ref, lod_ref));
     }
     std::fs::remove_dir_all(&dir).unwrap();
