@@ -37,11 +37,19 @@
 //! | `p`, F12 | screenshot: `lodbake-view-NNNN.png` in [`ViewerConfig::screenshot_dir`] |
 //! | `q`, Escape | quit |
 //!
+//! Status: the window (`app.rs`, cargo feature `window`, off by default) is written but was not yet
+//! compiled or run: enabling winit rebuilt the whole dependency tree, which did not fit the session.
+//! The input, state, script and composition logic is built and unit-tested without it.
+//!
 //! Reading order: [`run`], `input.rs` (the meshes), `app.rs` (window, event loop, one frame),
 //! `state.rs` (what input does), `compose.rs` (the window's pixels), `script.rs` (the `--script` format).
 
+#[cfg(feature = "window")]
 mod app;
+// Without the window only the state, script and composition logic (and its tests) is built.
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod compose;
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod input;
 mod script;
 mod state;
@@ -179,7 +187,13 @@ pub fn run(config: &ViewerConfig) -> Result<ViewerReport, ViewerError> {
         None => script::Script::default(),
     };
     let scene = input::load(&config.inputs)?;
-    app::run_window(config, scene, script)
+    #[cfg(feature = "window")]
+    return app::run_window(config, scene, script);
+    #[cfg(not(feature = "window"))]
+    {
+        let _ = (scene, script);
+        Err(ViewerError::Internal("lodbake-viewer was built without its `window` feature".into()))
+    }
 }
 
 /// This build talks X11 (Xvfb, Xorg, XWayland): it needs `DISPLAY`.
