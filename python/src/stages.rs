@@ -1,0 +1,272 @@
+//! The geometry stages over NumPy meshes: simplify, atlas, tangents, bake. Each releases the GIL while
+//! its stage crate works and returns the CLI's stage report as a dict.
+
+use crate::arrays::to_image;
+use crate::mesh::{Mesh, mesh_argument};
+use crate::report::{bad_input, to_dict};
+use image::DynamicImage;
+use indicatif::ProgressBar;
+use lodbake_bake::{BakeError, BakeOptions, BakeOutput, Bits, Green, MapSet, Space};
+use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, Target};
+use lodbake_tangent::{TangentError, TangentMode};
+use lodbake_uv::AtlasOptions;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::time::Duration;
+
+/// Exactly one target, parsed by the same functions as the CLI's `--target`, `--ratio` and
+/// `--max-error` (so the messages are the same).
+fn target(
+    triangles: Option<i64>,
+    ratio: Option<f64>,
+    max_error: Option<f64>,
+    absolute: bool,
+) -> PyResult<Target> {
+    let parsed = match (triangles, ratio, max_error) {
+        (Some(t), None, None) => Target::parse_triangles(&t.to_string()),
+        (None, Some(r), None) => Target::parse_ratio(&r.to_string()),
+        (None, None, Some(e)) => Target::parse_max_error(&e.to_string(), absolute),
+        _ => return Err(bad_input("give exactly one of target, ratio and max_error")),
+    };
+    parsed.map_err(bad_input)
+}
+
+/// Simplifies a mesh with meshoptimizer after welding it, as `lodbake simplify` does.
+#[pyfunction]
+#[pyo3(signature = (
+    positions, indices = None, *, target = None, ratio = None, max_error = None, absolute = false,
+    lock_border = false, prune = false, allow_sloppy = false, carry_normals = false,
+    uv_weight = SimplifyOptions::default().uv_weight, normal_weight = SimplifyOptions::default().normal_weight,
+    weld_tolerance = SimplifyOptions::default().weld_tolerance_rel, regularize = "light", keep_positions = false,
+))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn simplify<'py>(
+    positions: &Bound<'py, PyAny>,
+    indices: Option<&Bound<'py, PyAny>>,
+    target: Option<i64>,
+    ratio: Option<f64>,
+    max_error: Option<f64>,
+    absolute: bool,
+    lock_border: bool,
+    prune: bool,
+    allow_sloppy: bool,
+    carry_normals: bool,
+    uv_weight: f32,
+    normal_weight: f32,
+    weld_tolerance: f32,
+    regularize: &str,
+    keep_positions: bool,
+) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
+    let py = positions.py();
+    let target = self::target(target, ratio, max_error, absolute)?;
+    let options = SimplifyOptions {
+        weld_tolerance_rel: weld_tolerance,
+        lock_border,
+        prune,
+        allow_sloppy,
+        normals: if carry_normals { NormalMode::Carry } else { NormalMode::Recompute },
+        uv_weight,
+        normal_weight,
+        regularize: match regularize {
+            "off" => Regularization::Off,
+            "light" => Regularization::Light,
+            "full" => Regularization::Full,
+            other => {
+                return Err(bad_input(format!("regularize: expected off, light or full, got {other:?}")));
+            }
+        },
+        keep_input_positions: keep_positions,
+    };
+    options.check().map_err(bad_input)?;
+    let view = mesh_argument(positions, indices)?;
+    let mesh: &lodbake_mesh::Mesh = &view;
+    let (low, report) = py
+        .detach(|| lodbake_simplify::simplify(mesh, target, &options))
+        .map_err(|e| bad_input(format!("mesh: {e}")))?;
+    Ok((Mesh::from_stage(py, low), to_dict(py, &report)?))
+}
+
+/// Gives a mesh a UV atlas, as `lodbake uv` does.
+#[pyfunction]
+#[pyo3(signature = (mesh, *, resolution = 2048, padding = 8, force = false, max_chart_angle = 70.0))]
+pub(crate) fn atlas<'py>(
+    mesh: &Bound<'py, Mesh>,
+    resolution: u32,
+    padding: u32,
+    force: bool,
+    max_chart_angle: f32,
+) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
+    let py = mesh.py();
+    let options =
+        AtlasOptions { resolution, padding_texels: padding, force, max_chart_angle_deg: max_chart_angle };
+    let view = mesh.get().view(py, "mesh")?;
+    let input: &lodbake_mesh::Mesh = &view;
+    let (out, report) = py
+        .detach(|| lodbake_uv::build_atlas(input, &options))
+        .map_err(|e| bad_input(format!("mesh: {e}")))?;
+    Ok((Mesh::from_stage(py, out), to_dict(py, &report)?))
+}
+
+/// Computes tangent frames, as `lodbake tangents` does.
+#[pyfunction]
+#[pyo3(signature = (mesh, *, mode = "mikktspace"))]
+pub(crate) fn tangents<'py>(mesh: &Bound<'py, Mesh>, mode: &str) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
+    let py = mesh.py();
+    let mode = match mode {
+        "mikktspace" => TangentMode::MikkTSpace,
+        "per-vertex" => TangentMode::PerVertex,
+        other => return Err(bad_input(format!("mode: expected mikktspace or per-vertex, got {other:?}"))),
+    };
+    let view = mesh.get().view(py, "mesh")?;
+    let input: &lodbake_mesh::Mesh = &view;
+    let (out, report) = py
+        .detach(|| {
+            // The stage writes tangents into the mesh and splits vertices: it works on a copy.
+            let mut out = input.clone();
+            lodbake_tangent::generate_tangents(&mut out, mode).map(|report| (out, report))
+        })
+        .map_err(|e| {
+            let hint = if matches!(e, TangentError::MissingUvs) { " with `lodbake.atlas`" } else { "" };
+            bad_input(format!("mesh: {e}{hint}"))
+        })?;
+    Ok((Mesh::from_stage(py, out), to_dict(py, &report)?))
+}
+
+/// How often a bake's progress callback is called, at most.
+const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Bakes normal and height maps from `high` onto `low`, as `lodbake bake` does; the maps are returned
+/// as arrays (the PNGs the CLI writes hold the same pixels).
+#[pyfunction]
+#[pyo3(signature = (
+    high, low, *, size = 2048, samples = 4, maps = vec!["normal".to_string(), "height".to_string()],
+    space = "tangent", cage = None, max_distance = None, padding = 16, bits = 8, green = "+y", progress = None,
+))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn bake<'py>(
+    high: &Bound<'py, Mesh>,
+    low: &Bound<'py, Mesh>,
+    size: u32,
+    samples: u32,
+    maps: Vec<String>,
+    space: &str,
+    cage: Option<f32>,
+    max_distance: Option<f32>,
+    padding: u32,
+    bits: u32,
+    green: &str,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let py = high.py();
+    for name in &maps {
+        if name != "normal" && name != "height" {
+            return Err(bad_input(format!("maps: unknown map {name:?} (expected normal or height)")));
+        }
+    }
+    let options = BakeOptions {
+        size,
+        samples,
+        space: match space {
+            "tangent" => Space::Tangent,
+            "object" => Space::Object,
+            other => return Err(bad_input(format!("space: expected tangent or object, got {other:?}"))),
+        },
+        maps: MapSet { normal: maps.iter().any(|m| m == "normal"), height: maps.iter().any(|m| m == "height") },
+        cage,
+        max_distance,
+        padding,
+        bits: match bits {
+            8 => Bits::Eight,
+            16 => Bits::Sixteen,
+            other => return Err(bad_input(format!("bits: expected 8 or 16, got {other}"))),
+        },
+        green: match green {
+            "+y" => Green::Up,
+            "-y" => Green::Down,
+            other => return Err(bad_input(format!("green: expected +y or -y, got {other:?}"))),
+        },
+        ..BakeOptions::default()
+    };
+    let high_view = high.get().view(py, "high")?;
+    let low_view = low.get().view(py, "low")?;
+    let (high_mesh, low_mesh): (&lodbake_mesh::Mesh, &lodbake_mesh::Mesh) = (&high_view, &low_view);
+    let bar = ProgressBar::hidden();
+    let baked = match progress.filter(|p| !p.is_none()) {
+        None => py.detach(|| lodbake_bake::bake_maps(high_mesh, low_mesh, &options, &bar)),
+        Some(callback) => baked_with_progress(py, &callback, &bar, || {
+            lodbake_bake::bake_maps(high_mesh, low_mesh, &options, &bar)
+        })?,
+    }
+    .map_err(|e| match &e {
+        BakeError::BadOption(_) => bad_input(e),
+        BakeError::InvalidMesh { mesh: "high", .. } => bad_input(format!("high: {e}")),
+        _ => bad_input(format!("low: {e}")),
+    })?;
+    maps_and_report(py, baked)
+}
+
+/// Runs `work` on another thread, calling `callback(done, total, phase)` from this one (with the GIL)
+/// every [`PROGRESS_INTERVAL`] with the state of `bar`, the GIL released in between. An exception in
+/// the callback stops the calls and is raised once the work is done (a bake cannot be interrupted).
+fn baked_with_progress<T: Send>(
+    py: Python<'_>,
+    callback: &Bound<'_, PyAny>,
+    bar: &ProgressBar,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(work);
+        let mut failure = None;
+        loop {
+            let finished = py.detach(|| {
+                let start = std::time::Instant::now();
+                while !worker.is_finished() && start.elapsed() < PROGRESS_INTERVAL {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+                worker.is_finished()
+            });
+            if failure.is_none()
+                && let Err(e) = callback.call1((bar.position(), bar.length(), bar.message().to_string()))
+            {
+                failure = Some(e);
+            }
+            if finished {
+                break;
+            }
+        }
+        let result = worker.join().map_err(|_| crate::report::internal("the bake thread panicked"))?;
+        match failure {
+            Some(e) => Err(e),
+            None => Ok(result),
+        }
+    })
+}
+
+/// The baked maps as arrays (normal (size, size, 3) uint8 or uint16, height (size, size) uint16) with
+/// the height range, and the report.
+fn maps_and_report(py: Python<'_>, baked: BakeOutput) -> PyResult<(Bound<'_, PyDict>, Bound<'_, PyDict>)> {
+    let maps = PyDict::new(py);
+    if let Some(normal) = baked.normal_map {
+        maps.set_item("normal", image_array(py, normal)?)?;
+    }
+    if let Some(height) = baked.height_map {
+        maps.set_item("height", image_array(py, height)?)?;
+        maps.set_item("height_range", baked.height_range)?;
+    }
+    Ok((maps, to_dict(py, &baked.report)?))
+}
+
+/// An image as an (h, w) or (h, w, channels) array of its own sample type (uint8 or uint16), without
+/// converting its values.
+pub(crate) fn image_array(py: Python<'_>, image: DynamicImage) -> PyResult<Bound<'_, PyAny>> {
+    let (w, h) = (image.width(), image.height());
+    Ok(match image {
+        DynamicImage::ImageLuma8(i) => to_image(py, i.into_raw(), w, h, 1),
+        DynamicImage::ImageRgb8(i) => to_image(py, i.into_raw(), w, h, 3),
+        DynamicImage::ImageRgba8(i) => to_image(py, i.into_raw(), w, h, 4),
+        DynamicImage::ImageLuma16(i) => to_image(py, i.into_raw(), w, h, 1),
+        DynamicImage::ImageRgb16(i) => to_image(py, i.into_raw(), w, h, 3),
+        DynamicImage::ImageRgba16(i) => to_image(py, i.into_raw(), w, h, 4),
+        other => to_image(py, other.into_rgba8().into_raw(), w, h, 4),
+    })
+}
