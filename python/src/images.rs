@@ -166,7 +166,8 @@ pub(crate) fn encode_png<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, 
     let image = array_image(image, "image")?;
     let bytes = py.detach(|| {
         let mut bytes = Vec::new();
-        image.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).map(|()| bytes)
+        image.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)?;
+        Ok::<_, image::ImageError>(bytes)
     });
     Ok(PyBytes::new(py, &bytes.map_err(|e| internal(format!("PNG encoding failed: {e}")))?))
 }
@@ -192,13 +193,13 @@ pub(crate) fn load_image(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, Py
 pub(crate) fn render<'py>(
     mesh: &Bound<'py, Mesh>,
     maps: Option<&Bound<'py, PyDict>>,
-    shading: Option<&str>,
+    shading: Option<String>,
     view: (f32, f32),
     size: u32,
     msaa: u32,
     light: (f32, f32, f32),
     shininess: f32,
-    normal_space: &str,
+    normal_space: String,
     frame: Option<&Bound<'py, Mesh>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = mesh.py();
@@ -217,7 +218,7 @@ pub(crate) fn render<'py>(
     if height_image.is_some() && height_range.is_none() {
         return Err(bad_input("maps: the height map has no height_range (min, max)"));
     }
-    let shading = match shading {
+    let shading = match shading.as_deref() {
         None if normal_map.is_some() => Shading::NormalMap,
         None | Some("phong") => Shading::Phong,
         Some("flat") => Shading::Flat,
@@ -230,7 +231,7 @@ pub(crate) fn render<'py>(
             )));
         }
     };
-    let normal_map_space = match normal_space {
+    let normal_map_space = match normal_space.as_str() {
         "tangent" => NormalMapSpace::Tangent,
         "object" => NormalMapSpace::Object,
         other => return Err(bad_input(format!("normal_space: expected tangent or object, got {other:?}"))),

@@ -54,7 +54,7 @@ pub(crate) fn simplify<'py>(
     uv_weight: f32,
     normal_weight: f32,
     weld_tolerance: f32,
-    regularize: &str,
+    regularize: String,
     keep_positions: bool,
 ) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
     let py = positions.py();
@@ -67,7 +67,7 @@ pub(crate) fn simplify<'py>(
         normals: if carry_normals { NormalMode::Carry } else { NormalMode::Recompute },
         uv_weight,
         normal_weight,
-        regularize: match regularize {
+        regularize: match regularize.as_str() {
             "off" => Regularization::Off,
             "light" => Regularization::Light,
             "full" => Regularization::Full,
@@ -110,9 +110,9 @@ pub(crate) fn atlas<'py>(
 /// Computes tangent frames, as `lodbake tangents` does.
 #[pyfunction]
 #[pyo3(signature = (mesh, *, mode = "mikktspace"))]
-pub(crate) fn tangents<'py>(mesh: &Bound<'py, Mesh>, mode: &str) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
+pub(crate) fn tangents<'py>(mesh: &Bound<'py, Mesh>, mode: String) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
     let py = mesh.py();
-    let mode = match mode {
+    let mode = match mode.as_str() {
         "mikktspace" => TangentMode::MikkTSpace,
         "per-vertex" => TangentMode::PerVertex,
         other => return Err(bad_input(format!("mode: expected mikktspace or per-vertex, got {other:?}"))),
@@ -149,12 +149,12 @@ pub(crate) fn bake<'py>(
     size: u32,
     samples: u32,
     maps: Vec<String>,
-    space: &str,
+    space: String,
     cage: Option<f32>,
     max_distance: Option<f32>,
     padding: u32,
     bits: u32,
-    green: &str,
+    green: String,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
     let py = high.py();
@@ -166,7 +166,7 @@ pub(crate) fn bake<'py>(
     let options = BakeOptions {
         size,
         samples,
-        space: match space {
+        space: match space.as_str() {
             "tangent" => Space::Tangent,
             "object" => Space::Object,
             other => return Err(bad_input(format!("space: expected tangent or object, got {other:?}"))),
@@ -180,7 +180,7 @@ pub(crate) fn bake<'py>(
             16 => Bits::Sixteen,
             other => return Err(bad_input(format!("bits: expected 8 or 16, got {other}"))),
         },
-        green: match green {
+        green: match green.as_str() {
             "+y" => Green::Up,
             "-y" => Green::Down,
             other => return Err(bad_input(format!("green: expected +y or -y, got {other:?}"))),
