@@ -51,7 +51,7 @@ pub(crate) fn checked_array<'py, T: Named>(
         return Err(PyValueError::new_err(format!(
             "{name}: expected dtype {}, got {}: {fix}",
             T::NAME,
-            dtype.str().map(|s| s.to_string()).unwrap_or_default()
+            dtype.as_any().str().map(|s| s.to_string()).unwrap_or_default()
         )));
     }
     if array.ndim() != ndim {
@@ -93,7 +93,9 @@ pub(crate) fn rows<'py, T: Named>(
 
 /// The rows of a checked (n, k) array as `n` values of `V` (a `#[repr(C)]` group of k `T`s, e.g.
 /// `Vec3` for k = 3 floats).
-pub(crate) fn as_values<'a, T: Element + bytemuck::Pod, V: bytemuck::Pod>(array: &'a PyReadonlyArray2<'_, T>) -> &'a [V] {
+pub(crate) fn as_values<'a, T: Element + bytemuck::Pod, V: bytemuck::Pod>(
+    array: &'a PyReadonlyArray2<'_, T>,
+) -> &'a [V] {
     let flat = array.as_slice().expect("checked C-contiguous");
     bytemuck::cast_slice(flat)
 }

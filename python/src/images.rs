@@ -7,7 +7,9 @@ use crate::report::{bad_input, internal, to_dict};
 use crate::stages::image_array;
 use image::{DynamicImage, ImageBuffer, RgbaImage};
 use lodbake_metrics::{DEFAULT_PIXELS_PER_DEGREE, GeometricErrorOptions, ImageMetricsOptions};
-use lodbake_render::{HeightMap, Material, NormalMapSpace, RenderError, RenderOptions, Renderer, Shading, View};
+use lodbake_render::{
+    HeightMap, Material, NormalMapSpace, RenderError, RenderOptions, Renderer, Shading, View,
+};
 use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -30,9 +32,7 @@ fn samples<T: Named + Copy>(value: &Bound<'_, PyAny>, name: &str) -> PyResult<(V
 }
 
 fn dtype_is<T: Named>(value: &Bound<'_, PyAny>) -> bool {
-    value
-        .cast::<PyUntypedArray>()
-        .is_ok_and(|a| a.dtype().is_equiv_to(&numpy::dtype::<T>(value.py())))
+    value.cast::<PyUntypedArray>().is_ok_and(|a| a.dtype().is_equiv_to(&numpy::dtype::<T>(value.py())))
 }
 
 /// An (h, w) grey, (h, w, 3) RGB or (h, w, 4) RGBA uint8 or uint16 array as an image (a copy: images
@@ -41,7 +41,9 @@ pub(crate) fn array_image(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Dyna
     fn build<P: image::Pixel>(pixels: Vec<P::Subpixel>, w: u32, h: u32) -> ImageBuffer<P, Vec<P::Subpixel>> {
         ImageBuffer::from_raw(w, h, pixels).expect("w * h * channels samples")
     }
-    let wrong = |channels: usize| bad_input(format!("{name}: expected (h, w), (h, w, 3) or (h, w, 4), got {channels} channels"));
+    let wrong = |channels: usize| {
+        bad_input(format!("{name}: expected (h, w), (h, w, 3) or (h, w, 4), got {channels} channels"))
+    };
     if dtype_is::<u16>(value) {
         let (p, w, h, c) = samples::<u16>(value, name)?;
         return Ok(match c {
@@ -98,7 +100,9 @@ fn comparison(
     pixels_per_degree: f32,
 ) -> PyResult<lodbake_metrics::ImageComparison> {
     if !(pixels_per_degree > 0.0 && pixels_per_degree.is_finite()) {
-        return Err(bad_input(format!("pixels_per_degree must be a positive number, not {pixels_per_degree}")));
+        return Err(bad_input(format!(
+            "pixels_per_degree must be a positive number, not {pixels_per_degree}"
+        )));
     }
     let (a, b) = (metric_image(reference, "reference")?, metric_image(test, "test")?);
     let options = ImageMetricsOptions { pixels_per_degree };
@@ -130,7 +134,11 @@ pub(crate) fn compare_images<'py>(
 /// Mean FLIP error of `test` against `reference`, in [0, 1] (0 = identical).
 #[pyfunction]
 #[pyo3(signature = (reference, test, *, pixels_per_degree = DEFAULT_PIXELS_PER_DEGREE))]
-pub(crate) fn flip(reference: &Bound<'_, PyAny>, test: &Bound<'_, PyAny>, pixels_per_degree: f32) -> PyResult<f64> {
+pub(crate) fn flip(
+    reference: &Bound<'_, PyAny>,
+    test: &Bound<'_, PyAny>,
+    pixels_per_degree: f32,
+) -> PyResult<f64> {
     Ok(comparison(reference.py(), reference, test, pixels_per_degree)?.metrics.flip_mean)
 }
 
@@ -187,7 +195,7 @@ pub(crate) fn load_image(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, Py
 #[pyfunction]
 #[pyo3(signature = (
     mesh, maps = None, *, shading = None, view = (30.0, 20.0), size = 1024, msaa = 4,
-    light = (-0.4, 0.5, 1.0), shininess = 32.0, normal_space = "tangent", frame = None,
+    light = (-0.4, 0.5, 1.0), shininess = 32.0, normal_space = String::from("tangent"), frame = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render<'py>(
@@ -211,10 +219,11 @@ pub(crate) fn render<'py>(
     };
     let normal_map = map("normal")?;
     let height_image = map("height")?;
-    let height_range: Option<(f32, f32)> = match maps.map(|m| m.get_item("height_range")).transpose()?.flatten() {
-        Some(v) if !v.is_none() => Some(v.extract()?),
-        _ => None,
-    };
+    let height_range: Option<(f32, f32)> =
+        match maps.map(|m| m.get_item("height_range")).transpose()?.flatten() {
+            Some(v) if !v.is_none() => Some(v.extract()?),
+            _ => None,
+        };
     if height_image.is_some() && height_range.is_none() {
         return Err(bad_input("maps: the height map has no height_range (min, max)"));
     }

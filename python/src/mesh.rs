@@ -279,7 +279,11 @@ pub(crate) fn load(py: Python<'_>, path: PathBuf) -> PyResult<Mesh> {
 /// file renamed into place. Returns the save report (bytes written, attributes the format cannot hold).
 /// ValueError for an unsupported extension or an invalid mesh, OSError when the file cannot be written.
 #[pyfunction]
-pub(crate) fn save<'py>(py: Python<'py>, path: PathBuf, mesh: &Bound<'py, Mesh>) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn save<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    mesh: &Bound<'py, Mesh>,
+) -> PyResult<Bound<'py, PyDict>> {
     lodbake_io::Format::from_path(&path).map_err(bad_input)?;
     let view = mesh.get().view(py, "mesh")?;
     let stage: &lodbake_mesh::Mesh = &view;

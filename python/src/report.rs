@@ -34,7 +34,8 @@ fn to_python<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyAny>>
         },
         Value::String(s) => s.into_pyobject(py)?.into_any(),
         Value::Array(items) => {
-            let items: Vec<Bound<'py, PyAny>> = items.iter().map(|v| to_python(py, v)).collect::<PyResult<_>>()?;
+            let items: Vec<Bound<'py, PyAny>> =
+                items.iter().map(|v| to_python(py, v)).collect::<PyResult<_>>()?;
             PyList::new(py, items)?.into_any()
         }
         Value::Object(map) => {

@@ -12,6 +12,7 @@ use lodbake_tangent::{TangentError, TangentMode};
 use lodbake_uv::AtlasOptions;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 /// Exactly one target, parsed by the same functions as the CLI's `--target`, `--ratio` and
@@ -37,7 +38,7 @@ fn target(
     positions, indices = None, *, target = None, ratio = None, max_error = None, absolute = false,
     lock_border = false, prune = false, allow_sloppy = false, carry_normals = false,
     uv_weight = SimplifyOptions::default().uv_weight, normal_weight = SimplifyOptions::default().normal_weight,
-    weld_tolerance = SimplifyOptions::default().weld_tolerance_rel, regularize = "light", keep_positions = false,
+    weld_tolerance = SimplifyOptions::default().weld_tolerance_rel, regularize = String::from("light"), keep_positions = false,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simplify<'py>(
@@ -109,7 +110,7 @@ pub(crate) fn atlas<'py>(
 
 /// Computes tangent frames, as `lodbake tangents` does.
 #[pyfunction]
-#[pyo3(signature = (mesh, *, mode = "mikktspace"))]
+#[pyo3(signature = (mesh, *, mode = String::from("mikktspace")))]
 pub(crate) fn tangents<'py>(mesh: &Bound<'py, Mesh>, mode: String) -> PyResult<(Mesh, Bound<'py, PyDict>)> {
     let py = mesh.py();
     let mode = match mode.as_str() {
@@ -140,7 +141,7 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 #[pyfunction]
 #[pyo3(signature = (
     high, low, *, size = 2048, samples = 4, maps = vec!["normal".to_string(), "height".to_string()],
-    space = "tangent", cage = None, max_distance = None, padding = 16, bits = 8, green = "+y", progress = None,
+    space = String::from("tangent"), cage = None, max_distance = None, padding = 16, bits = 8, green = String::from("+y"), progress = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bake<'py>(
@@ -171,7 +172,10 @@ pub(crate) fn bake<'py>(
             "object" => Space::Object,
             other => return Err(bad_input(format!("space: expected tangent or object, got {other:?}"))),
         },
-        maps: MapSet { normal: maps.iter().any(|m| m == "normal"), height: maps.iter().any(|m| m == "height") },
+        maps: MapSet {
+            normal: maps.iter().any(|m| m == "normal"),
+            height: maps.iter().any(|m| m == "height"),
+        },
         cage,
         max_distance,
         padding,
@@ -214,23 +218,34 @@ fn baked_with_progress<T: Send>(
     bar: &ProgressBar,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
+    /// Sets the flag when dropped: at the end of the work, or when it panics.
+    struct Finished<'a>(&'a AtomicBool);
+    impl Drop for Finished<'_> {
+        fn drop(&mut self) {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+    let finished = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let worker = scope.spawn(work);
+        let worker = scope.spawn(|| {
+            let _finished = Finished(&finished);
+            work()
+        });
         let mut failure = None;
         loop {
-            let finished = py.detach(|| {
+            let done = py.detach(|| {
                 let start = std::time::Instant::now();
-                while !worker.is_finished() && start.elapsed() < PROGRESS_INTERVAL {
+                while !finished.load(Ordering::Acquire) && start.elapsed() < PROGRESS_INTERVAL {
                     std::thread::sleep(Duration::from_millis(5));
                 }
-                worker.is_finished()
+                finished.load(Ordering::Acquire)
             });
             if failure.is_none()
                 && let Err(e) = callback.call1((bar.position(), bar.length(), bar.message().to_string()))
             {
                 failure = Some(e);
             }
-            if finished {
+            if done {
                 break;
             }
         }

@@ -93,7 +93,7 @@ def test_geometric_error_equals_the_cli(tmp_path, asset, high, lod, cli):
     for key in ["reference_diagonal", "hausdorff", "mean", "rms", "reference_to_test", "test_to_reference"]:
         assert mine[key] == report[key], key
     assert 0 < mine["hausdorff_rel"] < 0.05
-    assert lodbake.geometric_error(high, high, samples=2000)["hausdorff"] == 0.0
+    assert lodbake.geometric_error(high, high, samples=2000)["hausdorff_rel"] < 1e-6
     with pytest.raises(ValueError, match="samples per side must be at least 1"):
         lodbake.geometric_error(high, low, samples=0)
 

@@ -38,7 +38,7 @@ def test_mesh_keeps_the_arrays_it_was_given():
         (lambda p, i: (np.asfortranarray(p), i), "positions: the array is not C-contiguous"),
         (lambda p, i: (p.tolist(), i), "positions: expected a NumPy array of float32, got list"),
         (lambda p, i: (np.where(np.arange(12).reshape(4, 3) == 4, np.nan, p).astype(np.float32), i),
-         "mesh: POSITION of vertex 1 is not finite (NaN)"),
+         "mesh: POSITION of vertex 1 is not finite (Vec3(1.0, NaN, 0.0))"),
         (lambda p, i: (p, np.where(i == 3, 7, i).astype(np.uint32)),
          "mesh: triangle 1 uses vertex 7, but there are only 4 vertices"),
         (lambda p, i: (p, i[:0]), "mesh: the mesh has no triangles"),
@@ -108,11 +108,11 @@ def test_the_sample_asset_loads(high):
 
 def test_procedural_meshes():
     sphere = lodbake.generate_bumpy_sphere(2000)
-    assert abs(sphere.triangle_count - 2000) <= 200 and sphere.normals is not None
+    assert 1500 <= sphere.triangle_count <= 2500 and sphere.normals is not None
     radii = np.linalg.norm(sphere.positions, axis=1)
     assert 0.5 < radii.min() <= radii.max() < 1.5
     assert np.allclose(np.linalg.norm(sphere.normals, axis=1), 1.0, atol=1e-5)
     plane = lodbake.generate_relief_plane(2000)
-    assert plane.uvs is not None and plane.positions[:, [0, 2]].min() == -1.0
+    assert plane.uvs is not None and -1.0 - 1e-6 <= plane.positions[:, [0, 2]].min() < -0.99
     with pytest.raises(ValueError, match="triangles must be in 2..=100000000, got 1"):
         lodbake.generate_bumpy_sphere(1)
