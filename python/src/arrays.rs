@@ -92,12 +92,19 @@ pub(crate) fn rows<'py, T: Named>(
 }
 
 /// The rows of a checked (n, k) array as `n` values of `V` (a `#[repr(C)]` group of k `T`s, e.g.
-/// `Vec3` for k = 3 floats).
+/// `Vec3` for k = 3 floats). `V` may need more alignment than `T` (glam's `Vec4` is a 16-byte SIMD
+/// type): a buffer that does not have it is a `ValueError`, not a copy.
 pub(crate) fn as_values<'a, T: Element + bytemuck::Pod, V: bytemuck::Pod>(
     array: &'a PyReadonlyArray2<'_, T>,
-) -> &'a [V] {
+    name: &str,
+) -> PyResult<&'a [V]> {
     let flat = array.as_slice().expect("checked C-contiguous");
-    bytemuck::cast_slice(flat)
+    bytemuck::try_cast_slice(flat).map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name}: the array's data is not aligned to {} bytes: copy it with np.array({name})",
+            std::mem::align_of::<V>()
+        ))
+    })
 }
 
 /// `values` (`V`s of whole numbers of `T`s, e.g. `Vec3` or `u32`), as an (n, columns) array of `T` that

@@ -88,14 +88,19 @@ impl<'py> MeshView<'py> {
         tangents: Option<PyReadonlyArray2<'py, f32>>,
     ) -> PyResult<MeshView<'py>> {
         let py = positions.py();
+        let position_values = as_values::<f32, Vec3>(&positions, "positions")?;
+        let normal_values = normals.as_ref().map(|a| as_values::<f32, Vec3>(a, "normals")).transpose()?;
+        let uv_values = uvs.as_ref().map(|a| as_values::<f32, Vec2>(a, "uvs")).transpose()?;
+        let tangent_values = tangents.as_ref().map(|a| as_values::<f32, Vec4>(a, "tangents")).transpose()?;
+        let index_values = as_values::<u32, u32>(&indices, "indices")?;
         // SAFETY: see the note on `MeshView::mesh`: the guards move into the view with the Vecs.
         let mesh = unsafe {
             ManuallyDrop::new(lodbake_mesh::Mesh {
-                positions: alias(as_values::<f32, Vec3>(&positions)),
-                normals: normals.as_ref().map(|a| alias(as_values::<f32, Vec3>(a))),
-                uvs: uvs.as_ref().map(|a| alias(as_values::<f32, Vec2>(a))),
-                tangents: tangents.as_ref().map(|a| alias(as_values::<f32, Vec4>(a))),
-                indices: alias(as_values::<u32, u32>(&indices)),
+                positions: alias(position_values),
+                normals: normal_values.map(|v| alias(v)),
+                uvs: uv_values.map(|v| alias(v)),
+                tangents: tangent_values.map(|v| alias(v)),
+                indices: alias(index_values),
             })
         };
         let view = MeshView {
