@@ -64,6 +64,9 @@ unsafe fn alias<V>(values: &[V]) -> Vec<V> {
     unsafe { Vec::from_raw_parts(values.as_ptr().cast_mut(), values.len(), values.len()) }
 }
 
+/// A point (x, y, z) as Python receives it: a tuple.
+type Point = (f32, f32, f32);
+
 /// Reads an optional (n, k) float32 attribute.
 fn optional<'py>(
     value: Option<&Bound<'py, PyAny>>,
@@ -243,7 +246,7 @@ impl Mesh {
     }
 
     /// Axis-aligned bounding box ((min x, y, z), (max x, y, z)), object units.
-    fn bounds(&self, py: Python<'_>) -> PyResult<((f32, f32, f32), (f32, f32, f32))> {
+    fn bounds(&self, py: Python<'_>) -> PyResult<(Point, Point)> {
         let view = self.view(py, "mesh")?;
         let b = view.bounds();
         Ok((b.min.into(), b.max.into()))
