@@ -4,13 +4,11 @@ use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4};
 use lodbake_procedural::ReliefPlane;
 use std::path::{Path, PathBuf};
 
-mod common;
-
-use common::{lodbake, path, scratch};
+use crate::common::{lodbake, lodbake_threads, path, scratch};
 
 /// The relief plane (20k triangles) as PLY, and a 2-triangle quad over the same square at y = 0 with
 /// UVs u = (x + 1) / 2, v = (z + 1) / 2, normal +Y and tangent +X, w = +1 (B = -Z, decreasing v), as GLB.
-fn relief_files(dir: &Path) -> (PathBuf, PathBuf) {
+pub(crate) fn relief_files(dir: &Path) -> (PathBuf, PathBuf) {
     let high = dir.join("high.ply");
     lodbake_io::save(&high, &ReliefPlane::default().mesh(20_000)).unwrap();
     let positions = vec![
@@ -35,7 +33,7 @@ fn bake_writes_a_glb_with_its_maps_and_a_json_report() {
     let output = dir.join("out.glb");
     let args =
         ["bake", "--high", path(&high), "--low", path(&low), "-o", path(&output), "--size", "64", "--json"];
-    let run = lodbake(&args, None);
+    let run = lodbake(&args);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let b = &report["bake"];
@@ -85,7 +83,7 @@ fn directx_png_flips_green_and_the_glb_keeps_gltf_green() {
         "--bits",
         "16",
     ];
-    let run = lodbake(&args, None);
+    let run = lodbake(&args);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let directx = image::open(dir.join("dx_normal.png")).unwrap().into_rgb16();
     let gltf = lodbake_io::load_asset(&output).unwrap().normal_map.unwrap().into_rgb16();
@@ -103,7 +101,7 @@ fn output_is_byte_identical_on_one_and_two_threads() {
     let bytes = |threads: &str| {
         let output = dir.join(format!("t{threads}.glb"));
         let args = ["bake", "--high", path(&high), "--low", path(&low), "-o", path(&output), "--size", "48"];
-        assert!(lodbake(&args, Some(threads)).status.success());
+        assert!(lodbake_threads(&args, threads).status.success());
         std::fs::read(output).unwrap()
     };
     assert_eq!(bytes("1"), bytes("2"));
@@ -126,12 +124,12 @@ fn bad_input_fails_with_one_line_naming_the_file_and_writes_nothing() {
             format!("{}: low mesh has no tangents", bare.display()),
         ),
         (vec!["--high", path(&missing), "--low", path(&low)], format!("{}:", missing.display())),
-        (vec!["--high", path(&high), "--low", path(&low), "--samples", "0"], "samples must be".to_string()),
-        (vec!["--high", path(&high), "--low", path(&low), "--size", "0"], "size must be".to_string()),
+        (vec!["--high", path(&high), "--low", path(&low), "--samples", "0"], "--samples = 0 is outside".to_string()),
+        (vec!["--high", path(&high), "--low", path(&low), "--size", "0"], "--size = 0 is outside".to_string()),
     ] {
         let mut full = vec!["bake", "-o", path(&output)];
         full.extend(args);
-        let run = lodbake(&full, None);
+        let run = lodbake(&full);
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert_eq!(run.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains(&expected) && stderr.trim().lines().count() == 1, "{stderr}");

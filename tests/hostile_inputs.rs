@@ -7,6 +7,7 @@
 //! address-space limit, [`ADDRESS_SPACE_LIMIT_KIB`], so an allocation sized from a lying header
 //! aborts the child instead of succeeding, and the test sees the abort).
 
+use crate::common::scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -104,13 +105,6 @@ fn assert_refused(run: &Run, file: &Path, what: &str) {
     assert!(line.contains(&name), "{what}: error does not name {name}: {line}");
 }
 
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-e2e-hostile-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// The corpus and its manifest agree, and it is big enough to mean something.
 #[test]
 fn manifest_lists_every_corpus_file() {
@@ -148,7 +142,7 @@ fn info_refuses_every_bad_file_and_reads_every_good_one() {
 
 #[test]
 fn simplify_refuses_bad_files_without_writing_and_simplifies_good_ones() {
-    let dir = temp_dir("simplify");
+    let dir = scratch("simplify");
     for case in manifest() {
         let path = corpus_dir().join(&case.file);
         let out = dir.join(format!("{}.glb", case.file));
@@ -177,7 +171,7 @@ fn simplify_refuses_bad_files_without_writing_and_simplifies_good_ones() {
 /// No corpus mesh has UVs, so `tangents` must refuse every one of them, good or bad, by name.
 #[test]
 fn tangents_refuse_meshes_without_uvs() {
-    let dir = temp_dir("tangents");
+    let dir = scratch("tangents");
     for case in manifest() {
         let path = corpus_dir().join(&case.file);
         let out = dir.join(format!("{}.glb", case.file));
@@ -199,7 +193,7 @@ fn tangents_refuse_meshes_without_uvs() {
 /// `bake` refuses a low mesh without UVs, and any bad high mesh, before baking anything.
 #[test]
 fn bake_refuses_a_low_mesh_without_uvs_and_bad_high_meshes() {
-    let dir = temp_dir("bake");
+    let dir = scratch("bake");
     let low = corpus_dir().join("obj_no_uvs_quad.obj");
     let high = corpus_dir().join("obj_polygon_2000_corners.obj");
     let out = dir.join("baked.glb");
@@ -235,7 +229,7 @@ fn bake_refuses_a_low_mesh_without_uvs_and_bad_high_meshes() {
 /// the limit through; `--max-texture-size` refuses a bake `--size` over it.
 #[test]
 fn user_limits_refuse_oversized_inputs_and_outputs() {
-    let dir = temp_dir("limits");
+    let dir = scratch("limits");
     // 2000 corners fan into 1998 triangles.
     let high = corpus_dir().join("obj_polygon_2000_corners.obj");
     let low = corpus_dir().join("obj_no_uvs_quad.obj");
@@ -270,7 +264,7 @@ fn user_limits_refuse_oversized_inputs_and_outputs() {
 /// panic of gltf-json): `lodbake info` either reads each or refuses it with a one-line error.
 #[test]
 fn fuzz_corpus_is_read_or_refused_never_crashes() {
-    let dir = temp_dir("fuzz-corpus");
+    let dir = scratch("fuzz-corpus");
     let mut counts = [0usize; 2];
     for format in ["glb", "gltf", "obj", "ply"] {
         let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus").join(format);

@@ -4,27 +4,16 @@
 //! maps), and a full run afterwards writes all three files, byte-identical to the first full run
 //! (which ran on 2 threads, the last on 1: the bake is deterministic whatever the thread count).
 
-use std::path::{Path, PathBuf};
+use crate::common::{command, lodbake_ok, scratch};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn lodbake(args: &[&str]) {
-    let output = Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).output().expect("run lodbake");
-    assert!(output.status.success(), "lodbake {args:?}: {}", String::from_utf8_lossy(&output.stderr));
-}
-
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-e2e-interrupted-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The files a bake to `baked.glb` writes, in the order it renames them into place.
 const OUTPUTS: [&str; 3] = ["baked_normal.png", "baked_height.png", "baked.glb"];
 
 fn bake_command(dir: &Path, threads: u32) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_lodbake"));
+    let mut command = command();
     command
         .current_dir(dir)
         .env("RAYON_NUM_THREADS", threads.to_string())
@@ -71,14 +60,14 @@ fn remove_outputs(dir: &Path) {
 
 #[test]
 fn a_killed_bake_leaves_no_output_under_its_final_names() {
-    let dir = temp_dir("bake");
+    let dir = scratch("bake");
     let arg = |name: &str| dir.join(name).to_str().unwrap().to_string();
     // 300k triangles onto 500 at 1024^2: about 2.5 s of baking in the test profile, long enough to
     // kill in the middle, short enough for CI.
-    lodbake(&["generate", "bumpy-sphere", "--triangles", "300000", "-o", &arg("high.ply")]);
-    lodbake(&["simplify", &arg("high.ply"), "--target", "500", "-o", &arg("low.ply")]);
-    lodbake(&["uv", &arg("low.ply"), "-o", &arg("low_uv.glb")]);
-    lodbake(&["tangents", &arg("low_uv.glb"), "-o", &arg("low.glb")]);
+    lodbake_ok(&["generate", "bumpy-sphere", "--triangles", "300000", "-o", &arg("high.ply")]);
+    lodbake_ok(&["simplify", &arg("high.ply"), "--target", "500", "-o", &arg("low.ply")]);
+    lodbake_ok(&["uv", &arg("low.ply"), "-o", &arg("low_uv.glb")]);
+    lodbake_ok(&["tangents", &arg("low_uv.glb"), "-o", &arg("low.glb")]);
 
     // A full run: the reference files and how long a bake takes here.
     let start = Instant::now();

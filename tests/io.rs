@@ -4,26 +4,12 @@
 
 use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, load, load_asset, save, save_glb_scene};
 use lodbake_mesh::{Mesh, Vec3, Vec4};
+use crate::common::{run, scratch, test_mesh};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn lodbake(args: &[&str]) -> (i32, String, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).output().expect("run lodbake");
-    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8 output");
-    (output.status.code().unwrap_or(-1), text(output.stdout), text(output.stderr))
-}
-
-/// A fresh folder for one test under the system temp dir.
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-e2e-io-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn generate(shape: &str, triangles: u32, path: &Path) {
     let (code, _, stderr) =
-        lodbake(&["generate", shape, "--triangles", &triangles.to_string(), "-o", path.to_str().unwrap()]);
+        run(&["generate", shape, "--triangles", &triangles.to_string(), "-o", path.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
 }
 
@@ -88,11 +74,11 @@ fn bad_inputs(dir: &Path) -> Vec<(PathBuf, &'static str)> {
 
 #[test]
 fn bad_inputs_give_one_line_errors_naming_the_file() {
-    let dir = temp_dir("bad");
+    let dir = scratch("bad");
     let cases = bad_inputs(&dir);
     assert!(cases.len() >= 12);
     for (path, problem) in &cases {
-        let (code, stdout, stderr) = lodbake(&["info", path.to_str().unwrap()]);
+        let (code, stdout, stderr) = run(&["info", path.to_str().unwrap()]);
         assert_eq!(code, 2, "{}: exit {code}, stderr {stderr}", path.display());
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert_eq!(stderr.trim_end().lines().count(), 1, "not one line: {stderr}");
@@ -106,10 +92,10 @@ fn bad_inputs_give_one_line_errors_naming_the_file() {
 
 #[test]
 fn generated_sphere_is_closed_manifold_and_info_reports_it() {
-    let dir = temp_dir("info");
+    let dir = scratch("info");
     let path = dir.join("sphere.ply");
     generate("bumpy-sphere", 3000, &path);
-    let (code, stdout, stderr) = lodbake(&["info", path.to_str().unwrap(), "--json"]);
+    let (code, stdout, stderr) = run(&["info", path.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{stderr}");
     let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     // 12 n^2 triangles closest to 3000: n = 16.
@@ -138,7 +124,7 @@ fn bits(mesh: &Mesh) -> Vec<u32> {
 
 #[test]
 fn generated_meshes_round_trip_bit_exact_through_every_format() {
-    let dir = temp_dir("round-trip");
+    let dir = scratch("round-trip");
     for (shape, source) in
         [("relief-plane", "plane.glb"), ("bumpy-sphere", "sphere.ply"), ("relief-plane", "plane.obj")]
     {
@@ -200,7 +186,7 @@ fn validate_gltf(files: &[&Path]) -> Option<String> {
 
 #[test]
 fn saved_glb_with_textures_and_tangents_passes_the_gltf_validator() {
-    let dir = temp_dir("validator");
+    let dir = scratch("validator");
     let lod0 = plane_with_tangents();
     let lod1 = lodbake_procedural::ReliefPlane::default().mesh(50);
     let normal = png(image::RgbImage::from_pixel(8, 8, image::Rgb([128, 128, 255])).into());
@@ -236,19 +222,20 @@ fn saved_glb_with_textures_and_tangents_passes_the_gltf_validator() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The real scans in shared/meshes, where present: each loads, and `info` sees what its README says.
+/// The test meshes kept in the repository load, and `info` sees what their READMEs say: closed after
+/// welding positions.
 #[test]
-fn shared_scans_load_with_their_documented_triangle_counts() {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/meshes");
-    if !folder.is_dir() {
-        eprintln!("skipped: {} is absent", folder.display());
-        return;
-    }
-    for (name, triangles) in [("spot.obj", 5856), ("fandisk.obj", 12946), ("rocker-arm.obj", 20088)] {
-        let (code, stdout, stderr) = lodbake(&["info", folder.join(name).to_str().unwrap(), "--json"]);
+fn test_meshes_load_with_their_documented_triangle_counts() {
+    for (name, triangles) in [("spot.obj", 5856), ("square-torus.ply", 7680), ("bumpy-sphere-20k.ply", 20172)] {
+        let (code, stdout, stderr) = run(&["info", test_mesh(name).to_str().unwrap(), "--json"]);
         assert_eq!(code, 0, "{name}: {stderr}");
         let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
         assert_eq!(report["triangles"], triangles, "{name}");
         assert_eq!(report["topology_position_welded"]["boundary_edges"], 0, "{name} is closed");
     }
+    // The scan has its open base.
+    let (code, stdout, stderr) = run(&["info", test_mesh("nefertiti-20k.ply").to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert!(report["topology_position_welded"]["boundary_edges"].as_u64().unwrap() > 0, "{report}");
 }

@@ -4,29 +4,8 @@
 
 use image::{Rgba, RgbaImage};
 use lodbake_mesh::{Mesh, Vec3};
+use crate::common::{path as s, run_threads, scratch};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn lodbake(args: &[&str], threads: &str) -> (i32, String, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_lodbake"))
-        .args(args)
-        .env("RAYON_NUM_THREADS", threads)
-        .output()
-        .expect("run lodbake");
-    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8 output");
-    (output.status.code().unwrap_or(-1), text(output.stdout), text(output.stderr))
-}
-
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-e2e-metrics-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
 
 /// A 64x64 render stand-in: a colour ramp in a 40x40 square, transparent elsewhere, every foreground
 /// channel raised by `offset`.
@@ -46,11 +25,11 @@ fn json(stdout: &str) -> serde_json::Value {
 
 #[test]
 fn compare_renders_reports_metrics_and_writes_the_heatmap() {
-    let dir = temp_dir("renders");
+    let dir = scratch("renders");
     let (a, b, heat) = (dir.join("a.png"), dir.join("b.png"), dir.join("heat.png"));
     render(0).save(&a).unwrap();
     render(10).save(&b).unwrap();
-    let (code, stdout, stderr) = lodbake(&["compare", s(&a), s(&b), "--heatmap", s(&heat), "--json"], "2");
+    let (code, stdout, stderr) = run_threads(&["compare", s(&a), s(&b), "--heatmap", s(&heat), "--json"], "2");
     assert_eq!(code, 0, "{stderr}");
     let report = json(&stdout);
     // +10 on every channel of every foreground pixel: PSNR = 20 log10(255 / 10).
@@ -65,13 +44,13 @@ fn compare_renders_reports_metrics_and_writes_the_heatmap() {
     assert_eq!(heatmap.dimensions(), (64, 64));
 
     // Identical renders: PSNR is infinite, which JSON writes as null.
-    let (code, stdout, stderr) = lodbake(&["compare", s(&a), s(&a), "--json"], "2");
+    let (code, stdout, stderr) = run_threads(&["compare", s(&a), s(&a), "--json"], "2");
     assert_eq!(code, 0, "{stderr}");
     let report = json(&stdout);
     assert!(report["psnr_db"].is_null() && report["ssim"] == 1.0 && report["flip_mean"] == 0.0, "{report}");
 
     // The human summary goes to stderr.
-    let (code, stdout, stderr) = lodbake(&["compare", s(&a), s(&b)], "2");
+    let (code, stdout, stderr) = run_threads(&["compare", s(&a), s(&b)], "2");
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.is_empty() && stderr.contains("PSNR 28.13 dB") && stderr.contains("FLIP mean"),
@@ -82,7 +61,7 @@ fn compare_renders_reports_metrics_and_writes_the_heatmap() {
 
 #[test]
 fn bad_inputs_are_one_line_errors_naming_the_files() {
-    let dir = temp_dir("bad");
+    let dir = scratch("bad");
     let (a, heat) = (dir.join("a.png"), dir.join("heat.png"));
     render(0).save(&a).unwrap();
     let small = dir.join("small.png");
@@ -97,12 +76,12 @@ fn bad_inputs_are_one_line_errors_naming_the_files() {
         (&missing, &a, "missing.png: cannot read image"),
     ];
     for (reference, test, problem) in cases {
-        let (code, _, stderr) = lodbake(&["compare", s(reference), s(test), "--heatmap", s(&heat)], "2");
+        let (code, _, stderr) = run_threads(&["compare", s(reference), s(test), "--heatmap", s(&heat)], "2");
         assert_eq!(code, 2, "{stderr}");
         assert!(stderr.contains(problem) && stderr.trim().lines().count() == 1, "{stderr}");
         assert!(!heat.exists(), "no heat map after a failed comparison");
     }
-    let (code, _, stderr) = lodbake(&["compare", "--meshes", s(&a), s(&a)], "2");
+    let (code, _, stderr) = run_threads(&["compare", "--meshes", s(&a), s(&a)], "2");
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("a.png") && stderr.trim().lines().count() == 1, "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
@@ -127,12 +106,12 @@ fn plane(height: f32) -> Mesh {
 
 #[test]
 fn compare_meshes_reports_the_distance_between_parallel_planes() {
-    let dir = temp_dir("meshes");
+    let dir = scratch("meshes");
     let (a, b) = (dir.join("a.obj"), dir.join("b.ply"));
     lodbake_io::save(&a, &plane(0.0)).unwrap();
     lodbake_io::save(&b, &plane(0.25)).unwrap();
     let args = ["compare", "--meshes", s(&a), s(&b), "--samples", "5000", "--json"];
-    let (code, stdout, stderr) = lodbake(&args, "2");
+    let (code, stdout, stderr) = run_threads(&args, "2");
     assert_eq!(code, 0, "{stderr}");
     let report = json(&stdout);
     for key in ["hausdorff", "mean", "rms"] {
@@ -148,7 +127,7 @@ fn compare_meshes_reports_the_distance_between_parallel_planes() {
 
 #[test]
 fn outputs_are_identical_on_one_and_two_threads() {
-    let dir = temp_dir("threads");
+    let dir = scratch("threads");
     let (a, b) = (dir.join("a.png"), dir.join("b.png"));
     render(0).save(&a).unwrap();
     let mut shifted = render(3);
@@ -157,7 +136,7 @@ fn outputs_are_identical_on_one_and_two_threads() {
     let run = |threads| {
         let heat = dir.join(format!("heat-{threads}.png"));
         let (code, stdout, stderr) =
-            lodbake(&["compare", s(&a), s(&b), "--heatmap", s(&heat), "--json"], threads);
+            run_threads(&["compare", s(&a), s(&b), "--heatmap", s(&heat), "--json"], threads);
         assert_eq!(code, 0, "{stderr}");
         let mut report = json(&stdout);
         report["seconds"] = serde_json::Value::Null;
@@ -175,7 +154,7 @@ fn outputs_are_identical_on_one_and_two_threads() {
     lodbake_io::save(&m2, &tilted).unwrap();
     let run = |threads| {
         let (code, stdout, stderr) =
-            lodbake(&["compare", "--meshes", s(&m1), s(&m2), "--samples", "4000", "--json"], threads);
+            run_threads(&["compare", "--meshes", s(&m1), s(&m2), "--samples", "4000", "--json"], threads);
         assert_eq!(code, 0, "{stderr}");
         let mut report = json(&stdout);
         report["seconds"] = serde_json::Value::Null;

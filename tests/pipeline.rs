@@ -3,9 +3,8 @@
 //! half, SSIM higher), two runs with 1 and 2 threads write the same bytes, and bad recipes exit 2 with
 //! the line of the problem.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use crate::common::{command, files, scratch};
+use std::path::Path;
 
 const SMALL_RECIPE: &str = r#"
 [input]
@@ -28,34 +27,16 @@ dir = "out"
 glb = "low.glb"
 "#;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-pipeline-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// Runs `lodbake run` on `recipe` (written into `dir`) with `threads` rayon threads.
 fn run_recipe(dir: &Path, recipe: &str, threads: &str) -> std::process::Output {
     let path = dir.join("recipe.toml");
     std::fs::write(&path, recipe).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_lodbake"))
+    command()
         .args(["--quiet", "run"])
         .arg(&path)
         .env("RAYON_NUM_THREADS", threads)
         .output()
         .unwrap()
-}
-
-/// Every file of `dir` by name, with its bytes.
-fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
-            let e = e.unwrap();
-            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
-        })
-        .collect()
 }
 
 #[test]
@@ -171,7 +152,7 @@ fn a_run_killed_during_the_bake_leaves_only_complete_files_under_final_names() {
         SMALL_RECIPE.replace("samples = 4", "samples = 16").replace("map_size = 256", "map_size = 2048");
     let path = dir.join("recipe.toml");
     std::fs::write(&path, recipe).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lodbake"))
+    let mut child = command()
         .args(["--quiet", "run"])
         .arg(&path)
         .stderr(std::process::Stdio::null())
@@ -180,10 +161,14 @@ fn a_run_killed_during_the_bake_leaves_only_complete_files_under_final_names() {
     // The original renders are written just before the simplify, atlas and tangents that precede the bake.
     let last_original = dir.join("out/original_view2.png");
     let waited = std::time::Instant::now();
-    while !last_original.exists() && waited.elapsed().as_secs() < 60 {
+    while !last_original.exists() && waited.elapsed().as_secs() < 120 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before writing its original renders");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
+    assert!(last_original.exists(), "no original render after {:?}", waited.elapsed());
     std::thread::sleep(std::time::Duration::from_millis(1500));
+    // The kill must land on a running process, or this test proves nothing.
+    assert!(child.try_wait().unwrap().is_none(), "the run had already ended when it was to be killed");
     child.kill().unwrap();
     child.wait().unwrap();
     let out = dir.join("out");

@@ -1,21 +1,11 @@
 //! End-to-end tests of `lodbake render` and `lodbake figure` on small generated .glb files. Without a GPU
 //! adapter they skip with a message, except in CI (`CI` set), where lavapipe is installed and they must run.
 
+use crate::common::{lodbake, scratch};
 use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 use lodbake_mesh::{Mesh, Vec2, Vec3};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-render-cli-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn lodbake(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).output().unwrap()
-}
+use std::process::Output;
 
 /// Whether `out` failed for want of an adapter, which skips the test outside CI.
 fn no_adapter(out: &Output) -> bool {
@@ -73,7 +63,7 @@ fn png(path: &Path) -> image::RgbaImage {
 
 #[test]
 fn renders_views_with_a_transparent_background() {
-    let dir = temp_dir("views");
+    let dir = scratch("views");
     let input = dir.join("cube.glb");
     cube_with_normal_map(&input);
     let output = dir.join("cube.png");
@@ -109,7 +99,7 @@ fn renders_views_with_a_transparent_background() {
 
 #[test]
 fn missing_map_is_a_bad_input_naming_the_file() {
-    let dir = temp_dir("missing");
+    let dir = scratch("missing");
     let input = dir.join("plain.glb");
     lodbake_io::save(&input, &cube()).unwrap();
     let output = dir.join("out.png");
@@ -127,7 +117,7 @@ fn missing_map_is_a_bad_input_naming_the_file() {
 
 #[test]
 fn figure_has_three_captioned_panels() {
-    let dir = temp_dir("figure");
+    let dir = scratch("figure");
     let (original, low) = (dir.join("original.glb"), dir.join("low.glb"));
     lodbake_io::save(&original, &cube()).unwrap();
     cube_with_normal_map(&low);

@@ -1,26 +1,15 @@
 //! End-to-end tests of `lodbake simplify`: the built binary on generated and real meshes.
 
 use lodbake_procedural::{BumpySphere, ReliefPlane};
+use crate::common::{lodbake_threads, scratch, test_mesh};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-simplify-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn lodbake(args: &[&str], threads: &str) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).env("RAYON_NUM_THREADS", threads).output().unwrap()
-}
 
 /// Runs `lodbake --json simplify ARGS`, expects success and returns the report.
 fn simplify_json(args: &[&str]) -> Value {
     let mut all = vec!["--json", "simplify"];
     all.extend_from_slice(args);
-    let output = lodbake(&all, "2");
+    let output = lodbake_threads(&all, "2");
     assert!(output.status.success(), "{args:?}: {}", String::from_utf8_lossy(&output.stderr));
     serde_json::from_slice(&output.stdout).unwrap()
 }
@@ -37,7 +26,7 @@ fn load(path: &Path) -> lodbake_mesh::Mesh {
 
 #[test]
 fn sphere_simplifies_to_500_triangles_with_a_full_report() {
-    let dir = temp_dir("target");
+    let dir = scratch("target");
     let input = sphere_file(&dir, 100_000);
     let output = dir.join("low.glb");
     let report = simplify_json(&[input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--target", "500"]);
@@ -61,14 +50,14 @@ fn sphere_simplifies_to_500_triangles_with_a_full_report() {
 
 #[test]
 fn output_is_byte_identical_across_runs_and_thread_counts() {
-    let dir = temp_dir("determinism");
+    let dir = scratch("determinism");
     let input = dir.join("plane.obj");
     lodbake_io::save(&input, &ReliefPlane::default().mesh(50_000)).unwrap();
     let mut files = Vec::new();
     for (run, threads) in [(0, "1"), (1, "2"), (2, "2")] {
         let output = dir.join(format!("out{run}.glb"));
         let args = ["simplify", input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--ratio", "0.01"];
-        assert!(lodbake(&args, threads).status.success());
+        assert!(lodbake_threads(&args, threads).status.success());
         files.push(std::fs::read(&output).unwrap());
     }
     assert!(files[0].len() > 1000);
@@ -77,7 +66,7 @@ fn output_is_byte_identical_across_runs_and_thread_counts() {
 
 #[test]
 fn bad_targets_are_one_line_errors_and_write_nothing() {
-    let dir = temp_dir("bad");
+    let dir = scratch("bad");
     let input = sphere_file(&dir, 2_000);
     let output = dir.join("never.glb");
     let (i, o) = (input.to_str().unwrap(), output.to_str().unwrap());
@@ -93,15 +82,12 @@ fn bad_targets_are_one_line_errors_and_write_nothing() {
         ("--lods", "0.5,0", "at least 1"),
         ("--lods", "0.5,x", "whole number"),
     ] {
-        let result = lodbake(&["simplify", i, "-o", o, flag, value], "2");
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert_eq!(result.status.code(), Some(2), "{flag} {value}: {stderr}");
-        assert!(stderr.contains(expected) && stderr.trim().lines().count() == 1, "{flag} {value}: {stderr}");
+        crate::cli_args::refused(&["simplify", i, "-o", o, flag, value], expected, &[&output]);
     }
-    let result = lodbake(&["simplify", i, "-o", o, "--target", "5", "--ratio", "0.5"], "2");
+    let result = lodbake_threads(&["simplify", i, "-o", o, "--target", "5", "--ratio", "0.5"], "2");
     assert_eq!(result.status.code(), Some(2));
     let missing = dir.join("missing.obj");
-    let result = lodbake(&["simplify", missing.to_str().unwrap(), "-o", o, "--target", "5"], "2");
+    let result = lodbake_threads(&["simplify", missing.to_str().unwrap(), "-o", o, "--target", "5"], "2");
     assert_eq!(result.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&result.stderr).contains("missing.obj"));
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "only the input is there");
@@ -109,7 +95,7 @@ fn bad_targets_are_one_line_errors_and_write_nothing() {
 
 #[test]
 fn a_target_above_the_input_passes_it_through_with_a_warning() {
-    let dir = temp_dir("pass");
+    let dir = scratch("pass");
     let input = sphere_file(&dir, 2_000);
     let output = dir.join("same.glb");
     let report =
@@ -122,7 +108,7 @@ fn a_target_above_the_input_passes_it_through_with_a_warning() {
 
 #[test]
 fn lod_chains_write_one_file_per_level_or_one_glb() {
-    let dir = temp_dir("lods");
+    let dir = scratch("lods");
     let input = sphere_file(&dir, 50_000);
     let obj = dir.join("chain.obj");
     let report =
@@ -132,7 +118,7 @@ fn lod_chains_write_one_file_per_level_or_one_glb() {
     let mut previous = usize::MAX;
     let mut accumulated = 0.0;
     for (k, level) in levels.iter().enumerate() {
-        let path = dir.join(format!("chain_lod{}.obj", k + 1));
+        let path = dir.join(format!("chain_lod{k}.obj"));
         assert_eq!(level["output"].as_str().unwrap(), path.to_str().unwrap());
         let triangles = load(&path).triangle_count();
         assert!(triangles < previous);
@@ -147,7 +133,7 @@ fn lod_chains_write_one_file_per_level_or_one_glb() {
     let glb = dir.join("chain.glb");
     let report = simplify_json(&[input.to_str().unwrap(), "-o", glb.to_str().unwrap(), "--lods", "0.1,200"]);
     assert_eq!(report["levels"].as_array().unwrap().len(), 2);
-    // Scene 0, the one a viewer opens, is LOD1.
+    // Scene 0, the one a viewer opens, is LOD0 (the finest), named as `lodbake run` names it.
     assert_eq!(
         load(&glb).triangle_count() as u64,
         report["levels"][0]["simplify"]["output_triangles"].as_u64().unwrap()
@@ -155,15 +141,10 @@ fn lod_chains_write_one_file_per_level_or_one_glb() {
 }
 
 #[test]
-fn real_scans_simplify_to_500_triangles() {
-    let meshes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/meshes");
-    if !meshes.is_dir() {
-        eprintln!("skipped: {} is absent", meshes.display());
-        return;
-    }
-    let dir = temp_dir("real");
-    for name in ["armadillo", "nefertiti", "fandisk"] {
-        let input = meshes.join(format!("{name}.obj"));
+fn real_and_creased_meshes_simplify_to_500_triangles() {
+    let dir = scratch("real");
+    for name in ["nefertiti-20k.ply", "spot.obj", "square-torus.ply"] {
+        let input = test_mesh(name);
         let output = dir.join(format!("{name}.glb"));
         let report =
             simplify_json(&[input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--target", "500"]);

@@ -3,9 +3,7 @@
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use std::path::{Path, PathBuf};
 
-mod common;
-
-use common::{lodbake, path, scratch};
+use crate::common::{lodbake, lodbake_threads, path, scratch};
 
 /// The 800-triangle relief plane (UVs, normals) written as PLY.
 fn relief_plane_file(dir: &Path) -> PathBuf {
@@ -19,7 +17,7 @@ fn mikktspace_tangents_are_written_to_glb_with_a_json_report() {
     let dir = scratch("glb");
     let input = relief_plane_file(&dir);
     let output = dir.join("out.glb");
-    let run = lodbake(&["tangents", path(&input), "-o", path(&output), "--json"], None);
+    let run = lodbake(&["tangents", path(&input), "-o", path(&output), "--json"]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let t = &report["tangents"];
@@ -45,7 +43,7 @@ fn per_vertex_output_is_byte_identical_on_one_and_two_threads() {
     let outputs = ["1", "2"].map(|threads| {
         let output = dir.join(format!("out-{threads}.ply"));
         let run =
-            lodbake(&["tangents", path(&input), "-o", path(&output), "--mode", "per-vertex"], Some(threads));
+            lodbake_threads(&["tangents", path(&input), "-o", path(&output), "--mode", "per-vertex"], threads);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         assert!(String::from_utf8_lossy(&run.stderr).contains("per-vertex tangents, 800 triangles"));
         std::fs::read(&output).unwrap()
@@ -62,7 +60,7 @@ fn a_mesh_without_uvs_is_refused_naming_the_file() {
     let input = dir.join("sphere.ply");
     lodbake_io::save(&input, &BumpySphere::default().mesh(500)).unwrap();
     let output = dir.join("out.glb");
-    let run = lodbake(&["tangents", path(&input), "-o", path(&output)], None);
+    let run = lodbake(&["tangents", path(&input), "-o", path(&output)]);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
@@ -76,7 +74,7 @@ fn obj_output_is_refused_before_any_work() {
     let dir = scratch("obj");
     let input = relief_plane_file(&dir);
     let output = dir.join("out.obj");
-    let run = lodbake(&["tangents", path(&input), "-o", path(&output)], None);
+    let run = lodbake(&["tangents", path(&input), "-o", path(&output)]);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("out.obj") && stderr.contains("cannot store tangents"), "{stderr}");

@@ -1,28 +1,11 @@
 //! End-to-end tests of `lodbake uv`: the built binary on generated meshes, its JSON report, the file it
 //! writes, its preview, and its errors.
 
+use crate::common::{json, lodbake, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn lodbake(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lodbake")).args(args).output().expect("run lodbake")
-}
-
-/// A fresh folder for one test's files.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lodbake-uv-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn write_mesh(path: &Path, mesh: &lodbake_mesh::Mesh) {
     lodbake_io::save(path, mesh).unwrap();
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("JSON report on stdout")
 }
 
 #[test]
@@ -89,14 +72,15 @@ fn bad_input_fails_with_one_line_and_writes_nothing() {
     let (input, output) = (dir.join("in.glb"), dir.join("out.glb"));
     write_mesh(&input, &lodbake_procedural::BumpySphere::default().mesh(100));
     let p = |p: &Path| p.to_str().unwrap().to_string();
+    // Options are checked before the input is read: the message names the option.
     for (args, expected) in [
-        (vec!["--padding", "600"], "padding of 600 texels is too large"),
-        (vec!["--resolution", "0"], "resolution must be at least 1 texel"),
+        (vec!["--padding", "600"], "--padding = 600 must be less than --resolution / 4 = 512"),
+        (vec!["--resolution", "0"], "--resolution = 0 is outside [16, 16384]"),
     ] {
         let out = lodbake(&[&["uv", &p(&input), "-o", &p(&output)], args.as_slice()].concat());
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{stderr}");
-        assert!(stderr.contains(&p(&input)) && stderr.contains(expected), "{stderr}");
+        assert!(stderr.contains(expected), "{stderr}");
         assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
         assert!(!output.exists());
     }

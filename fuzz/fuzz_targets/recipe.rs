@@ -1,12 +1,9 @@
-//! Fuzzes the recipe parser of `lodbake run`: any text must give a plan or a one-line error with its
-//! line and column, never a panic. The parser lives in the binary crate, so it is compiled in by path.
+//! Fuzzes the recipe parser of `lodbake run` (`lodbake::recipe::parse`): any text must give a plan or a
+//! one-line error with its line and column, never a panic.
 #![no_main]
 
-#[path = "../../pipeline/src/orchestrate/recipe.rs"]
-#[allow(dead_code)]
-mod recipe;
-
 use libfuzzer_sys::fuzz_target;
+use lodbake::recipe;
 use std::path::Path;
 
 fuzz_target!(|bytes: &[u8]| {

@@ -1,4 +1,5 @@
-//! What every subcommand shares: errors with exit codes, reports (human or `--json`), progress bars.
+//! What every subcommand shares: errors with exit codes, reports (human or `--json`), progress bars, and
+//! messages on stderr that never fail the run (a closed or full stderr loses the message, not the output).
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -30,6 +31,11 @@ impl CliError {
 
     pub fn internal(message: impl std::fmt::Display) -> CliError {
         CliError { kind: ErrorKind::Internal, message: message.to_string() }
+    }
+
+    /// The same error with `context` (a file name, a stage) and ": " before its message.
+    pub fn about(self, context: impl std::fmt::Display) -> CliError {
+        CliError { message: format!("{context}: {}", self.message), ..self }
     }
 
     pub fn exit_code(&self) -> i32 {
@@ -91,7 +97,7 @@ impl Output {
                 _ => {}
             }
         } else {
-            eprintln!("{}", human());
+            say(&human());
         }
         Ok(())
     }
@@ -110,5 +116,32 @@ impl Output {
         );
         bar.set_prefix(label.to_string());
         bar
+    }
+}
+
+/// Writes `text` and a newline to stderr. A failed write (stderr closed, `2>/dev/full`) is ignored:
+/// the message is lost but the run's outputs and exit status stay what they are (`eprintln!` would
+/// panic).
+pub fn say(text: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{text}");
+}
+
+/// A terminal progress bar as the bake's [`lodbake_bake::Progress`]: one step per tile, the phase as
+/// its message. indicatif ignores failed writes itself.
+pub struct BarProgress<'a>(pub &'a ProgressBar);
+
+impl lodbake_bake::Progress for BarProgress<'_> {
+    fn phase(&self, name: &str) {
+        self.0.set_message(name.to_string());
+    }
+    fn tiles(&self, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(0);
+    }
+    fn tile_done(&self) {
+        self.0.inc(1);
+    }
+    fn finished(&self) {
+        self.0.finish_and_clear();
     }
 }

@@ -1,27 +1,85 @@
-//! Helpers shared by end-to-end tests (`mod common;`): a scratch folder per test and the built binary.
+//! Helpers of every end-to-end test (one copy, used by all the modules of `tests/main.rs`): a scratch
+//! folder per test, the built binary, the test meshes kept in the repository.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// A fresh scratch folder for one test, named after the test binary, the process and the test.
+/// A fresh, empty scratch folder for one test, unique in the run (process id and a counter), so that
+/// tests running in parallel in the one binary never share one.
 pub fn scratch(test: &str) -> PathBuf {
-    let binary = env!("CARGO_CRATE_NAME");
-    let dir = std::env::temp_dir().join(format!("lodbake-{binary}-e2e-{}-{test}", std::process::id()));
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("lodbake-e2e-{}-{n}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
-/// Runs `lodbake args`, with `RAYON_NUM_THREADS` set when `threads` is given.
-pub fn lodbake(args: &[&str], threads: Option<&str>) -> Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_lodbake"));
-    command.args(args);
-    if let Some(n) = threads {
-        command.env("RAYON_NUM_THREADS", n);
-    }
-    command.output().unwrap()
+/// The built `lodbake` binary, as a command to add arguments to.
+pub fn command() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_lodbake"))
+}
+
+/// Runs `lodbake args` to the end.
+pub fn lodbake(args: &[&str]) -> Output {
+    command().args(args).output().expect("run lodbake")
+}
+
+/// Runs `lodbake args` with `RAYON_NUM_THREADS=threads`.
+pub fn lodbake_threads(args: &[&str], threads: &str) -> Output {
+    command().args(args).env("RAYON_NUM_THREADS", threads).output().expect("run lodbake")
+}
+
+/// Runs `lodbake args` and asserts that it succeeded.
+pub fn lodbake_ok(args: &[&str]) -> Output {
+    let output = lodbake(args);
+    assert!(output.status.success(), "lodbake {args:?}: {}", String::from_utf8_lossy(&output.stderr));
+    output
+}
+
+/// Exit status, stdout and stderr of a finished run (-1: killed by a signal).
+pub fn outcome(output: Output) -> (i32, String, String) {
+    let text = |b: Vec<u8>| String::from_utf8(b).expect("utf-8 output");
+    (output.status.code().unwrap_or(-1), text(output.stdout), text(output.stderr))
+}
+
+/// [`outcome`] of `lodbake args`.
+pub fn run(args: &[&str]) -> (i32, String, String) {
+    outcome(lodbake(args))
+}
+
+/// [`outcome`] of `lodbake args` on `threads` rayon threads.
+pub fn run_threads(args: &[&str], threads: &str) -> (i32, String, String) {
+    outcome(lodbake_threads(args, threads))
+}
+
+/// The `--json` report of a run that must have succeeded.
+pub fn json(output: &Output) -> serde_json::Value {
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    serde_json::from_slice(&output.stdout).expect("JSON report on stdout")
 }
 
 pub fn path(p: &Path) -> &str {
     p.to_str().unwrap()
+}
+
+/// Every file of `dir` by name, with its bytes.
+pub fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect()
+}
+
+/// A test mesh kept in the repository: `tests/data/NAME`, else `assets/NAME` (see their READMEs for
+/// sources and terms). A missing one fails the test.
+pub fn test_mesh(name: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let found = ["tests/data", "assets"].iter().map(|d| root.join(d).join(name)).find(|p| p.is_file());
+    found.unwrap_or_else(|| panic!("test mesh {name} is in neither tests/data/ nor assets/"))
 }

@@ -8,7 +8,7 @@
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use indicatif::ProgressBar;
+use lodbake_bake::NoProgress;
 use lodbake_bake::{BakeOptions, bake_maps};
 use lodbake_procedural::BumpySphere;
 use std::time::Instant;
@@ -55,9 +55,10 @@ fn main() {
 
     let options = BakeOptions::default();
     let cpu_before = cpu_seconds();
-    let out = bake_maps(&high, &low, &options, &ProgressBar::hidden()).expect("bake");
+    let out = bake_maps(&high, &low, &options, &NoProgress).expect("bake");
     let bake_cpu_seconds = cpu_seconds() - cpu_before;
     let r = &out.report;
+    let t = &r.timings;
     let peak = peak_memory_mib();
     println!(
         "bake {}^2 x {} samples: {} texels covered ({:.1}%), {} rays, {} misses ({:.4}%), {} unresolved",
@@ -76,19 +77,19 @@ fn main() {
         100.0 * r.cage_distance_rel,
         r.max_distance,
         100.0 * r.max_distance_rel,
-        r.distances_seconds
+        t.distances_seconds
     );
     println!(
         "phases: BVH build {:.2} s, rays {:.2} s, dilation {:.3} s, encode {:.3} s",
-        r.bvh_build_seconds, r.rays_seconds, r.dilation_seconds, r.encode_seconds
+        t.bvh_build_seconds, t.rays_seconds, t.dilation_seconds, t.encode_seconds
     );
     println!(
         "rays: {:.2} Mrays/s (goal >= {GOAL_MRAYS_PER_SECOND}: x{:.2}); total bake {:.2} s (goal < {GOAL_SECONDS} s: \
          x{:.2} of the budget); peak memory {peak:.0} MiB (VmHWM, whole process; Blender 2.7 GB)",
-        r.mrays_per_second,
-        r.mrays_per_second / GOAL_MRAYS_PER_SECOND,
-        r.total_seconds,
-        r.total_seconds / GOAL_SECONDS
+        t.mrays_per_second,
+        t.mrays_per_second / GOAL_MRAYS_PER_SECOND,
+        t.total_seconds,
+        t.total_seconds / GOAL_SECONDS
     );
     // On a shared machine wall times stretch and CPU time does not: with the BVH build single-threaded
     // and the rest on all threads, an idle machine needs between cpu / threads and cpu seconds.
@@ -96,7 +97,7 @@ fn main() {
         "bake CPU time {bake_cpu_seconds:.2} s on {threads} threads ({:.3} CPU-s per million rays); wall / CPU \
          = {:.2} (about 1/{threads} = {:.2} on free cores: above that, the wall figures include waiting)",
         bake_cpu_seconds / (r.rays as f64 / 1e6),
-        r.total_seconds / bake_cpu_seconds,
+        t.total_seconds / bake_cpu_seconds,
         1.0 / threads as f64
     );
 }

@@ -5,11 +5,10 @@ use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, low_triangles};
 use crate::tracer::HighMesh;
 use crate::{
-    BakeError, BakeOptions, BakeReport, Space, SurfacePoint, TexelCoverage, dilate, distances, encode,
+    BakeError, BakeOptions, BakeReport, BakeTimings, Progress, Space, SurfacePoint, TexelCoverage, dilate, distances, encode,
 };
 use glam::{Vec2, Vec3};
 use image::DynamicImage;
-use indicatif::ProgressBar;
 use lodbake_mesh::Mesh;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -39,13 +38,13 @@ pub struct BakeOutput {
 /// sample casts from its own surface point; a texel's samples are summed in object space, taken into the
 /// (T, B, N) frame of the texel centre (see [`crate::texel_centre_points`]) and renormalised.
 ///
-/// `progress` gets one step per 16 x 16 tile and the phase as its message, and is cleared at the end.
+/// `progress` is told each phase and every 16 x 16 tile traced ([`Progress`]; [`crate::NoProgress`] for none).
 /// The output is byte-identical whatever the rayon thread count.
 pub fn bake_maps(
     high: &Mesh,
     low: &Mesh,
     options: &BakeOptions,
-    progress: &ProgressBar,
+    progress: &dyn Progress,
 ) -> Result<BakeOutput, BakeError> {
     let start = Instant::now();
     options.check()?;
@@ -55,7 +54,7 @@ pub fn bake_maps(
         return Err(BakeError::NoUvArea(low_triangles.len()));
     }
 
-    progress.set_message("building BVH");
+    progress.phase("building BVH");
     let phase = Instant::now();
     let high_mesh = HighMesh::build(high)?;
     let bvh_build_seconds = phase.elapsed().as_secs_f64();
@@ -71,10 +70,9 @@ pub fn bake_maps(
     };
     let distances_seconds = phase.elapsed().as_secs_f64();
 
-    progress.set_message("casting rays");
     let tiles = raster.tiles_per_side() * raster.tiles_per_side();
-    progress.set_length(tiles as u64);
-    progress.set_position(0);
+    progress.tiles(tiles as u64);
+    progress.phase("casting rays");
     let phase = Instant::now();
     let tracer = TileTracer {
         raster: &raster,
@@ -92,7 +90,7 @@ pub fn bake_maps(
         .into_par_iter()
         .map(|tile| {
             let result = tracer.trace_tile(tile);
-            progress.inc(1);
+            progress.tile_done();
             result
         })
         .collect();
@@ -127,7 +125,7 @@ pub fn bake_maps(
         height_range = (height_range.0 - pad, height_range.1 + pad);
     }
 
-    progress.set_message("dilating");
+    progress.phase("dilating");
     let phase = Instant::now();
     let padded = dilate::padding_sources(&mut coverage, options.size, options.padding);
     for &(texel, source) in &padded {
@@ -137,13 +135,13 @@ pub fn bake_maps(
     // Outside the padding: the flat tangent normal, and zero height (clamped into the range).
     let dilation_seconds = phase.elapsed().as_secs_f64();
 
-    progress.set_message("encoding");
+    progress.phase("encoding");
     let phase = Instant::now();
     let normal_map =
         options.maps.normal.then(|| encode::normal_map(&normals, options.size, options.bits, options.green));
     let height_map = options.maps.height.then(|| encode::height_map(&heights, options.size, height_range));
     let encode_seconds = phase.elapsed().as_secs_f64();
-    progress.finish_and_clear();
+    progress.finished();
 
     let samples = texels_covered * options.samples as u64;
     let fraction = |n: u64| if samples == 0 { 0.0 } else { n as f64 / samples as f64 };
@@ -175,13 +173,15 @@ pub fn bake_maps(
         distances_measured,
         height_min: height_range.0,
         height_max: height_range.1,
-        bvh_build_seconds,
-        distances_seconds,
-        rays_seconds,
-        dilation_seconds,
-        encode_seconds,
-        total_seconds: start.elapsed().as_secs_f64(),
-        mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
+        timings: BakeTimings {
+            bvh_build_seconds,
+            distances_seconds,
+            rays_seconds,
+            dilation_seconds,
+            encode_seconds,
+            total_seconds: start.elapsed().as_secs_f64(),
+            mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
+        },
     };
     Ok(BakeOutput { normal_map, height_map, height_range, coverage, report })
 }

@@ -1,10 +1,10 @@
 //! lodbake-bake: normal and height maps from a high-poly mesh, baked into a low-poly mesh's UV space.
 //!
 //! In: the high mesh (positions; normals are computed when absent), the low mesh with UVs, normals and
-//! tangents (shared/CONVENTIONS.md: glTF UVs, B = w * cross(N, T)), and [`BakeOptions`]. Out
+//! tangents (docs/CONVENTIONS.md: glTF UVs, B = w * cross(N, T)), and [`BakeOptions`]. Out
 //! ([`bake_maps`] -> [`BakeOutput`]): a tangent- or object-space normal map (rgb = n * 0.5 + 0.5, 8 or 16
 //! bits, +Y or -Y green), a 16-bit height map with its range in object units, the per-texel coverage and
-//! a [`BakeReport`] of counts and timings.
+//! a [`BakeReport`] of counts and timings. Progress goes to the caller's [`Progress`].
 //!
 //! How: an obvhs CWBVH over the high triangles; every low triangle rasterised conservatively in UV space;
 //! per covered texel, stratified jittered samples, each a ray from the cage along the interpolated low
@@ -19,6 +19,7 @@ mod distances;
 mod encode;
 mod error;
 mod options;
+mod progress;
 mod report;
 mod sampling;
 mod surface;
@@ -27,8 +28,9 @@ mod tracer;
 
 pub use bake::{BakeOutput, bake_maps};
 pub use encode::decode_normal;
-pub use error::BakeError;
+pub use error::{BakeError, Which};
 pub use options::{BakeOptions, Bits, Green, MAX_SAMPLES, MAX_SIZE, MapSet, Space};
-pub use report::BakeReport;
+pub use progress::{NoProgress, Progress};
+pub use report::{BakeReport, BakeTimings};
 pub use surface::SurfacePoint;
 pub use texels::{TexelCoverage, texel_centre_points};

@@ -105,7 +105,8 @@ pub const MAX_SIZE: u32 = 16384;
 pub const MAX_SAMPLES: u32 = 256;
 
 impl BakeOptions {
-    pub(crate) fn check(&self) -> Result<(), BakeError> {
+    /// Refuses sizes, sample counts and distances out of range, and a bake of no map.
+    pub fn check(&self) -> Result<(), BakeError> {
         if self.size == 0 || self.size > MAX_SIZE {
             return Err(BakeError::BadOption(format!(
                 "size must be 1..={MAX_SIZE} texels, got {}",

@@ -47,6 +47,16 @@ pub struct BakeReport {
     /// Range of the signed low-to-high distances over covered texels, mapped to [0, 1] in the height map.
     pub height_min: f32,
     pub height_max: f32,
+    /// Wall-clock times of the phases: the only fields that differ between two runs of one bake.
+    #[serde(flatten)]
+    pub timings: BakeTimings,
+}
+
+/// Wall-clock seconds of each phase of a bake, and its ray rate: clock readings, kept apart from the
+/// counts so that a caller writing a reproducible report can leave exactly these out. Serialised flat
+/// into [`BakeReport`] (`bvh_build_seconds`, ...).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct BakeTimings {
     pub bvh_build_seconds: f64,
     /// Distance probes (0 when both distances were given).
     pub distances_seconds: f64,

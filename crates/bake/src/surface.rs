@@ -14,7 +14,7 @@ pub struct SurfacePoint {
     pub normal: Vec3,
     /// Interpolated tangent, Gram-Schmidt orthogonalised against `normal`, unit.
     pub tangent: Vec3,
-    /// `w * cross(normal, tangent)` (shared/CONVENTIONS.md): towards the top of the image.
+    /// `w * cross(normal, tangent)` (docs/CONVENTIONS.md): towards the top of the image.
     pub bitangent: Vec3,
 }
 
@@ -63,7 +63,7 @@ impl LowTriangle {
 
 /// Checks that `low` carries what a bake needs and gathers its triangles.
 pub(crate) fn low_triangles(low: &Mesh) -> Result<Vec<LowTriangle>, BakeError> {
-    low.validate().map_err(|source| BakeError::InvalidMesh { mesh: "low", source })?;
+    low.validate().map_err(|source| BakeError::InvalidMesh { mesh: crate::Which::Low, source })?;
     let uvs = low.uvs.as_ref().ok_or(BakeError::MissingAttribute {
         attribute: "UVs (TEXCOORD_0)",
         hint: "run `lodbake uv` first",

@@ -37,7 +37,7 @@ pub(crate) struct HighMesh {
 impl HighMesh {
     /// Checks `high` (indices, finite values, some non-degenerate triangle) and builds the BVH.
     pub(crate) fn build(high: &Mesh) -> Result<HighMesh, BakeError> {
-        high.validate().map_err(|source| BakeError::InvalidMesh { mesh: "high", source })?;
+        high.validate().map_err(|source| BakeError::InvalidMesh { mesh: crate::Which::High, source })?;
         let normals = match &high.normals {
             Some(n) => Cow::Borrowed(n),
             None => {

@@ -4,7 +4,7 @@
 mod support;
 
 use glam::{Vec2, Vec3, Vec4};
-use indicatif::ProgressBar;
+use lodbake_bake::NoProgress;
 use lodbake_bake::{
     BakeError, BakeOptions, BakeOutput, Bits, Green, MapSet, Space, TexelCoverage, bake_maps, decode_normal,
     texel_centre_points,
@@ -25,7 +25,7 @@ fn sphere() -> &'static (BumpySphere, Mesh, Mesh) {
 }
 
 fn bake(high: &Mesh, low: &Mesh, options: &BakeOptions) -> BakeOutput {
-    bake_maps(high, low, options, &ProgressBar::hidden()).unwrap()
+    bake_maps(high, low, options, &NoProgress).unwrap()
 }
 
 fn rgb(map: &image::DynamicImage, texel: usize) -> [f32; 3] {
@@ -276,7 +276,7 @@ fn bad_input_is_a_clear_error() {
     let (_, high, low) = sphere();
     let options = BakeOptions { size: 16, ..BakeOptions::default() };
     let error = |high: &Mesh, low: &Mesh, options: &BakeOptions| {
-        bake_maps(high, low, options, &ProgressBar::hidden()).unwrap_err().to_string()
+        bake_maps(high, low, options, &NoProgress).unwrap_err().to_string()
     };
     let mut no_uvs = low.clone();
     no_uvs.uvs = None;
@@ -292,7 +292,7 @@ fn bad_input_is_a_clear_error() {
     assert!(error(high, low, &BakeOptions { samples: 0, ..options.clone() }).contains("samples must be"));
     let none = MapSet { normal: false, height: false };
     assert!(matches!(
-        bake_maps(high, low, &BakeOptions { maps: none, ..options.clone() }, &ProgressBar::hidden()),
+        bake_maps(high, low, &BakeOptions { maps: none, ..options.clone() }, &NoProgress),
         Err(BakeError::BadOption(_))
     ));
     let mut flat_uvs = low.clone();

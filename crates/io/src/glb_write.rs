@@ -26,7 +26,7 @@ pub struct GlbMaterial<'a> {
     /// reads back.
     pub height_png: Option<&'a [u8]>,
     /// A JSON object merged into the material's `extras`, e.g. the height range in object units
-    /// (`{"height_min": -0.01, "height_max": 0.02}`); `Null` for none.
+    /// ([`crate::HeightRange::to_extras`]); `Null` for none.
     pub extras: Value,
 }
 
@@ -284,7 +284,7 @@ mod tests {
             name: "baked",
             normal_png: Some(&normal),
             height_png: Some(&height),
-            extras: json!({ "height_min": -0.25, "height_max": 0.5 }),
+            extras: crate::HeightRange { min: -0.25, max: 0.5 }.to_extras(),
         };
         let meshes = [
             GlbMesh { name: "LOD0", mesh: &lod0, material: Some(material.clone()) },
@@ -301,8 +301,7 @@ mod tests {
         assert_eq!(normal_map.get_pixel(3, 1).0, [180, 200, 255]);
         let height_map = asset.height_map.unwrap().to_luma16();
         assert_eq!(height_map.get_pixel(2, 1).0, [2001]);
-        assert_eq!(asset.extras["height_min"], json!(-0.25));
-        assert_eq!(asset.extras["height_max"], json!(0.5));
+        assert_eq!(asset.height_range(), Some(crate::HeightRange { min: -0.25, max: 0.5 }));
 
         let bytes = std::fs::read(&path).unwrap();
         let root: Value = serde_json::from_slice(glb_container::parse(&bytes).unwrap().json).unwrap();

@@ -5,7 +5,7 @@
 //! welded ([`Mesh::weld`]), with vertex normals ([`Mesh::compute_normals`]) and topology statistics
 //! ([`Mesh::topology`]).
 //!
-//! Conventions are those of `shared/CONVENTIONS.md` (glTF's): right-handed, +Y up, counter-clockwise
+//! Conventions are those of `docs/CONVENTIONS.md` (glTF's): right-handed, +Y up, counter-clockwise
 //! front faces, UV origin at the top-left of the image, `B = w * cross(N, T)`.
 
 mod normals;

@@ -7,9 +7,9 @@ use image::{Rgba, RgbaImage};
 /// Height of the caption strip above each panel, pixels, for a glyph scale of 1; it grows with the scale.
 pub const PANEL_LABEL_HEIGHT: u32 = 12;
 
-/// The seed material's figure: original / simplified / simplified + normal map, each panel captioned
+/// The three-panel figure: original / simplified / simplified + normal map, each panel captioned
 /// with its triangle count (thousands grouped: "original: 3,995,148 triangles").
-pub fn seed_figure(
+pub fn three_panel_figure(
     original: (RgbaImage, usize),
     simplified: RgbaImage,
     mapped: RgbaImage,

@@ -22,7 +22,7 @@ mod upload;
 
 pub use camera::{FIELD_OF_VIEW_DEG, View};
 pub use device::{RenderError, Renderer};
-pub use label::{PANEL_LABEL_HEIGHT, label_panels, seed_figure};
+pub use label::{PANEL_LABEL_HEIGHT, label_panels, three_panel_figure};
 pub use lighting::{Colours, blinn_phong, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
 pub use textures::{MipLevel, height_gradient_mips, normal_map_mips};
 pub use upload::{GpuMaterial, GpuMesh};
@@ -51,7 +51,7 @@ pub enum Shading {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum NormalMapSpace {
-    /// (T, B, N) per `shared/CONVENTIONS.md`: T along +u, B = w * cross(N, T) towards the image's top.
+    /// (T, B, N) per `docs/CONVENTIONS.md`: T along +u, B = w * cross(N, T) towards the image's top.
     #[default]
     Tangent,
     /// The object's own axes; no tangents needed.

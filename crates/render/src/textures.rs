@@ -37,7 +37,7 @@ pub fn normal_map_mips(image: &DynamicImage) -> Vec<MipLevel> {
 
 /// The gradient of a height map, `(dh/du, dh/dv)` in object units per unit of glTF UV (v downwards) in
 /// the red and green channels, with its mip chain. Heights are `min + value * (max - min)` for pixel values
-/// in [0, 1] (the convention of `shared/CONVENTIONS.md`). Central differences inside, one-sided at the
+/// in [0, 1] (the convention of `docs/CONVENTIONS.md`). Central differences inside, one-sided at the
 /// border (clamp-to-edge, as sampled), so a linear ramp has the exact same slope everywhere.
 pub fn height_gradient_mips(image: &DynamicImage, min: f32, max: f32) -> Vec<MipLevel> {
     let luma = image.to_luma32f();

@@ -1,7 +1,7 @@
 //! The tangent frame (T, B, N) at a point, rebuilt from a vertex's (or an interpolated) normal and
 //! TANGENT attribute, and the two changes of basis the baker and the renderer need.
 //!
-//! Convention (shared/CONVENTIONS.md): T along increasing u, B = w * cross(N, T) towards the top of the
+//! Convention (docs/CONVENTIONS.md): T along increasing u, B = w * cross(N, T) towards the top of the
 //! image (decreasing glTF v), N outwards. A tangent-space vector (x, y, z) is x T + y B + z N.
 
 use glam::{Mat3, Vec3, Vec4};

@@ -3,7 +3,7 @@
 //! In: a [`Mesh`] with UVs (glTF TEXCOORD_0, v downwards) and, ideally, unit vertex normals (computed
 //! with `Mesh::compute_normals` when absent, and reported). Out: the same mesh with `tangents` set to
 //! unit T (along increasing u, orthogonal to N) and w = +1 / -1 such that B = w * cross(N, T) points to
-//! decreasing v (the top of the image), per shared/CONVENTIONS.md; vertices are split where their
+//! decreasing v (the top of the image), per docs/CONVENTIONS.md; vertices are split where their
 //! triangles need different frames (split copies are appended, existing vertices keep their index), and
 //! a [`TangentReport`] counts what was split, mirrored, degenerate or given a fallback frame.
 //!

@@ -154,7 +154,7 @@ fn missing_uvs_are_an_error_and_missing_normals_are_computed() {
 
 #[test]
 fn spot_per_vertex_frames_are_orthonormal_and_split_at_mirrored_uvs() {
-    let Some(path) = common::shared_mesh("spot.obj") else { return };
+    let path = common::asset_mesh("spot.obj");
     let mut mesh = lodbake_io::load(&path).unwrap().mesh;
     let vertices = mesh.vertex_count();
     let report = generate_tangents(&mut mesh, TangentMode::PerVertex).unwrap();

@@ -6,7 +6,7 @@ mod common;
 
 use common::{
     assert_frames_orthonormal, bend, bevy_mikktspace_corners, plane, plane_with_degenerate_triangles,
-    shared_mesh,
+    asset_mesh,
 };
 use glam::{Vec2, Vec4};
 use lodbake_mesh::{Mesh, NormalWeighting};
@@ -90,7 +90,7 @@ fn relief_plane() {
 
 #[test]
 fn spot_with_its_own_uv_seams() {
-    let Some(path) = shared_mesh("spot.obj") else { return };
+    let path = asset_mesh("spot.obj");
     let mut mesh = lodbake_io::load(&path).unwrap().mesh;
     assert!(mesh.uvs.is_some(), "spot.obj has UVs");
     mesh.compute_normals(NormalWeighting::Angle);

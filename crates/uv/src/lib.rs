@@ -12,7 +12,7 @@
 //! conventions and measures it independently ([`measure_atlas`]): the goals are checked on our own
 //! figures, not on the ones the unwrapper reports about itself.
 //!
-//! Conventions (`shared/CONVENTIONS.md`): UV (0, 0) is the top-left of the image, v grows downwards.
+//! Conventions (`docs/CONVENTIONS.md`): UV (0, 0) is the top-left of the image, v grows downwards.
 //! **Orientation**: every triangle that is counter-clockwise seen from its front is counter-clockwise in
 //! the upright image, i.e. in (u, 1 − v). So UVs are never mirrored: ∂p/∂u × ∂p/∂(−v) points along the
 //! front normal and MikkTSpace fed (u, 1 − v) gives handedness w = +1 everywhere. In raw glTF (u, v),

@@ -25,10 +25,11 @@ fn cube() -> Mesh {
     Mesh::new(positions, indices)
 }
 
-/// `shared/meshes`, next to the repository, where the real scans are; `None` (tests skip) when absent.
-fn shared_meshes() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes");
-    dir.is_dir().then_some(dir)
+/// A test mesh of the repository (`tests/data/README.md`, `assets/README.md`); a missing one fails.
+fn repo_mesh(folder: &str, name: &str) -> PathBuf {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(folder).join(name);
+    assert!(path.is_file(), "{} is missing", path.display());
+    path
 }
 
 /// Checks what every atlas must satisfy, whatever the mesh: nothing mirrored, nothing overlapping,
@@ -156,18 +157,12 @@ fn twenty_thousand_triangles_unwrap_too() {
 
 #[test]
 fn real_meshes_simplified_to_low_poly() {
-    let Some(dir) = shared_meshes() else {
-        eprintln!("skipped: shared/meshes not found next to the repository");
-        return;
-    };
-    for (file, triangles) in
-        [("fandisk.obj", 1000), ("rocker-arm.obj", 1500), ("spot.obj", 800), ("nefertiti.obj", 2000)]
-    {
-        let path = dir.join(file);
-        if !path.is_file() {
-            eprintln!("skipped {file}: not in {}", dir.display());
-            continue;
-        }
+    for (folder, file, triangles) in [
+        ("tests/data", "square-torus.ply", 1000),
+        ("assets", "spot.obj", 800),
+        ("tests/data", "nefertiti-20k.ply", 2000),
+    ] {
+        let path = repo_mesh(folder, file);
         let mut input = low_poly(&lodbake_io::load(&path).unwrap().mesh, triangles);
         input.uvs = None;
         let options = AtlasOptions::default();

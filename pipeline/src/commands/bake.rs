@@ -3,10 +3,10 @@
 //! `normalTexture`, the height map referenced from the material's extras with its range) plus the maps
 //! as OUT_normal.png and OUT_height.png next to it.
 
-use crate::cli::{CliError, Output};
-use lodbake_bake::{BakeError, BakeOptions, BakeReport, Bits, Green, MapSet, Space, bake_maps};
-use lodbake_io::{GlbMaterial, GlbMesh, LoadReport, SaveReport, SceneLayout, save_glb_scene};
-use serde_json::json;
+use crate::cli::{BarProgress, CliError, Output};
+use crate::{limits, stages};
+use lodbake_bake::{BakeOptions, BakeReport, Bits, Green, MapSet, Space};
+use lodbake_io::{GlbMesh, HeightRange, LoadReport, SaveReport, SceneLayout, save_glb_scene};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -21,11 +21,11 @@ pub struct Args {
     /// Output .glb; the maps are also written as OUT_normal.png and OUT_height.png beside it.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Width and height of the maps, texels.
-    #[arg(long, default_value_t = 2048)]
+    /// Width and height of the maps, texels (16 to 16384).
+    #[arg(long, default_value_t = BakeOptions::default().size)]
     pub size: u32,
-    /// Stratified jittered rays per texel, averaged.
-    #[arg(long, default_value_t = 4)]
+    /// Stratified jittered rays per texel, averaged (1 to 64).
+    #[arg(long, default_value_t = BakeOptions::default().samples)]
     pub samples: u32,
     /// Frame of the normal map. Only tangent-space maps go into the .glb's normalTexture.
     #[arg(long, value_enum, default_value_t = SpaceArg::Tangent)]
@@ -33,14 +33,16 @@ pub struct Args {
     /// Maps to bake, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [MapArg::Normal, MapArg::Height])]
     pub maps: Vec<MapArg>,
-    /// Distance outside the low surface where rays start, object units [default: measured].
+    /// Distance outside the low surface where rays start, object units, at most the low mesh's
+    /// bounding-box diagonal [default: measured].
     #[arg(long)]
     pub cage: Option<f32>,
-    /// Distance inside the low surface rays still search, object units [default: measured].
+    /// Distance inside the low surface rays still search, object units, at most the low mesh's
+    /// bounding-box diagonal [default: measured].
     #[arg(long)]
     pub max_distance: Option<f32>,
     /// Texels of edge padding around the charts.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = BakeOptions::default().padding)]
     pub padding: u32,
     /// Bits per channel of the normal map (the height map is always 16-bit).
     #[arg(long, value_enum, default_value_t = BitsArg::Eight)]
@@ -94,74 +96,85 @@ struct Report<'a> {
     save: SaveReport,
 }
 
-pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    if lodbake_io::Format::from_path(&args.output).map_err(CliError::bad_input)? != lodbake_io::Format::Glb {
-        return Err(CliError::bad_input(format!("{}: the bake writes a .glb", args.output.display())));
+impl Args {
+    /// The bake's options, checked against the limits before anything is read.
+    pub fn options(&self, out: &Output) -> Result<BakeOptions, CliError> {
+        let bad = CliError::bad_input;
+        if stages::mesh_output_format(&self.output)? != lodbake_io::Format::Glb {
+            return Err(bad(format!("{}: the bake writes a .glb", self.output.display())));
+        }
+        limits::MAP_SIZE.check("--size", self.size).map_err(bad)?;
+        out.limits.check_texture_size("--size", self.size)?;
+        limits::SAMPLES.check("--samples", self.samples).map_err(bad)?;
+        for (name, value) in [("--cage", self.cage), ("--max-distance", self.max_distance)] {
+            if let Some(d) = value {
+                limits::check_finite(name, d).map_err(bad)?;
+            }
+        }
+        let options = BakeOptions {
+            size: self.size,
+            samples: self.samples,
+            space: match self.space {
+                SpaceArg::Tangent => Space::Tangent,
+                SpaceArg::Object => Space::Object,
+            },
+            maps: MapSet {
+                normal: self.maps.contains(&MapArg::Normal),
+                height: self.maps.contains(&MapArg::Height),
+            },
+            cage: self.cage,
+            max_distance: self.max_distance,
+            padding: self.padding,
+            bits: match self.bits {
+                BitsArg::Eight => Bits::Eight,
+                BitsArg::Sixteen => Bits::Sixteen,
+            },
+            green: match self.green {
+                GreenArg::Up => Green::Up,
+                GreenArg::Down => Green::Down,
+            },
+            ..BakeOptions::default()
+        };
+        options.check().map_err(|e| bad(format!("bake: {e}")))?;
+        Ok(options)
     }
-    out.limits.check_texture_size("--size", args.size)?;
-    let options = BakeOptions {
-        size: args.size,
-        samples: args.samples,
-        space: match args.space {
-            SpaceArg::Tangent => Space::Tangent,
-            SpaceArg::Object => Space::Object,
-        },
-        maps: MapSet {
-            normal: args.maps.contains(&MapArg::Normal),
-            height: args.maps.contains(&MapArg::Height),
-        },
-        cage: args.cage,
-        max_distance: args.max_distance,
-        padding: args.padding,
-        bits: match args.bits {
-            BitsArg::Eight => Bits::Eight,
-            BitsArg::Sixteen => Bits::Sixteen,
-        },
-        green: match args.green {
-            GreenArg::Up => Green::Up,
-            GreenArg::Down => Green::Down,
-        },
-        ..BakeOptions::default()
-    };
-    let high = lodbake_io::load_with_limits(&args.high, &out.limits.load()).map_err(CliError::bad_input)?;
-    let low = lodbake_io::load_with_limits(&args.low, &out.limits.load()).map_err(CliError::bad_input)?;
-    let progress = out.progress("bake", 0);
-    let baked = bake_maps(&high.mesh, &low.mesh, &options, &progress).map_err(|e| match &e {
-        BakeError::BadOption(_) => CliError::bad_input(e),
-        BakeError::InvalidMesh { mesh: "high", .. } => {
-            CliError::bad_input(format!("{}: {e}", args.high.display()))
-        }
-        BakeError::MissingAttribute { .. } | BakeError::InvalidMesh { .. } | BakeError::NoUvArea(_) => {
-            CliError::bad_input(format!("{}: {e}", args.low.display()))
-        }
-    })?;
+}
 
-    let png = |image: &image::DynamicImage| -> Result<Vec<u8>, CliError> {
-        let mut bytes = Vec::new();
-        image
-            .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-            .map_err(|e| CliError::internal(format!("PNG encoding failed: {e}")))?;
-        Ok(bytes)
-    };
-    let normal_png = baked.normal_map.as_ref().map(&png).transpose()?;
-    let height_png = baked.height_map.as_ref().map(&png).transpose()?;
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    let options = args.options(out)?;
+    let high = stages::load(&args.high, &out.limits.load())?;
+    let low = stages::load(&args.low, &out.limits.load())?;
+    // The search distances are object units: bounded by the low mesh's size, known once it is read.
+    let diagonal = low.mesh.bounds().diagonal();
+    for (name, value) in [("--cage", options.cage), ("--max-distance", options.max_distance)] {
+        if let Some(d) = value
+            && limits::BAKE_DISTANCE_REL.check(name, d / diagonal).is_err()
+        {
+            return Err(CliError::bad_input(format!(
+                "{name} = {d} object units is beyond the low mesh's bounding-box diagonal ({diagonal}): \
+                 rays would reach its other side"
+            )));
+        }
+    }
+    let progress = out.progress("bake", 0);
+    let names = stages::BakeNames { high: &args.high.to_string_lossy(), low: &args.low.to_string_lossy() };
+    let baked = stages::bake(&high.mesh, &low.mesh, &options, &BarProgress(&progress), &names)?;
+
+    let png = |suffix: &str, image: &image::DynamicImage| stages::png_bytes(&sibling(&args.output, suffix), image);
+    let normal_png = baked.normal_map.as_ref().map(|m| png("normal", m)).transpose()?;
+    let height_png = baked.height_map.as_ref().map(|m| png("height", m)).transpose()?;
     // glTF's normalTexture is tangent space with +Y green: a DirectX map is flipped back for the .glb.
     let glb_normal_png = match (&baked.normal_map, options.space, options.green) {
-        (Some(map), Space::Tangent, Green::Down) => Some(png(&invert_green(map))?),
+        (Some(map), Space::Tangent, Green::Down) => Some(png("normal", &invert_green(map))?),
         (Some(_), Space::Tangent, Green::Up) => normal_png.clone(),
         _ => None,
     };
-    let (height_min, height_max) = baked.height_range;
-    let material = GlbMaterial {
-        name: "baked",
-        normal_png: glb_normal_png.as_deref(),
-        height_png: height_png.as_deref(),
-        extras: if height_png.is_some() {
-            json!({ "height_min": height_min, "height_max": height_max })
-        } else {
-            json!({})
-        },
-    };
+    let height_range = HeightRange::from(baked.height_range);
+    let material = stages::glb_material(
+        "baked",
+        glb_normal_png.as_deref(),
+        height_png.as_deref().map(|png| (png, height_range)),
+    );
     let write_png = |suffix: &str, bytes: &Option<Vec<u8>>| -> Result<Option<PathBuf>, CliError> {
         let Some(bytes) = bytes else { return Ok(None) };
         let path = sibling(&args.output, suffix);
@@ -212,6 +225,7 @@ fn invert_green(map: &image::DynamicImage) -> image::DynamicImage {
 
 fn human_summary(r: &Report) -> String {
     let b = &r.bake;
+    let t = &b.timings;
     let mut text = format!(
         "{}: {}^2 {} map from {} onto {} triangles, {} samples/texel\n\
          {} texels covered ({:.1}%), {} padded; {} rays, {} misses ({:.3}%), {} unresolved\n\
@@ -240,12 +254,12 @@ fn human_summary(r: &Report) -> String {
         if b.distances_measured { " (measured)" } else { "" },
         b.height_min,
         b.height_max,
-        b.bvh_build_seconds,
-        b.rays_seconds,
-        b.mrays_per_second,
-        b.dilation_seconds,
-        b.encode_seconds,
-        b.total_seconds
+        t.bvh_build_seconds,
+        t.rays_seconds,
+        t.mrays_per_second,
+        t.dilation_seconds,
+        t.encode_seconds,
+        t.total_seconds
     );
     for path in [&r.normal_png, &r.height_png].into_iter().flatten() {
         text.push_str(&format!("\nwrote {}", path.display()));

@@ -5,9 +5,9 @@
 //! the files, exit status 2.
 
 use crate::cli::{CliError, Output};
+use crate::{limits, stages};
 use lodbake_metrics::{
     DEFAULT_PIXELS_PER_DEGREE, GeometricError, GeometricErrorOptions, ImageMetrics, ImageMetricsOptions,
-    compare_images, geometric_error,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -21,14 +21,15 @@ pub struct Args {
     /// Write the FLIP error of every pixel here as a PNG in the magma colour map (black = none).
     #[arg(long, value_name = "OUT.png", conflicts_with = "meshes")]
     pub heatmap: Option<PathBuf>,
-    /// FLIP's viewing condition in pixels per degree of visual angle (67: a 0.7 m wide 4K screen seen
-    /// from 0.7 m).
+    /// FLIP's viewing condition in pixels per degree of visual angle, 1 to 1000 (67: a 0.7 m wide 4K
+    /// screen seen from 0.7 m).
     #[arg(long, default_value_t = DEFAULT_PIXELS_PER_DEGREE, conflicts_with = "meshes")]
     pub pixels_per_degree: f32,
     /// Compare two meshes (geometric error) instead of two images.
     #[arg(long)]
     pub meshes: bool,
-    /// With --meshes: points sampled on each surface (fixed seed: same inputs, same figures).
+    /// With --meshes: points sampled on each surface, 1 to 10,000,000 (fixed seed: same inputs, same
+    /// figures).
     #[arg(long, default_value_t = GeometricErrorOptions::default().samples_per_side)]
     pub samples: usize,
 }
@@ -62,25 +63,20 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
 }
 
 fn compare_renders(args: &Args, out: &Output) -> Result<(), CliError> {
-    if !(args.pixels_per_degree > 0.0 && args.pixels_per_degree.is_finite()) {
-        return Err(CliError::bad_input(format!(
-            "--pixels-per-degree must be a positive number, not {}",
-            args.pixels_per_degree
-        )));
+    if let Some(path) = &args.heatmap {
+        stages::check_png_output(path)?;
     }
+    limits::PIXELS_PER_DEGREE
+        .check("--pixels-per-degree", args.pixels_per_degree)
+        .map_err(CliError::bad_input)?;
     let start = Instant::now();
     let reference = load_render(&args.reference)?;
     let test = load_render(&args.test)?;
     let options = ImageMetricsOptions { pixels_per_degree: args.pixels_per_degree };
-    let comparison = compare_images(&reference, &test, &options).map_err(|e| {
-        CliError::bad_input(format!("{} vs {}: {e}", args.reference.display(), args.test.display()))
-    })?;
+    let comparison = stages::compare(&reference, &test, &options)
+        .map_err(|e| e.about(format!("{} vs {}", args.reference.display(), args.test.display())))?;
     if let Some(path) = &args.heatmap {
-        let heatmap = comparison.heatmap();
-        lodbake_io::write_atomically(path, |w| {
-            heatmap.write_to(w, image::ImageFormat::Png).map_err(std::io::Error::other)
-        })
-        .map_err(CliError::internal)?;
+        stages::write_png(path, &comparison.heatmap())?;
     }
     let report = ImageReport {
         reference: args.reference.clone(),
@@ -120,17 +116,15 @@ fn load_render(path: &Path) -> Result<image::RgbaImage, CliError> {
 }
 
 fn compare_meshes(args: &Args, out: &Output) -> Result<(), CliError> {
+    limits::MESH_SAMPLES.check("--samples", args.samples).map_err(CliError::bad_input)?;
     let start = Instant::now();
-    let reference =
-        lodbake_io::load_with_limits(&args.reference, &out.limits.load()).map_err(CliError::bad_input)?.mesh;
-    let test =
-        lodbake_io::load_with_limits(&args.test, &out.limits.load()).map_err(CliError::bad_input)?.mesh;
+    let reference = stages::load(&args.reference, &out.limits.load())?.mesh;
+    let test = stages::load(&args.test, &out.limits.load())?.mesh;
     let load_seconds = start.elapsed().as_secs_f64();
     let options =
         GeometricErrorOptions { samples_per_side: args.samples, ..GeometricErrorOptions::default() };
-    let error = geometric_error(&reference, &test, &options).map_err(|e| {
-        CliError::bad_input(format!("{} vs {}: {e}", args.reference.display(), args.test.display()))
-    })?;
+    let error = stages::geometric_error(&reference, &test, &options)
+        .map_err(|e| e.about(format!("{} vs {}", args.reference.display(), args.test.display())))?;
     let report = MeshReport {
         reference: args.reference.clone(),
         test: args.test.clone(),

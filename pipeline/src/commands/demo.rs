@@ -5,11 +5,12 @@
 //! (FLIP, SSIM, PSNR, geometric error) and writes figure.png, report.json and report.html to `-o`.
 //! Same as `lodbake run pipeline/recipes/reproduce-4m-vs-500.toml` with its defaults.
 
-use super::run::orchestrate::{self, recipe, report};
 use crate::cli::{CliError, Output};
+use crate::recipe::{self, Field};
+use crate::{orchestrate, report};
 use std::path::PathBuf;
 
-/// Triangles of the generated input: the seed's figure.
+/// Triangles of the generated input: the three-panel figure's original.
 const DEMO_TRIANGLES: usize = 4_000_000;
 
 #[derive(clap::Args)]
@@ -20,13 +21,13 @@ pub struct Args {
     /// Triangles of the simplified mesh.
     #[arg(long, default_value_t = 500)]
     pub target: usize,
-    /// Width = height of the normal and height maps, texels.
+    /// Width = height of the normal and height maps, texels (16 to 16384).
     #[arg(long, default_value_t = 2048)]
     pub size: u32,
-    /// Rays per texel.
+    /// Rays per texel (1 to 64).
     #[arg(long, default_value_t = 4)]
     pub samples: u32,
-    /// Width = height of every render, pixels.
+    /// Width = height of every render, pixels (16 to 8192).
     #[arg(long, default_value_t = 512)]
     pub render_size: u32,
     /// Output folder (created if missing).
@@ -34,47 +35,53 @@ pub struct Args {
     pub output: PathBuf,
 }
 
+impl Args {
+    /// The demo's plan, checked against the limits (messages name this command's options).
+    pub fn plan(&self) -> Result<recipe::Plan, CliError> {
+        let input = match &self.input {
+            Some(path) => recipe::InputSource::File { path: path.clone(), shown: path.display().to_string() },
+            None => recipe::InputSource::Generator {
+                kind: recipe::Generator::BumpySphere,
+                triangles: DEMO_TRIANGLES,
+            },
+        };
+        let plan = recipe::Plan {
+            name: "demo".into(),
+            input,
+            levels: vec![recipe::LevelPlan { target_triangles: self.target, map_size: self.size }],
+            bake: recipe::BakePlan { samples: self.samples, height_map: true },
+            render: recipe::RenderPlan {
+                size: self.render_size,
+                azimuths_deg: vec![0.0, 90.0, 180.0, 270.0],
+                elevation_deg: 20.0,
+            },
+            output: recipe::OutputPlan {
+                dir: self.output.clone(),
+                glb: "low.glb".into(),
+                html: true,
+                timings: true,
+            },
+        };
+        plan.check(option_name).map_err(|e| CliError::bad_input(e.message))?;
+        Ok(plan)
+    }
+}
+
+/// The option of `lodbake demo` that sets a plan field.
+fn option_name(field: Field) -> &'static str {
+    match field {
+        Field::GeneratorTriangles => "generated triangles",
+        Field::LevelTriangles(_) => "--target",
+        Field::LevelMapSize(_) => "--size",
+        Field::Samples => "--samples",
+        Field::RenderSize => "--render-size",
+        Field::Azimuths => "views",
+        Field::Elevation => "elevation",
+    }
+}
+
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    let input = match &args.input {
-        Some(path) => recipe::InputSource::File { path: path.clone(), shown: path.display().to_string() },
-        None => {
-            recipe::InputSource::Generator { kind: recipe::Generator::BumpySphere, triangles: DEMO_TRIANGLES }
-        }
-    };
-    if !(16..=recipe::MAX_MAP_SIZE).contains(&args.size) {
-        return Err(CliError::bad_input(format!(
-            "--size {} is outside [16, {}]",
-            args.size,
-            recipe::MAX_MAP_SIZE
-        )));
-    }
-    if !(16..=recipe::MAX_RENDER_SIZE).contains(&args.render_size) {
-        return Err(CliError::bad_input(format!(
-            "--render-size {} is outside [16, {}]",
-            args.render_size,
-            recipe::MAX_RENDER_SIZE
-        )));
-    }
-    if args.target < 2 || args.samples == 0 {
-        return Err(CliError::bad_input("--target must be at least 2 and --samples at least 1"));
-    }
-    let plan = recipe::Plan {
-        name: "demo".into(),
-        input,
-        levels: vec![recipe::LevelPlan { target_triangles: args.target, map_size: args.size }],
-        bake: recipe::BakePlan { samples: args.samples, height_map: true },
-        render: recipe::RenderPlan {
-            size: args.render_size,
-            azimuths_deg: vec![0.0, 90.0, 180.0, 270.0],
-            elevation_deg: 20.0,
-        },
-        output: recipe::OutputPlan {
-            dir: args.output.clone(),
-            glb: "low.glb".into(),
-            html: true,
-            timings: true,
-        },
-    };
+    let plan = args.plan()?;
     let report = orchestrate::run_plan(&plan, out)?;
     out.report(&report, || report::summary_table(&report))
 }

@@ -1,10 +1,11 @@
-//! `lodbake figure ORIGINAL LOW.glb -o FIG.png`: the seed's three-panel figure from one view, framed from
+//! `lodbake figure ORIGINAL LOW.glb -o FIG.png`: the three-panel figure from one view, framed from
 //! the original's bounding box: the original (Phong), the simplified mesh (Phong), and the simplified mesh
 //! with its baked normal map, each captioned with its triangle count.
 
-use super::render::{ViewArgs, framing_bounds, render_error, render_options, upload, write_png};
+use super::render::{ViewArgs, framing_bounds, upload};
 use crate::cli::{CliError, Output};
-use lodbake_render::{NormalMapSpace, RenderOptions, Renderer, Shading, View, seed_figure};
+use crate::stages::{self, Renderer};
+use lodbake_render::{NormalMapSpace, Shading, View};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -33,20 +34,11 @@ struct Report {
 }
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    out.limits.check_texture_size("--size", args.view.size)?;
+    stages::check_png_output(&args.output)?;
+    args.view.check(out)?;
     let start = Instant::now();
-    let original = lodbake_io::load_asset_with_limits(
-        &args.original,
-        &lodbake_io::GltfOptions { scene: None, textures: true },
-        &out.limits.load(),
-    )
-    .map_err(CliError::bad_input)?;
-    let low = lodbake_io::load_asset_with_limits(
-        &args.low,
-        &lodbake_io::GltfOptions { scene: None, textures: true },
-        &out.limits.load(),
-    )
-    .map_err(CliError::bad_input)?;
+    let original = stages::load_asset(&args.original, &out.limits.load())?;
+    let low = stages::load_asset(&args.low, &out.limits.load())?;
     if low.normal_map.is_none() {
         return Err(CliError::bad_input(format!(
             "{}: no normal map in the material (bake one with `lodbake bake`)",
@@ -54,26 +46,27 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         )));
     }
     let bounds = framing_bounds(&args.view, &original, out)?;
-    let options = render_options(&args.view, View::orbit(bounds, args.view.azimuth, args.view.elevation));
-    let phong = RenderOptions { shading: Shading::Phong, ..options };
-    let mapped = RenderOptions { shading: Shading::NormalMap, ..options };
-    let renderer = Renderer::new().map_err(|e| render_error(&args.original, e))?;
+    let options = args.view.render_options(View::orbit(bounds, args.view.azimuth, args.view.elevation));
+    let renderer = Renderer::new().map_err(|e| e.about(args.original.display()))?;
 
-    let (original_mesh, original_material) =
-        upload(&renderer, &args.original, &original, NormalMapSpace::Tangent)?;
-    let original_image = renderer
-        .render(&original_mesh, &original_material, &phong)
-        .map_err(|e| render_error(&args.original, e))?;
-    let original_triangles = original_mesh.triangle_count;
+    let tangent = NormalMapSpace::Tangent;
+    let original_scene = upload(&renderer, &args.original, &original, tangent, Shading::Phong)?;
+    let original_image =
+        renderer.render_with(&original_scene, &options).map_err(|e| e.about(args.original.display()))?;
+    let original_triangles = original_scene.mesh.triangle_count;
     // The original may be millions of triangles: free it before the low mesh goes up.
-    drop((original_mesh, original_material, original));
-    let (low_mesh, low_material) = upload(&renderer, &args.low, &low, NormalMapSpace::Tangent)?;
-    let render_low = |o| renderer.render(&low_mesh, &low_material, o).map_err(|e| render_error(&args.low, e));
-    let (low_image, mapped_image) = (render_low(&phong)?, render_low(&mapped)?);
+    drop((original_scene, original));
+    let about_low = |e: CliError| e.about(args.low.display());
+    let low_scene = upload(&renderer, &args.low, &low, tangent, Shading::Phong)?;
+    let low_image = renderer.render_with(&low_scene, &options).map_err(about_low)?;
+    let low_triangles = low_scene.mesh.triangle_count;
+    drop(low_scene);
+    let mapped_scene = upload(&renderer, &args.low, &low, tangent, Shading::NormalMap)?;
+    let mapped_image = renderer.render_with(&mapped_scene, &options).map_err(about_low)?;
 
-    let low_triangles = low_mesh.triangle_count;
-    let figure = seed_figure((original_image, original_triangles), low_image, mapped_image, low_triangles);
-    write_png(&args.output, &figure)?;
+    let figure =
+        stages::three_panel_figure((&original_image, original_triangles), &low_image, &mapped_image, low_triangles);
+    stages::write_png(&args.output, &figure)?;
     let report = Report {
         output: args.output.clone(),
         adapter: renderer.adapter_name(),

@@ -6,26 +6,21 @@
 //! - `relief-plane`: an open height field over x, z in [-1, 1] (+Y up) with UVs and analytic normals.
 
 use crate::cli::{CliError, Output};
+use crate::recipe::Generator;
+use crate::{limits, stages};
 use lodbake_io::SaveReport;
-use lodbake_procedural::{BumpySphere, ReliefPlane};
 use std::path::PathBuf;
 use std::time::Instant;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Shape {
-    BumpySphere,
-    ReliefPlane,
-}
 
 #[derive(clap::Args)]
 pub struct Args {
     /// Which surface to generate.
     #[arg(value_enum)]
-    pub shape: Shape,
-    /// Triangle budget: the tessellation closest to it is generated (the report gives the exact count).
-    #[arg(long, default_value_t = 4_000_000, value_parser = clap::value_parser!(u64).range(2..=100_000_000))]
-    pub triangles: u64,
+    pub shape: Generator,
+    /// Triangle budget (2 to 100,000,000): the tessellation closest to it is generated (the report gives
+    /// the exact count).
+    #[arg(long, default_value_t = 4_000_000)]
+    pub triangles: usize,
     /// Output file (.glb, .ply or .obj).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -33,9 +28,9 @@ pub struct Args {
 
 #[derive(serde::Serialize)]
 struct Report<'a> {
-    shape: Shape,
+    shape: Generator,
     output: &'a std::path::Path,
-    triangles_requested: u64,
+    triangles_requested: usize,
     triangles: usize,
     vertices: usize,
     generate_seconds: f64,
@@ -45,16 +40,13 @@ struct Report<'a> {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     // Checked before the work: a wrong extension should not cost a 4M-triangle generation.
-    lodbake_io::Format::from_path(&args.output).map_err(CliError::bad_input)?;
+    stages::mesh_output_format(&args.output)?;
+    limits::GENERATED_TRIANGLES.check("--triangles", args.triangles).map_err(CliError::bad_input)?;
     let start = Instant::now();
-    let triangles = args.triangles as usize;
-    let mesh = match args.shape {
-        Shape::BumpySphere => BumpySphere::default().mesh(triangles),
-        Shape::ReliefPlane => ReliefPlane::default().mesh(triangles),
-    };
+    let mesh = stages::generate(args.shape, args.triangles);
     let generate_seconds = start.elapsed().as_secs_f64();
     let start = Instant::now();
-    let save = lodbake_io::save(&args.output, &mesh).map_err(CliError::internal)?;
+    let save = stages::save(&args.output, &mesh)?;
     let report = Report {
         shape: args.shape,
         output: &args.output,

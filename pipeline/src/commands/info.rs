@@ -4,6 +4,7 @@
 //! naming it, exit status 2.
 
 use crate::cli::{CliError, Output};
+use crate::stages;
 use lodbake_io::LoadReport;
 use lodbake_mesh::{TopologyStats, ValidationReport, WeldOptions};
 use std::path::PathBuf;
@@ -44,7 +45,7 @@ struct Report {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let start = Instant::now();
-    let loaded = lodbake_io::load_with_limits(&args.file, &out.limits.load()).map_err(CliError::bad_input)?;
+    let loaded = stages::load(&args.file, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
     let mesh = loaded.mesh;
     let bounds = mesh.bounds();

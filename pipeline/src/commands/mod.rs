@@ -1,4 +1,5 @@
-//! One module per subcommand: its options (`Args`) and its `run`.
+//! One module per subcommand: its options (`Args`), checked into a typed configuration before any work
+//! (bad values exit 2 with nothing written), and its `run`, which calls [`crate::stages`] and prints.
 
 pub mod bake;
 pub mod compare;

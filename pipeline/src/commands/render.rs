@@ -4,12 +4,11 @@
 //! `height_max`).
 
 use crate::cli::{CliError, Output};
+use crate::stages::{self, Renderer, Uploaded};
+use crate::limits;
 use lodbake_io::Asset;
 use lodbake_mesh::{Aabb, Vec3};
-use lodbake_render::{
-    GpuMaterial, GpuMesh, HeightMap, Material, NormalMapSpace, RenderError, RenderOptions, Renderer, Shading,
-    View,
-};
+use lodbake_render::{HeightMap, Material, NormalMapSpace, RenderOptions, Shading, View};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -43,10 +42,10 @@ pub enum SpaceArg {
 /// Camera, light and image options shared by `render` and `figure`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct ViewArgs {
-    /// Image width and height in pixels.
+    /// Image width and height in pixels (16 to 8192).
     #[arg(long, default_value_t = 1024)]
     pub size: u32,
-    /// Orbit angle around +Y, degrees: 0 looks from +Z (the front), 90 from +X.
+    /// Orbit angle around +Y, degrees (-360 to 360): 0 looks from +Z (the front), 90 from +X.
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub azimuth: f32,
     /// Orbit angle above the horizon, degrees (-89 to 89).
@@ -55,7 +54,7 @@ pub struct ViewArgs {
     /// Direction towards the light in camera space, "x,y,z" (x right, y up, z towards the viewer).
     #[arg(long, default_value = "-0.4,0.5,1", value_parser = parse_direction, allow_hyphen_values = true)]
     pub light: Vec3,
-    /// Blinn-Phong specular exponent.
+    /// Blinn-Phong specular exponent (1 to 4096).
     #[arg(long, default_value_t = 32.0)]
     pub shininess: f32,
     /// Samples per pixel (1 turns antialiasing off).
@@ -80,7 +79,8 @@ pub struct Args {
     /// Frame of the normal map.
     #[arg(long, value_enum, default_value = "tangent")]
     pub normal_space: SpaceArg,
-    /// Number of views, evenly spaced in azimuth from --azimuth.
+    /// Number of views, evenly spaced in azimuth from --azimuth (1 to 360, and views x size^2 at most
+    /// 2^28 pixels).
     #[arg(long, default_value_t = 1)]
     pub views: usize,
     #[command(flatten)]
@@ -111,18 +111,37 @@ struct Report {
     views: Vec<ViewReport>,
 }
 
-pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    if args.views == 0 {
-        return Err(CliError::bad_input("--views must be at least 1"));
+impl ViewArgs {
+    /// Checks every camera, light and image option against the limits, before any work.
+    pub fn check(&self, out: &Output) -> Result<(), CliError> {
+        let bad = CliError::bad_input;
+        limits::RENDER_SIZE.check("--size", self.size).map_err(bad)?;
+        out.limits.check_texture_size("--size", self.size)?;
+        limits::AZIMUTH_DEG.check("--azimuth", self.azimuth).map_err(bad)?;
+        limits::ELEVATION_DEG.check("--elevation", self.elevation).map_err(bad)?;
+        limits::SHININESS.check("--shininess", self.shininess).map_err(bad)?;
+        Ok(())
     }
-    out.limits.check_texture_size("--size", args.view.size)?;
+
+    /// The render options of one view (shading is the uploaded scene's).
+    pub fn render_options(&self, view: View) -> RenderOptions {
+        RenderOptions {
+            width: self.size,
+            height: self.size,
+            msaa: self.msaa,
+            light_dir: self.light,
+            shininess: self.shininess,
+            ..RenderOptions::new(view)
+        }
+    }
+}
+
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    stages::check_png_output(&args.output)?;
+    args.view.check(out)?;
+    limits::check_views("--views", args.views, args.view.size).map_err(CliError::bad_input)?;
     let start = Instant::now();
-    let asset = lodbake_io::load_asset_with_limits(
-        &args.input,
-        &lodbake_io::GltfOptions { scene: None, textures: true },
-        &out.limits.load(),
-    )
-    .map_err(CliError::bad_input)?;
+    let asset = stages::load_asset(&args.input, &out.limits.load())?;
     let bounds = framing_bounds(&args.view, &asset, out)?;
     let load_seconds = start.elapsed().as_secs_f64();
     let shading = match args.shading {
@@ -134,9 +153,10 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         SpaceArg::Tangent => NormalMapSpace::Tangent,
         SpaceArg::Object => NormalMapSpace::Object,
     };
-    let renderer = Renderer::new().map_err(|e| render_error(&args.input, e))?;
+    let about = |e: CliError| e.about(args.input.display());
+    let renderer = Renderer::new().map_err(about)?;
     let start = Instant::now();
-    let (mesh, material) = upload(&renderer, &args.input, &asset, space)?;
+    let scene = upload(&renderer, &args.input, &asset, space, shading)?;
     let upload_seconds = start.elapsed().as_secs_f64();
 
     let views = View::orbits(bounds, args.views, args.view.azimuth, args.view.elevation);
@@ -144,10 +164,9 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     for (k, view) in views.into_iter().enumerate() {
         let output = if args.views == 1 { args.output.clone() } else { view_path(&args.output, k) };
         let start = Instant::now();
-        let options = RenderOptions { shading, ..render_options(&args.view, view) };
-        let image = renderer.render(&mesh, &material, &options).map_err(|e| render_error(&args.input, e))?;
+        let image = renderer.render_with(&scene, &args.view.render_options(view)).map_err(about)?;
         let render_seconds = start.elapsed().as_secs_f64();
-        write_png(&output, &image)?;
+        stages::write_png(&output, &image)?;
         let azimuth_deg = args.view.azimuth + 360.0 * k as f32 / args.views as f32;
         reports.push(ViewReport { output, azimuth_deg, elevation_deg: args.view.elevation, render_seconds });
     }
@@ -155,8 +174,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         input: args.input.clone(),
         adapter: renderer.adapter_name(),
         shading,
-        triangles: mesh.triangle_count,
-        normals_computed: mesh.normals_computed,
+        triangles: scene.mesh.triangle_count,
+        normals_computed: scene.mesh.normals_computed,
         width: args.view.size,
         height: args.view.size,
         msaa: args.view.msaa,
@@ -183,64 +202,36 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
 /// The box the camera frames: `--frame-from`'s mesh, else the asset's own.
 pub(crate) fn framing_bounds(view: &ViewArgs, asset: &Asset, out: &Output) -> Result<Aabb, CliError> {
     match &view.frame_from {
-        Some(path) => Ok(lodbake_io::load_with_limits(path, &out.limits.load())
-            .map_err(CliError::bad_input)?
-            .mesh
-            .bounds()),
+        Some(path) => Ok(stages::load(path, &out.limits.load())?.mesh.bounds()),
         None => Ok(asset.mesh.bounds()),
     }
 }
 
-/// Uploads the asset's mesh and its maps; the height map's range comes from the material's extras.
+/// Uploads the asset's mesh and its maps, to be drawn with `shading`; the height map's range comes from
+/// the material's extras.
 pub(crate) fn upload(
     renderer: &Renderer,
     path: &Path,
     asset: &Asset,
     space: NormalMapSpace,
-) -> Result<(GpuMesh, GpuMaterial), CliError> {
+    shading: Shading,
+) -> Result<Uploaded, CliError> {
     let height_map = match &asset.height_map {
         Some(image) => {
-            let range = |key: &str| asset.extras.get(key).and_then(serde_json::Value::as_f64);
-            let (Some(min), Some(max)) = (range("height_min"), range("height_max")) else {
+            let Some(range) = asset.height_range() else {
                 return Err(CliError::bad_input(format!(
-                    "{}: the height map has no range (material extras height_min/height_max)",
-                    path.display()
+                    "{}: the height map has no range (material extras {}/{})",
+                    path.display(),
+                    lodbake_io::HeightRange::MIN_KEY,
+                    lodbake_io::HeightRange::MAX_KEY
                 )));
             };
-            Some(HeightMap { image, min: min as f32, max: max as f32 })
+            Some(HeightMap { image, min: range.min, max: range.max })
         }
         None => None,
     };
     let material = Material { normal_map: asset.normal_map.as_ref(), normal_map_space: space, height_map };
-    let mesh = renderer.upload_mesh(&asset.mesh).map_err(|e| render_error(path, e))?;
-    let material = renderer.upload_material(&material).map_err(|e| render_error(path, e))?;
-    Ok((mesh, material))
-}
-
-pub(crate) fn render_options(args: &ViewArgs, view: View) -> RenderOptions {
-    RenderOptions {
-        width: args.size,
-        height: args.size,
-        msaa: args.msaa,
-        light_dir: args.light,
-        shininess: args.shininess,
-        ..RenderOptions::new(view)
-    }
-}
-
-/// Input problems (a missing map or attribute) are the input's fault; the rest is the machine's.
-pub(crate) fn render_error(path: &Path, e: RenderError) -> CliError {
-    match e {
-        RenderError::BadInput(problem) => CliError::bad_input(format!("{}: {problem}", path.display())),
-        other => CliError::internal(other),
-    }
-}
-
-pub(crate) fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), CliError> {
-    lodbake_io::write_atomically(path, |w| {
-        image.write_to(w, image::ImageFormat::Png).map_err(std::io::Error::other)
-    })
-    .map_err(CliError::internal)
+    renderer.upload_with(&asset.mesh, &material, shading).map_err(|e| e.about(path.display()))
 }
 
 /// OUT.png -> OUT_view{k}.png.
@@ -256,7 +247,8 @@ fn parse_direction(text: &str) -> Result<Vec3, String> {
         .map(|v| v.trim().parse::<f32>().map_err(|e| format!("{v:?}: {e}")))
         .collect::<Result<_, _>>()?;
     match values[..] {
-        [x, y, z] if Vec3::new(x, y, z).length() > 0.0 && Vec3::new(x, y, z).is_finite() => {
+        // The length too must be finite: the light direction is normalised.
+        [x, y, z] if Vec3::new(x, y, z).length() > 0.0 && Vec3::new(x, y, z).length().is_finite() => {
             Ok(Vec3::new(x, y, z))
         }
         _ => Err(format!("expected three numbers x,y,z not all zero, got {text:?}")),

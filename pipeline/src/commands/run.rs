@@ -1,13 +1,9 @@
 //! `lodbake run RECIPE.toml`: runs a recipe (inputs, levels, bake and render options, outputs; see
-//! `orchestrate::recipe`) and writes its GLB, maps, renders, report.json and report.html. A recipe with an
+//! [`crate::recipe`]) and writes its GLB, maps, renders, report.json and report.html. A recipe with an
 //! unknown key or an out-of-range value is rejected with its line number (exit 2) before any work.
 
-// The orchestration shared by `demo`, `run` and `sweep`; declared here because main.rs is not ours to edit.
-#[path = "../orchestrate/mod.rs"]
-pub mod orchestrate;
-
 use crate::cli::{CliError, Output};
-use orchestrate::{recipe, report};
+use crate::{orchestrate, recipe, report};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]

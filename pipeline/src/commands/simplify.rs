@@ -3,10 +3,12 @@
 //!
 //! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
 //! triangle count) each level is simplified from the previous one; a `.glb` output holds every level as
-//! its own mesh and scene (`LOD1`, `LOD2`, ...; scene 0, the default, is LOD1), other formats get one
-//! file per level, `OUT_lod1.obj`, `OUT_lod2.obj`, ...
+//! its own mesh and scene (`LOD0`, `LOD1`, ...; scene 0, the default, is LOD0, the finest: named as
+//! `lodbake run` names its levels), other formats get one file per level, `OUT_lod0.obj`,
+//! `OUT_lod1.obj`, ...
 
 use crate::cli::{CliError, Output};
+use crate::{limits, stages};
 use lodbake_io::{Format, GlbMesh, LoadReport, SaveReport, SceneLayout};
 use lodbake_mesh::Mesh;
 use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, SimplifyReport, Target};
@@ -34,7 +36,8 @@ pub struct Args {
     /// --max-error is in object units.
     #[arg(long, requires = "max_error")]
     pub absolute: bool,
-    /// An LOD chain, e.g. 0.25,0.05,500: each level from the previous one, errors accumulated.
+    /// An LOD chain, e.g. 0.25,0.05,500 (at most 16 levels): each level from the previous one, errors
+    /// accumulated.
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub lods: Option<String>,
     /// Keep open borders exactly in place (terrain tiles, pieces that must still meet).
@@ -93,30 +96,37 @@ struct LevelReport {
     simplify: SimplifyReport,
 }
 
-pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    let targets = targets(args)?;
-    let options = options(args);
-    options.check().map_err(CliError::bad_input)?;
-    // Checked before the work: a wrong extension should not cost a 4M-triangle simplification.
-    let format = Format::from_path(&args.output).map_err(CliError::bad_input)?;
-    if format == Format::Gltf {
-        return Err(CliError::bad_input(format!(
-            "{}: writing .gltf is not supported: use .glb",
-            args.output.display()
-        )));
-    }
-    let chain = args.lods.is_some();
+/// A simplification's checked configuration.
+pub struct Config {
+    pub targets: Vec<Target>,
+    /// Several levels, each from the previous one (`--lods`).
+    pub chain: bool,
+    pub options: SimplifyOptions,
+    pub format: Format,
+}
 
+impl Args {
+    /// The targets, options and output format, checked before the input is read: a wrong extension
+    /// or a target out of range should not cost a 4M-triangle simplification.
+    pub fn config(&self) -> Result<Config, CliError> {
+        let targets = targets(self)?;
+        let options = options(self);
+        options.check().map_err(CliError::bad_input)?;
+        let format = stages::mesh_output_format(&self.output)?;
+        Ok(Config { targets, chain: self.lods.is_some(), options, format })
+    }
+}
+
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    let Config { targets, chain, options, format } = args.config()?;
     let start = Instant::now();
-    let loaded =
-        lodbake_io::load_with_limits(&args.input, &out.limits.load()).map_err(CliError::bad_input)?;
+    let loaded = stages::load(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
-    let bad_mesh =
-        |e: lodbake_simplify::SimplifyError| CliError::bad_input(format!("{}: {e}", args.input.display()));
+    let about_input = |e: CliError| e.about(args.input.display());
     let levels = if chain {
-        lodbake_simplify::simplify_lod_chain(&loaded.mesh, &targets, &options).map_err(bad_mesh)?
+        stages::simplify_lod_chain(&loaded.mesh, &targets, &options).map_err(about_input)?
     } else {
-        vec![lodbake_simplify::simplify(&loaded.mesh, targets[0], &options).map_err(bad_mesh)?]
+        vec![stages::simplify(&loaded.mesh, targets[0], &options).map_err(about_input)?]
     };
 
     let start = Instant::now();
@@ -136,23 +146,40 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     out.report(&report, || human_summary(&report))
 }
 
-/// Exactly one of the target options, parsed and checked.
+/// Exactly one of the target options, parsed and checked against the limits.
 fn targets(args: &Args) -> Result<Vec<Target>, CliError> {
     let given =
         [&args.target, &args.ratio, &args.max_error, &args.lods].iter().filter(|a| a.is_some()).count();
     if given != 1 {
         return Err(CliError::bad_input("give exactly one of --target, --ratio, --max-error and --lods"));
     }
-    let parsed = if let Some(text) = &args.target {
-        Target::parse_triangles(text).map(|t| vec![t])
+    let (option, parsed) = if let Some(text) = &args.target {
+        ("--target", Target::parse_triangles(text).map(|t| vec![t]))
     } else if let Some(text) = &args.ratio {
-        Target::parse_ratio(text).map(|t| vec![t])
+        ("--ratio", Target::parse_ratio(text).map(|t| vec![t]))
     } else if let Some(text) = &args.max_error {
-        Target::parse_max_error(text, args.absolute).map(|t| vec![t])
+        ("--max-error", Target::parse_max_error(text, args.absolute).map(|t| vec![t]))
     } else {
-        Target::parse_lod_list(args.lods.as_deref().unwrap_or_default())
+        ("--lods", Target::parse_lod_list(args.lods.as_deref().unwrap_or_default()))
     };
-    parsed.map_err(CliError::bad_input)
+    let targets = parsed.map_err(|e| CliError::bad_input(format!("{option}: {e}")))?;
+    let bad = CliError::bad_input;
+    if args.lods.is_some() {
+        limits::LOD_LEVELS.check("--lods (levels)", targets.len()).map_err(bad)?;
+    }
+    for target in &targets {
+        match *target {
+            Target::Triangles(n) => {
+                limits::TARGET_TRIANGLES.check(option, n).map_err(bad)?;
+            }
+            Target::Ratio(r) => {
+                limits::check_ratio(option, r).map_err(bad)?;
+            }
+            // Finite and above 0 (the simplifier's parser checks): any such bound is meaningful.
+            Target::MaxError { .. } => {}
+        }
+    }
+    Ok(targets)
 }
 
 fn options(args: &Args) -> SimplifyOptions {
@@ -182,11 +209,11 @@ fn write_levels(
     levels: &[(Mesh, SimplifyReport)],
 ) -> Result<Vec<PathBuf>, CliError> {
     if !chain {
-        lodbake_io::save(output, &levels[0].0).map_err(CliError::internal)?;
+        stages::save(output, &levels[0].0)?;
         return Ok(vec![output.to_path_buf()]);
     }
     if format == Format::Glb {
-        let names: Vec<String> = (1..=levels.len()).map(|k| format!("LOD{k}")).collect();
+        let names: Vec<String> = (0..levels.len()).map(stages::level_name).collect();
         let meshes: Vec<GlbMesh> = levels
             .iter()
             .zip(&names)
@@ -197,8 +224,8 @@ fn write_levels(
     }
     let mut paths = Vec::with_capacity(levels.len());
     for (k, (mesh, _)) in levels.iter().enumerate() {
-        let path = level_path(output, k + 1);
-        let _: SaveReport = lodbake_io::save(&path, mesh).map_err(CliError::internal)?;
+        let path = level_path(output, k);
+        let _: SaveReport = stages::save(&path, mesh)?;
         paths.push(path);
     }
     Ok(paths)
@@ -207,9 +234,10 @@ fn write_levels(
 /// `dir/name.ext` -> `dir/name_lodK.ext`.
 fn level_path(output: &Path, level: usize) -> PathBuf {
     let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let lod = stages::level_stem(level);
     let name = match output.extension() {
-        Some(ext) => format!("{stem}_lod{level}.{}", ext.to_string_lossy()),
-        None => format!("{stem}_lod{level}"),
+        Some(ext) => format!("{stem}_{lod}.{}", ext.to_string_lossy()),
+        None => format!("{stem}_{lod}"),
     };
     output.with_file_name(name)
 }
@@ -218,7 +246,7 @@ fn human_summary(report: &Report) -> String {
     let mut lines = Vec::new();
     for (k, level) in report.levels.iter().enumerate() {
         let s = &level.simplify;
-        let prefix = if report.levels.len() > 1 { format!("LOD{}: ", k + 1) } else { String::new() };
+        let prefix = if report.levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
         lines.push(format!(
             "{prefix}{} -> {} triangles ({} vertices), error {:.3}% of extent = {:.4e} units = {:.3}% of \
              diagonal (accumulated {:.3}%), {:.2} s{} -> {}",

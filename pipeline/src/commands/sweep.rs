@@ -6,11 +6,11 @@
 //! `flip_vs_triangles.png` (FLIP against triangle count, one curve per map size plus the no-map curve)
 //! to `-o`.
 
-use super::run::orchestrate::recipe::{BakePlan, InputSource, RenderPlan};
-use super::run::orchestrate::stages;
-use super::run::orchestrate::sweep_plot;
-use super::run::orchestrate::sweep_table::{self, SweepRow};
-use crate::cli::{CliError, Output};
+use crate::cli::{CliError, Output, say};
+use crate::recipe::RenderPlan;
+use crate::sweep_table::{self, SweepRow};
+use crate::{limits, stages, sweep_plot};
+use lodbake_simplify::{SimplifyOptions, Target};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -25,10 +25,10 @@ pub struct Args {
     /// Map sizes (width = height, texels), comma-separated.
     #[arg(long, default_value = "512,1024,2048")]
     pub sizes: String,
-    /// Rays per texel.
+    /// Rays per texel (1 to 64).
     #[arg(long, default_value_t = 4)]
     pub samples: u32,
-    /// Width = height of every render, pixels.
+    /// Width = height of every render, pixels (16 to 8192).
     #[arg(long, default_value_t = 512)]
     pub render_size: u32,
     /// Output folder (created if missing).
@@ -36,59 +36,94 @@ pub struct Args {
     pub output: PathBuf,
 }
 
-pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    let targets =
-        sweep_table::parse_list(&args.targets).map_err(|e| CliError::bad_input(format!("--targets: {e}")))?;
-    let sizes =
-        sweep_table::parse_list(&args.sizes).map_err(|e| CliError::bad_input(format!("--sizes: {e}")))?;
-    if let Some(&big) =
-        sizes.iter().find(|&&s| !(16..=super::run::orchestrate::recipe::MAX_MAP_SIZE).contains(&s))
-    {
-        return Err(CliError::bad_input(format!("--sizes: {big} is outside [16, 16384]")));
+/// A sweep's checked configuration.
+pub struct Config {
+    pub targets: Vec<usize>,
+    pub sizes: Vec<u32>,
+    pub bake: lodbake_bake::BakeOptions,
+    pub render: RenderPlan,
+}
+
+impl Args {
+    /// Every list and number checked against the limits, before any work.
+    pub fn config(&self, out: &Output) -> Result<Config, CliError> {
+        let bad = |e: String| CliError::bad_input(e);
+        let targets = sweep_table::parse_list(&self.targets).map_err(|e| bad(format!("--targets: {e}")))?;
+        let targets = targets
+            .into_iter()
+            .map(|t| limits::TARGET_TRIANGLES.check("--targets", t as usize))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(bad)?;
+        let sizes = sweep_table::parse_list(&self.sizes).map_err(|e| bad(format!("--sizes: {e}")))?;
+        for &size in &sizes {
+            limits::MAP_SIZE.check("--sizes", size).map_err(bad)?;
+            out.limits.check_texture_size("--sizes", size)?;
+        }
+        limits::SAMPLES.check("--samples", self.samples).map_err(bad)?;
+        limits::RENDER_SIZE.check("--render-size", self.render_size).map_err(bad)?;
+        out.limits.check_texture_size("--render-size", self.render_size)?;
+        Ok(Config {
+            targets,
+            sizes,
+            // The sweep scores the normal map only: no height map.
+            bake: lodbake_bake::BakeOptions {
+                samples: self.samples,
+                maps: lodbake_bake::MapSet { normal: true, height: false },
+                ..lodbake_bake::BakeOptions::default()
+            },
+            render: RenderPlan {
+                size: self.render_size,
+                azimuths_deg: vec![0.0, 90.0, 180.0, 270.0],
+                elevation_deg: 20.0,
+            },
+        })
     }
+}
+
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    let Config { targets, sizes, bake, render } = args.config(out)?;
+    let high = stages::load(&args.input, &out.limits.load())?.mesh;
     std::fs::create_dir_all(&args.output).map_err(|e| {
         CliError::bad_input(format!("{}: cannot create output folder: {e}", args.output.display()))
     })?;
-    let input = stages::input(
-        &InputSource::File { path: args.input.clone(), shown: args.input.display().to_string() },
-        &out.limits.load(),
-    )?;
-    let high = &input.mesh;
-    let render = RenderPlan {
-        size: args.render_size,
-        azimuths_deg: vec![0.0, 90.0, 180.0, 270.0],
-        elevation_deg: 20.0,
-    };
-    let bake = BakePlan { samples: args.samples, height_map: false };
+    let high = &high;
     let renderer = stages::Renderer::new()?;
     let views = stages::views(high.bounds(), &render);
     let originals = renderer.render_views(&renderer.upload(high, None)?, &views, render.size)?;
+    let image_options = lodbake_metrics::ImageMetricsOptions::default();
     // Mean FLIP, SSIM and PSNR of a mesh's renders over the views.
     let scores =
         |mesh: &lodbake_mesh::Mesh, map: Option<&image::DynamicImage>| -> Result<[f64; 3], CliError> {
             let mut sum = [0.0; 3];
             let renders = renderer.render_views(&renderer.upload(mesh, map)?, &views, render.size)?;
             for (original, render) in originals.iter().zip(&renders) {
-                let m = stages::compare(original, render)?.metrics;
+                let m = stages::compare(original, render, &image_options)?.metrics;
                 sum = [sum[0] + m.flip_mean, sum[1] + m.ssim, sum[2] + m.psnr_db];
             }
             Ok(sum.map(|s| s / views.len() as f64))
         };
+    let about_input = |e: CliError| e.about(args.input.display());
 
     let progress = out.progress("sweep", (targets.len() * sizes.len()) as u64);
     let mut rows = Vec::new();
     for &target in &targets {
-        let low = stages::simplify(high, target as usize)?.mesh;
+        let (low, _) = stages::simplify(high, Target::Triangles(target), &SimplifyOptions::default())
+            .map_err(about_input)?;
         let plain = scores(&low, None)?;
         for &size in &sizes {
             progress.set_message(format!("{target} triangles, {size}^2"));
-            let with_tangents = stages::tangents(&stages::atlas(&low, size)?.mesh)?.mesh;
+            let (with_uvs, _) = stages::atlas(&low, &stages::atlas_options_for_map(size)).map_err(about_input)?;
+            let (with_tangents, _) = stages::tangents(&with_uvs, lodbake_tangent::TangentMode::MikkTSpace)
+                .map_err(about_input)?;
             let start = Instant::now();
-            let maps = stages::bake(high, &with_tangents, size, &bake, &indicatif::ProgressBar::hidden())?;
+            let options = lodbake_bake::BakeOptions { size, ..bake.clone() };
+            let names = stages::BakeNames { high: &args.input.to_string_lossy(), low: &format!("{target} triangles") };
+            let baked = stages::bake(high, &with_tangents, &options, &lodbake_bake::NoProgress, &names)?;
             let bake_seconds = start.elapsed().as_secs_f64();
-            let mapped = scores(&with_tangents, Some(&maps.normal))?;
+            let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
+            let mapped = scores(&with_tangents, Some(&normal))?;
             rows.push(SweepRow {
-                target_triangles: target as usize,
+                target_triangles: target,
                 triangles: low.triangle_count(),
                 map_size_px: size,
                 flip_without_map: plain[0],
@@ -112,7 +147,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     write("sweep.json", &(serde_json::to_string_pretty(&rows).map_err(CliError::internal)? + "\n"))?;
     match sweep_plot::plot_flip_against_triangles(&rows) {
         Ok(plot) => stages::write_png(&args.output.join("flip_vs_triangles.png"), &plot)?,
-        Err(e) => eprintln!("lodbake: warning: no plot written: {e}"),
+        Err(e) => say(&format!("lodbake: warning: no plot written: {e}")),
     }
     out.report(&rows, || csv.clone())
 }

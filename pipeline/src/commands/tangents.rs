@@ -3,8 +3,9 @@
 //! split, mirrored, degenerate or given a fallback frame. Normals are computed when the input has none.
 
 use crate::cli::{CliError, Output};
+use crate::stages;
 use lodbake_io::{Format, LoadReport, SaveReport};
-use lodbake_tangent::{TangentError, TangentMode, TangentReport, generate_tangents};
+use lodbake_tangent::{TangentMode, TangentReport};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -15,7 +16,7 @@ pub struct Args {
     #[arg(short, long)]
     pub output: PathBuf,
     /// `mikktspace`: what glTF viewers, Blender and engines decode normal maps with (use it for glTF
-    /// output). `per-vertex`: the seed material's averaged per-vertex frames (parallel, faster).
+    /// output). `per-vertex`: averaged per-vertex frames (the classic per-triangle TBN, parallel, faster).
     #[arg(long, value_enum, default_value_t = Mode::Mikktspace)]
     pub mode: Mode,
 }
@@ -47,23 +48,16 @@ struct Report<'a> {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     // Refuse before any work an output that would silently lose what this command computes.
-    if Format::from_path(&args.output).map_err(CliError::bad_input)? == Format::Obj {
+    if stages::mesh_output_format(&args.output)? == Format::Obj {
         return Err(CliError::bad_input(format!(
             "{}: OBJ cannot store tangents: write .glb or .ply",
             args.output.display()
         )));
     }
-    let loaded =
-        lodbake_io::load_with_limits(&args.input, &out.limits.load()).map_err(CliError::bad_input)?;
-    let mut mesh = loaded.mesh;
-    let tangents = generate_tangents(&mut mesh, args.mode.into()).map_err(|e| {
-        let hint = match e {
-            TangentError::MissingUvs => " with `lodbake uv`",
-            _ => "",
-        };
-        CliError::bad_input(format!("{}: {e}{hint}", args.input.display()))
-    })?;
-    let save = lodbake_io::save(&args.output, &mesh).map_err(CliError::internal)?;
+    let loaded = stages::load(&args.input, &out.limits.load())?;
+    let (mesh, tangents) =
+        stages::tangents(&loaded.mesh, args.mode.into()).map_err(|e| e.about(args.input.display()))?;
+    let save = stages::save(&args.output, &mesh)?;
     let report = Report { input: &args.input, output: &args.output, load: loaded.report, tangents, save };
     out.report(&report, || human_summary(&report))
 }

@@ -3,8 +3,9 @@
 //! `--preview atlas.png` also draws the layout.
 
 use crate::cli::{CliError, Output};
+use crate::{limits, stages};
 use lodbake_io::{LoadReport, SaveReport};
-use lodbake_uv::{AtlasOptions, AtlasReport, build_atlas, draw_preview};
+use lodbake_uv::{AtlasOptions, AtlasReport, draw_preview};
 use std::path::PathBuf;
 
 /// Largest preview image side, in pixels: beyond it the PNG grows without showing more.
@@ -17,11 +18,11 @@ pub struct Args {
     /// Where to write the mesh with its atlas (.glb, .obj or .ply).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Width and height of the texture the atlas is laid out for, in texels.
-    #[arg(long, default_value_t = 2048)]
+    /// Width and height of the texture the atlas is laid out for, in texels (16 to 16384).
+    #[arg(long, default_value_t = AtlasOptions::default().resolution)]
     pub resolution: u32,
     /// Empty texels kept between charts and between a chart and the border (less than resolution / 4).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = AtlasOptions::default().padding_texels)]
     pub padding: u32,
     /// Replace the UVs of an input that already has some (by default it is written unchanged).
     #[arg(long)]
@@ -42,25 +43,38 @@ struct Report<'a> {
     save: SaveReport,
 }
 
-pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    out.limits.check_texture_size("--resolution", args.resolution)?;
-    let loaded =
-        lodbake_io::load_with_limits(&args.input, &out.limits.load()).map_err(CliError::bad_input)?;
-    let options = AtlasOptions {
-        resolution: args.resolution,
-        padding_texels: args.padding,
-        force: args.force,
-        ..AtlasOptions::default()
-    };
-    let (mesh, atlas) = build_atlas(&loaded.mesh, &options)
-        .map_err(|e| CliError::bad_input(format!("{}: {e}", args.input.display())))?;
-    let save = lodbake_io::save(&args.output, &mesh).map_err(CliError::internal)?;
-    if let Some(path) = &args.preview {
-        let image = draw_preview(&mesh, args.resolution.min(MAX_PREVIEW_SIZE));
-        lodbake_io::write_atomically(path, |w| {
-            image.write_to(w, image::ImageFormat::Png).map_err(std::io::Error::other)
+impl Args {
+    /// The atlas options, with the output formats checked, before the input is read.
+    pub fn options(&self, out: &Output) -> Result<AtlasOptions, CliError> {
+        stages::mesh_output_format(&self.output)?;
+        if let Some(preview) = &self.preview {
+            stages::check_png_output(preview)?;
+        }
+        limits::MAP_SIZE.check("--resolution", self.resolution).map_err(CliError::bad_input)?;
+        out.limits.check_texture_size("--resolution", self.resolution)?;
+        if self.padding >= self.resolution / 4 {
+            return Err(CliError::bad_input(format!(
+                "--padding = {} must be less than --resolution / 4 = {}",
+                self.padding,
+                self.resolution / 4
+            )));
+        }
+        Ok(AtlasOptions {
+            resolution: self.resolution,
+            padding_texels: self.padding,
+            force: self.force,
+            ..AtlasOptions::default()
         })
-        .map_err(CliError::internal)?;
+    }
+}
+
+pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
+    let options = args.options(out)?;
+    let loaded = stages::load(&args.input, &out.limits.load())?;
+    let (mesh, atlas) = stages::atlas(&loaded.mesh, &options).map_err(|e| e.about(args.input.display()))?;
+    let save = stages::save(&args.output, &mesh)?;
+    if let Some(path) = &args.preview {
+        stages::write_png(path, &draw_preview(&mesh, args.resolution.min(MAX_PREVIEW_SIZE)))?;
     }
     let report = Report {
         input: &args.input,

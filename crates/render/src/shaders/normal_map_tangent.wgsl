@@ -1,7 +1,7 @@
 // Tangent-space normal mapping, the efficient variant: the vertex shader moves the light and eye directions
 // into each vertex's tangent frame (T, B, N), the rasteriser interpolates them, and the fragment shader lights
 // the normal read from the map without any per-fragment matrix.
-// Frame (shared/CONVENTIONS.md): T along +u, B = w * cross(N, T) towards the top of the image (decreasing
+// Frame (docs/CONVENTIONS.md): T along +u, B = w * cross(N, T) towards the top of the image (decreasing
 // glTF v, green = +Y), N the vertex normal; texel rgb = n * 0.5 + 0.5.
 
 @group(1) @binding(0) var normal_map: texture_2d<f32>;

@@ -121,13 +121,9 @@ pub fn bevy_mikktspace_corners(mesh: &Mesh) -> Vec<Option<Vec4>> {
     reference.corners
 }
 
-/// `shared/meshes` next to the repository; `None` (the test skips, saying so) when absent.
-pub fn shared_mesh(name: &str) -> Option<std::path::PathBuf> {
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes").join(name);
-    if path.is_file() {
-        Some(path)
-    } else {
-        eprintln!("skipped: {} is absent", path.display());
-        None
-    }
+/// A sample mesh of the repository's `assets/` (see its README); a missing one fails the test.
+pub fn asset_mesh(name: &str) -> std::path::PathBuf {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets").join(name);
+    assert!(path.is_file(), "{} is missing", path.display());
+    path
 }

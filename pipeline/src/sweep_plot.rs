@@ -155,10 +155,8 @@ mod tests {
 
     #[test]
     fn the_plot_draws_one_coloured_curve_per_map_size_and_a_black_one() {
-        if let Err(e) = register_font() {
-            eprintln!("skipped: {e}");
-            return;
-        }
+        // The plot needs a system font (CI installs fonts-dejavu-core): without one this test fails.
+        register_font().unwrap();
         let rows = [
             row(100, 512, 0.4, 0.2),
             row(1000, 512, 0.2, 0.08),

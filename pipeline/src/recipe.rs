@@ -28,15 +28,11 @@
 //! timings = true               # wall time and peak memory in report.json, default false
 //! ```
 
+use crate::limits;
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
-
-/// Largest map edge a recipe may ask for: 16384^2 RGBA8 is already 1 GiB.
-pub const MAX_MAP_SIZE: u32 = 16384;
-/// Largest render edge.
-pub const MAX_RENDER_SIZE: u32 = 8192;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -143,10 +139,14 @@ pub enum InputSource {
     Generator { kind: Generator, triangles: usize },
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+/// The procedural meshes (`lodbake generate SHAPE`, recipe `generator`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Generator {
+    /// Closed, welded, 2-manifold: a sphere displaced by ridges of several frequencies, with its
+    /// analytic normals as vertex normals.
     BumpySphere,
+    /// An open height field over x, z in [-1, 1] (+Y up) with UVs and analytic normals.
     ReliefPlane,
 }
 
@@ -212,6 +212,68 @@ pub struct Plan {
     pub output: OutputPlan,
 }
 
+/// A value of a [`Plan`] that [`Plan::check`] can refuse: where it came from in a recipe, or which
+/// option set it on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    GeneratorTriangles,
+    LevelTriangles(usize),
+    LevelMapSize(usize),
+    Samples,
+    RenderSize,
+    Azimuths,
+    Elevation,
+}
+
+impl Field {
+    /// The recipe key of the field, as messages about a recipe name it.
+    pub fn recipe_key(self) -> &'static str {
+        match self {
+            Field::GeneratorTriangles | Field::LevelTriangles(_) => "`triangles`",
+            Field::LevelMapSize(_) => "`map_size`",
+            Field::Samples => "`samples`",
+            Field::RenderSize => "`size`",
+            Field::Azimuths => "`azimuths_deg`",
+            Field::Elevation => "`elevation_deg`",
+        }
+    }
+}
+
+/// A value of a plan outside its [`limits`] bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanError {
+    pub field: Field,
+    pub message: String,
+}
+
+impl Plan {
+    /// Checks every value against the [`limits`] table, naming a refused one with `name` (recipe keys
+    /// for recipes, options for `demo`). Run before any work: a plan that passes runs to the end unless
+    /// its input is bad.
+    pub fn check(&self, name: impl Fn(Field) -> &'static str) -> Result<(), PlanError> {
+        let at = |field: Field| move |message: String| PlanError { field, message };
+        if let InputSource::Generator { triangles, .. } = self.input {
+            let field = Field::GeneratorTriangles;
+            limits::GENERATED_TRIANGLES.check(name(field), triangles).map_err(at(field))?;
+        }
+        for (i, level) in self.levels.iter().enumerate() {
+            let field = Field::LevelTriangles(i);
+            limits::TARGET_TRIANGLES.check(name(field), level.target_triangles).map_err(at(field))?;
+            let field = Field::LevelMapSize(i);
+            limits::MAP_SIZE.check(name(field), level.map_size).map_err(at(field))?;
+        }
+        limits::SAMPLES.check(name(Field::Samples), self.bake.samples).map_err(at(Field::Samples))?;
+        let size = limits::RENDER_SIZE.check(name(Field::RenderSize), self.render.size).map_err(at(Field::RenderSize))?;
+        let azimuths = &self.render.azimuths_deg;
+        for &azimuth in azimuths {
+            limits::AZIMUTH_DEG.check(name(Field::Azimuths), azimuth).map_err(at(Field::Azimuths))?;
+        }
+        limits::check_views(name(Field::Azimuths), azimuths.len(), size).map_err(at(Field::Azimuths))?;
+        limits::ELEVATION_DEG.check(name(Field::Elevation), self.render.elevation_deg).map_err(at(Field::Elevation))?;
+        Ok(())
+    }
+}
+
 /// Reads and checks the recipe at `path`. Errors are one line: `PATH:LINE:COLUMN: problem`.
 pub fn load(path: &Path) -> Result<Plan, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
@@ -266,6 +328,8 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
         message: e.message().trim().to_string(),
     })?;
 
+    // Where each checked value lies in the text, for the message of [`Plan::check`].
+    let mut spans = Spans::default();
     let input_span = file.input.span();
     let input = file.input.into_inner();
     let input = match (input.file, input.generator) {
@@ -293,7 +357,7 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
             let triangles = input.triangles.ok_or_else(|| {
                 RecipeError::at(input_span.clone(), "a generator needs `triangles` (how many to generate)")
             })?;
-            check_range(&triangles, 2, 100_000_000, "triangles")?;
+            spans.generator_triangles = triangles.span();
             InputSource::Generator { kind, triangles: triangles.into_inner() }
         }
         _ => return Err(RecipeError::at(input_span, "[input] needs exactly one of `file` or `generator`")),
@@ -304,26 +368,18 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
     }
     let mut levels = Vec::new();
     for level in file.levels.into_inner() {
-        check_range(&level.triangles, 2, 100_000_000, "triangles")?;
-        check_range(&level.map_size, 16, MAX_MAP_SIZE, "map_size")?;
+        spans.levels.push((level.triangles.span(), level.map_size.span()));
         levels.push(LevelPlan {
             target_triangles: level.triangles.into_inner(),
             map_size: level.map_size.into_inner(),
         });
     }
-
-    check_range(&file.bake.samples, 1, 64, "samples")?;
-    check_range(&file.render.size, 16, MAX_RENDER_SIZE, "size")?;
-    let azimuths = &file.render.azimuths_deg;
-    if azimuths.get_ref().is_empty() || azimuths.get_ref().iter().any(|a| !a.is_finite()) {
-        return Err(RecipeError::at(azimuths.span(), "`azimuths_deg` needs at least one finite angle"));
-    }
-    let elevation = *file.render.elevation_deg.get_ref();
-    if !(-89.0..=89.0).contains(&elevation) {
-        return Err(RecipeError::at(
-            file.render.elevation_deg.span(),
-            format!("`elevation_deg` = {elevation} is outside [-89, 89]"),
-        ));
+    spans.samples = file.bake.samples.span();
+    spans.render_size = file.render.size.span();
+    spans.azimuths = file.render.azimuths_deg.span();
+    spans.elevation = file.render.elevation_deg.span();
+    if file.render.azimuths_deg.get_ref().is_empty() {
+        return Err(RecipeError::at(spans.azimuths.clone(), "`azimuths_deg` needs at least one angle"));
     }
 
     let glb = file.output.glb;
@@ -335,7 +391,7 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
         ));
     }
 
-    Ok(Plan {
+    let plan = Plan {
         name: name.to_string(),
         input,
         levels,
@@ -343,7 +399,7 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
         render: RenderPlan {
             size: file.render.size.into_inner(),
             azimuths_deg: file.render.azimuths_deg.into_inner(),
-            elevation_deg: elevation,
+            elevation_deg: file.render.elevation_deg.into_inner(),
         },
         output: OutputPlan {
             dir: base.join(file.output.dir),
@@ -351,20 +407,35 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
             html: file.output.html,
             timings: file.output.timings,
         },
-    })
+    };
+    plan.check(Field::recipe_key).map_err(|e| RecipeError::at(spans.of(e.field), e.message))?;
+    Ok(plan)
 }
 
-fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
-    value: &Spanned<T>,
-    min: T,
-    max: T,
-    key: &str,
-) -> Result<(), RecipeError> {
-    let v = *value.get_ref();
-    if v < min || v > max {
-        return Err(RecipeError::at(value.span(), format!("`{key}` = {v} is outside [{min}, {max}]")));
+/// The byte ranges of a recipe's checked values (empty: defaulted, not in the file).
+#[derive(Default)]
+struct Spans {
+    generator_triangles: Range<usize>,
+    /// (triangles, map_size) of each level.
+    levels: Vec<(Range<usize>, Range<usize>)>,
+    samples: Range<usize>,
+    render_size: Range<usize>,
+    azimuths: Range<usize>,
+    elevation: Range<usize>,
+}
+
+impl Spans {
+    fn of(&self, field: Field) -> Range<usize> {
+        match field {
+            Field::GeneratorTriangles => self.generator_triangles.clone(),
+            Field::LevelTriangles(i) => self.levels[i].0.clone(),
+            Field::LevelMapSize(i) => self.levels[i].1.clone(),
+            Field::Samples => self.samples.clone(),
+            Field::RenderSize => self.render_size.clone(),
+            Field::Azimuths => self.azimuths.clone(),
+            Field::Elevation => self.elevation.clone(),
+        }
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -433,7 +504,7 @@ dir = "out/chain"
     #[test]
     fn out_of_range_values_and_bad_inputs_name_their_line() {
         let message = error_of(&CHAIN.replace("map_size = 1024", "map_size = 100000"));
-        assert_eq!(message, "t.toml:10:12: `map_size` = 100000 is outside [16, 16384]");
+        assert_eq!(message, "t.toml:10:12: `map_size` = 100000 is outside [16, 16384] (texels a side)");
         let message = error_of(&CHAIN.replace("file = \"meshes/statue.obj\"", "generator = \"torus\""));
         assert!(message.starts_with("t.toml:3:13: unknown generator `torus`"), "{message}");
         let message =

@@ -1,0 +1,355 @@
+//! The chaining of the stages for `lodbake demo`, `lodbake run` and `lodbake sweep`.
+//!
+//! In: a [`crate::recipe::Plan`] (parsed from a recipe, or built by `demo`). Out: in the plan's output folder,
+//! one GLB holding every level with its normal map, the maps as PNG, the renders of the original and of
+//! every level (plain Phong and normal-mapped) from every view, FLIP heat maps, `figure.png`,
+//! `report.json` and `report.html`.
+//!
+//! Honesty: the levels are rendered from the GLB as written and read back, not from memory, so the
+//! scores are those of the file a user gets. Every file goes through `lodbake_io::write_atomically`.
+//! Determinism: stages are deterministic whatever the thread count, file names derive from level and
+//! view numbers only, and report.json holds no clock reading unless the plan asks for timings.
+
+use crate::cli::{BarProgress, CliError, Output};
+use crate::meter::Meter;
+use crate::recipe::{Field, InputSource, Plan};
+use crate::report::{
+    self, ImageScores, InputReport, LevelReport, LevelSummary, PipelineReport, RenderSettings, ViewReport,
+};
+use crate::report_html;
+use crate::stages::{self, ClockReadings};
+use indicatif::ProgressBar;
+use lodbake_io::HeightRange;
+use lodbake_mesh::Mesh;
+use std::path::Path;
+
+/// Runs stages one after the other, each with its own progress line (on a terminal) and its wall time
+/// and peak memory recorded.
+struct Steps<'a> {
+    meter: Meter,
+    out: &'a Output,
+}
+
+impl Steps<'_> {
+    fn run<T>(&mut self, name: &str, work: impl FnOnce(&ProgressBar) -> T) -> T {
+        let bar = self.out.progress(name, 1);
+        let result = self.meter.stage(name, || work(&bar));
+        bar.finish();
+        result
+    }
+}
+
+/// The high-poly mesh with a description of where it came from.
+pub struct Input {
+    pub mesh: Mesh,
+    pub source: String,
+    pub report: serde_json::Value,
+}
+
+/// Loads the input file or runs the generator.
+pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<Input, CliError> {
+    match source {
+        InputSource::File { path, shown } => {
+            let loaded = stages::load(path, limits)?;
+            Ok(Input { mesh: loaded.mesh, source: shown.clone(), report: loaded.report.to_json(true) })
+        }
+        InputSource::Generator { kind, triangles } => {
+            let mesh = stages::generate(*kind, *triangles);
+            let report = serde_json::json!({
+                "generator": kind.name(),
+                "triangles_asked": triangles,
+                "triangles": mesh.triangle_count(),
+                "vertices": mesh.vertex_count(),
+            });
+            Ok(Input { mesh, source: format!("{}, {triangles} triangles asked", kind.name()), report })
+        }
+    }
+}
+
+/// A level ready to be written: its mesh (UVs, tangents), maps and stage reports.
+struct BuiltLevel {
+    name: String,
+    mesh: Mesh,
+    normal: image::DynamicImage,
+    height: Option<image::DynamicImage>,
+    height_range: HeightRange,
+    simplify: serde_json::Value,
+    atlas: serde_json::Value,
+    tangents: serde_json::Value,
+    bake: serde_json::Value,
+}
+
+/// The file names a level's maps were written under.
+struct MapNames {
+    normal: String,
+    height: Option<String>,
+}
+
+/// Runs `plan`, writing every output, and returns the report it wrote as report.json.
+pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
+    let dir = &plan.output.dir;
+    let timings = plan.output.timings;
+    let mut steps = Steps { meter: Meter::default(), out };
+    // Everything the plan asks for is checked before the input is read or the output folder made: a
+    // bad value leaves nothing behind.
+    plan.check(Field::recipe_key).map_err(|e| CliError::bad_input(e.message))?;
+    out.limits.check_texture_size("render size", plan.render.size)?;
+    for level in &plan.levels {
+        out.limits.check_texture_size("map size", level.map_size)?;
+    }
+    let input = steps.run("input", |_| input(&plan.input, &out.limits.load()))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::bad_input(format!("{}: cannot create output folder: {e}", dir.display())))?;
+    let high = &input.mesh;
+    let bounds = high.bounds();
+
+    let renderer = steps.run("renderer", |_| stages::Renderer::new())?;
+    let views = stages::views(bounds, &plan.render);
+    let (original_renders, original_names) = steps.run("render original", |_| {
+        let renders = renderer.render_views(&renderer.upload(high, None)?, &views, plan.render.size)?;
+        let mut names = Vec::new();
+        for (k, image) in renders.iter().enumerate() {
+            names.push(format!("original_view{k}.png"));
+            stages::write_png(&dir.join(&names[k]), image)?;
+        }
+        Ok::<_, CliError>((renders, names))
+    })?;
+
+    let mut built = Vec::new();
+    for (i, level) in plan.levels.iter().enumerate() {
+        let name = stages::level_name(i);
+        // A stage's complaint is about the input mesh: say which.
+        let about_input = |e: CliError| e.about(&input.source);
+        let (simplified, simplify_report) = steps
+            .run(&format!("{name} simplify"), |_| {
+                let target = lodbake_simplify::Target::Triangles(level.target_triangles);
+                stages::simplify(high, target, &lodbake_simplify::SimplifyOptions::default())
+            })
+            .map_err(about_input)?;
+        let (with_uvs, atlas_report) = steps
+            .run(&format!("{name} atlas"), |_| {
+                stages::atlas(&simplified, &stages::atlas_options_for_map(level.map_size))
+            })
+            .map_err(about_input)?;
+        let (low, tangent_report) = steps
+            .run(&format!("{name} tangents"), |_| {
+                stages::tangents(&with_uvs, lodbake_tangent::TangentMode::MikkTSpace)
+            })
+            .map_err(about_input)?;
+        let baked = steps.run(&format!("{name} bake"), |bar| {
+            let options = lodbake_bake::BakeOptions {
+                size: level.map_size,
+                samples: plan.bake.samples,
+                maps: lodbake_bake::MapSet { normal: true, height: plan.bake.height_map },
+                ..lodbake_bake::BakeOptions::default()
+            };
+            let names = stages::BakeNames { high: &input.source, low: &name };
+            stages::bake(high, &low, &options, &BarProgress(bar), &names)
+        })?;
+        let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
+        built.push(BuiltLevel {
+            name,
+            mesh: low,
+            normal,
+            height: baked.height_map,
+            height_range: baked.height_range.into(),
+            simplify: simplify_report.to_json(timings),
+            atlas: atlas_report.to_json(timings),
+            tangents: tangent_report.to_json(timings),
+            bake: baked.report.to_json(timings),
+        });
+    }
+
+    let glb_path = dir.join(&plan.output.glb);
+    let map_names = steps.run("write", |_| write_levels(dir, &glb_path, &built))?;
+    let reloaded = steps.run("reload", |_| reload_levels(&glb_path, built.len()))?;
+
+    let mut levels = Vec::new();
+    let mut figure_panels = None;
+    for (i, ((level, plan_level), low)) in built.iter().zip(&plan.levels).zip(&reloaded).enumerate() {
+        let views_report = steps.run(&format!("{} renders+metrics", level.name), |_| {
+            let plain_scene = renderer.upload(&low.mesh, None)?;
+            let mapped_scene = renderer.upload(&low.mesh, Some(&low.normal_map))?;
+            let mut reports = Vec::new();
+            for (k, view) in views.iter().enumerate() {
+                let plain = renderer.render(&plain_scene, view, plan.render.size)?;
+                let mapped = renderer.render(&mapped_scene, view, plan.render.size)?;
+                let stem = stages::level_stem(i);
+                let without_map = score(dir, &original_renders[k], &plain, &format!("{stem}_plain_view{k}"))?;
+                let with_map = score(dir, &original_renders[k], &mapped, &format!("{stem}_mapped_view{k}"))?;
+                if i + 1 == built.len() && k == 0 {
+                    figure_panels = Some((plain, mapped, low.mesh.triangle_count()));
+                }
+                reports.push(ViewReport { azimuth_deg: plan.render.azimuths_deg[k], without_map, with_map });
+            }
+            Ok::<_, CliError>(reports)
+        })?;
+        let geometric = steps.run(&format!("{} geometric error", level.name), |_| {
+            stages::geometric_error(high, &low.mesh, &lodbake_metrics::GeometricErrorOptions::default())
+        })?;
+        let summary = LevelSummary::of_views(&views_report, geometric.hausdorff_rel, geometric.rms_rel);
+        levels.push(LevelReport {
+            level: i,
+            target_triangles: plan_level.target_triangles,
+            triangles: low.mesh.triangle_count(),
+            vertices: low.mesh.vertex_count(),
+            map_size_px: plan_level.map_size,
+            mesh_name: level.name.clone(),
+            normal_map: map_names[i].normal.clone(),
+            height_map: map_names[i].height.clone(),
+            simplify: level.simplify.clone(),
+            atlas: level.atlas.clone(),
+            tangents: level.tangents.clone(),
+            bake: level.bake.clone(),
+            geometric_error: geometric.to_json(timings),
+            views: views_report,
+            summary,
+        });
+    }
+
+    // The three-panel figure, from the first view of the last (coarsest) level.
+    let figure = match &figure_panels {
+        Some((plain, mapped, low_triangles)) => {
+            let name = "figure.png".to_string();
+            let original = (&original_renders[0], high.triangle_count());
+            steps.run("figure", |_| {
+                let figure = stages::three_panel_figure(original, plain, mapped, *low_triangles);
+                stages::write_png(&dir.join(&name), &figure)
+            })?;
+            Some(name)
+        }
+        None => None,
+    };
+
+    let mut report = PipelineReport {
+        recipe: plan.name.clone(),
+        input: InputReport {
+            source: input.source,
+            triangles: high.triangle_count(),
+            vertices: high.vertex_count(),
+            bbox_diagonal: bounds.diagonal(),
+            stage: input.report,
+        },
+        render: RenderSettings {
+            size_px: plan.render.size,
+            azimuths_deg: plan.render.azimuths_deg.clone(),
+            elevation_deg: plan.render.elevation_deg,
+        },
+        levels,
+        original_renders: original_names,
+        figure,
+        timings: None,
+    };
+    if timings {
+        let meter = &steps.meter;
+        report.timings = Some(report::Timings {
+            total_seconds: meter.total_seconds(),
+            cpu_seconds: meter.cpu_seconds(),
+            peak_memory_bytes: meter.peak_memory_bytes(),
+            stages: meter.stages.clone(),
+        });
+    }
+    write_reports(&report, dir, plan.output.html)?;
+    Ok(report)
+}
+
+/// Writes the maps of every level as PNG files beside the GLB, then the GLB: one scene per level
+/// (scene `i` holds `LODi`, scene 0 is the default), each mesh with a material embedding the very PNG
+/// bytes written beside it and the height range in its `extras`.
+fn write_levels(dir: &Path, glb: &Path, levels: &[BuiltLevel]) -> Result<Vec<MapNames>, CliError> {
+    let mut names = Vec::new();
+    let mut pngs = Vec::new();
+    for (i, level) in levels.iter().enumerate() {
+        let stem = stages::level_stem(i);
+        let normal = format!("{stem}_normal.png");
+        let normal_png = stages::png_bytes(&dir.join(&normal), &level.normal)?;
+        lodbake_io::write_file_atomically(&dir.join(&normal), &normal_png).map_err(CliError::internal)?;
+        let (height, height_png) = match &level.height {
+            Some(h) => {
+                let name = format!("{stem}_height.png");
+                let bytes = stages::png_bytes(&dir.join(&name), h)?;
+                lodbake_io::write_file_atomically(&dir.join(&name), &bytes).map_err(CliError::internal)?;
+                (Some(name), Some(bytes))
+            }
+            None => (None, None),
+        };
+        names.push(MapNames { normal, height });
+        pngs.push((normal_png, height_png));
+    }
+    let meshes: Vec<lodbake_io::GlbMesh> = levels
+        .iter()
+        .zip(&pngs)
+        .map(|(l, (normal_png, height_png))| lodbake_io::GlbMesh {
+            name: &l.name,
+            mesh: &l.mesh,
+            material: Some(stages::glb_material(
+                &l.name,
+                Some(normal_png),
+                height_png.as_deref().map(|png| (png, l.height_range)),
+            )),
+        })
+        .collect();
+    lodbake_io::save_glb_scene(glb, &meshes, lodbake_io::SceneLayout::ScenePerMesh)
+        .map_err(CliError::internal)?;
+    Ok(names)
+}
+
+/// A level as read back from the GLB.
+struct Reloaded {
+    mesh: Mesh,
+    normal_map: image::DynamicImage,
+}
+
+/// Reads the `count` levels back from the GLB the run wrote: what is rendered and scored is the file.
+fn reload_levels(glb: &Path, count: usize) -> Result<Vec<Reloaded>, CliError> {
+    (0..count)
+        .map(|i| {
+            let asset =
+                lodbake_io::load_asset_with(glb, &lodbake_io::GltfOptions { scene: Some(i), textures: true })
+                    .map_err(CliError::internal)?;
+            let normal_map = asset.normal_map.ok_or_else(|| {
+                CliError::internal(format!("{}: level {i} has no normal map", glb.display()))
+            })?;
+            Ok(Reloaded { mesh: asset.mesh, normal_map })
+        })
+        .collect()
+}
+
+/// Scores `test` against `reference`, writing the render as `NAME.png` and the heat map as
+/// `NAME_flip.png`.
+fn score(
+    dir: &Path,
+    reference: &image::RgbaImage,
+    test: &image::RgbaImage,
+    name: &str,
+) -> Result<ImageScores, CliError> {
+    let render = format!("{name}.png");
+    let flip_heat_map = format!("{name}_flip.png");
+    stages::write_png(&dir.join(&render), test)?;
+    let comparison = stages::compare(reference, test, &lodbake_metrics::ImageMetricsOptions::default())?;
+    stages::write_png(&dir.join(&flip_heat_map), &comparison.heatmap())?;
+    let m = comparison.metrics;
+    Ok(ImageScores {
+        render,
+        flip_heat_map,
+        flip_mean: m.flip_mean,
+        ssim: m.ssim,
+        psnr_db: m.psnr_db,
+        detail: serde_json::to_value(m).map_err(CliError::internal)?,
+    })
+}
+
+/// Writes report.json and, if asked, report.html (which reads the images back from `dir`).
+pub fn write_reports(report: &PipelineReport, dir: &Path, html: bool) -> Result<(), CliError> {
+    let value = serde_json::to_value(report).map_err(CliError::internal)?;
+    let mut json = serde_json::to_string_pretty(&value).map_err(CliError::internal)?;
+    json.push('\n');
+    lodbake_io::write_file_atomically(&dir.join("report.json"), json.as_bytes())
+        .map_err(CliError::internal)?;
+    if html {
+        let page = report_html::render_page(report, &json, dir).map_err(CliError::internal)?;
+        lodbake_io::write_file_atomically(&dir.join("report.html"), page.as_bytes())
+            .map_err(CliError::internal)?;
+    }
+    Ok(())
+}

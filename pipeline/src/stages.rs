@@ -1,0 +1,447 @@
+//! One function per stage, called by every subcommand and by the orchestrator alike: each calls its
+//! stage crate with the options it is given and turns the crate's errors into [`CliError`]s: what the
+//! input or the options are to blame for is a bad-input error (exit 2), anything else (no GPU, a full
+//! disk) an internal one (exit 1). Messages start with the stage ("bake: ..."); callers put the file in
+//! front with [`CliError::about`].
+//!
+//! The pipeline's own choices (the atlas padding for a map size, MikkTSpace tangents, the default
+//! light) are the `*_for_*` helpers and [`Renderer::upload`], so `demo`/`run`/`sweep` share them.
+
+use crate::cli::CliError;
+use crate::recipe::{Generator, RenderPlan};
+use image::DynamicImage;
+use lodbake_bake::{BakeError, BakeOptions, Which};
+use lodbake_io::{GlbMaterial, HeightRange, LoadLimits, LoadReport, SaveReport};
+use lodbake_mesh::{Aabb, Mesh};
+use lodbake_simplify::{SimplifyOptions, SimplifyReport, Target};
+use std::path::Path;
+
+/// The name of level `i` inside a GLB (mesh and material): `LOD0` is the finest. `simplify --lods` and
+/// the orchestrator name levels alike.
+pub fn level_name(i: usize) -> String {
+    format!("LOD{i}")
+}
+
+/// The file-name stem of level `i`'s files: `lod0_normal.png`, `OUT_lod0.obj`.
+pub fn level_stem(i: usize) -> String {
+    format!("lod{i}")
+}
+
+// --- files -------------------------------------------------------------------------------------------
+
+/// Reads a mesh under the user's limits. A file that does not load is bad input.
+pub fn load(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Loaded, CliError> {
+    lodbake_io::load_with_limits(path, limits).map_err(CliError::bad_input)
+}
+
+/// Reads a mesh with its material's maps (`.glb`) under the user's limits.
+pub fn load_asset(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Asset, CliError> {
+    lodbake_io::load_asset_with_limits(path, &lodbake_io::GltfOptions { scene: None, textures: true }, limits)
+        .map_err(CliError::bad_input)
+}
+
+/// Writes a mesh, format by extension (checked beforehand with [`mesh_output_format`]).
+pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, CliError> {
+    lodbake_io::save(path, mesh).map_err(CliError::internal)
+}
+
+/// The format a mesh output will be written in, refused (bad input) before any work when lodbake
+/// cannot write it: an unknown extension, or `.gltf` (read only).
+pub fn mesh_output_format(path: &Path) -> Result<lodbake_io::Format, CliError> {
+    let format = lodbake_io::Format::from_path(path).map_err(CliError::bad_input)?;
+    if format == lodbake_io::Format::Gltf {
+        return Err(CliError::bad_input(format!("{}: writing .gltf is not supported: use .glb", path.display())));
+    }
+    Ok(format)
+}
+
+/// Refuses (bad input, before any work) an image output whose name does not end in `.png`: every image
+/// lodbake writes is a PNG, and a `.jpg` name would hold PNG bytes.
+pub fn check_png_output(path: &Path) -> Result<(), CliError> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(ext) if ext.eq_ignore_ascii_case("png") => Ok(()),
+        _ => Err(CliError::bad_input(format!("{}: images are written as PNG: name the file .png", path.display()))),
+    }
+}
+
+/// Writes an image as PNG (the workspace's one encoder, [`lodbake_io::write_png`]).
+pub fn write_png(path: &Path, image: &impl lodbake_io::PngImage) -> Result<(), CliError> {
+    lodbake_io::write_png(path, image).map_err(CliError::internal)
+}
+
+/// The PNG bytes of an image, to embed in a GLB and write beside it.
+pub fn png_bytes(path: &Path, image: &impl lodbake_io::PngImage) -> Result<Vec<u8>, CliError> {
+    lodbake_io::encode_png(path, image).map_err(CliError::internal)
+}
+
+/// A GLB material named `name` with a normal map and, if baked, a height map and its range.
+pub fn glb_material<'a>(
+    name: &'a str,
+    normal_png: Option<&'a [u8]>,
+    height: Option<(&'a [u8], HeightRange)>,
+) -> GlbMaterial<'a> {
+    GlbMaterial {
+        name,
+        normal_png,
+        height_png: height.map(|(png, _)| png),
+        extras: height.map_or(serde_json::Value::Null, |(_, range)| range.to_extras()),
+    }
+}
+
+// --- generate ----------------------------------------------------------------------------------------
+
+/// A procedural mesh of about `triangles` triangles.
+pub fn generate(kind: Generator, triangles: usize) -> Mesh {
+    match kind {
+        Generator::BumpySphere => lodbake_procedural::BumpySphere::default().mesh(triangles),
+        Generator::ReliefPlane => lodbake_procedural::ReliefPlane::default().mesh(triangles),
+    }
+}
+
+// --- simplify ----------------------------------------------------------------------------------------
+
+fn simplify_error(e: lodbake_simplify::SimplifyError) -> CliError {
+    CliError::bad_input(format!("simplify: {e}"))
+}
+
+/// Simplifies `high` to `target`.
+pub fn simplify(high: &Mesh, target: Target, options: &SimplifyOptions) -> Result<(Mesh, SimplifyReport), CliError> {
+    lodbake_simplify::simplify(high, target, options).map_err(simplify_error)
+}
+
+/// An LOD chain, each level from the previous one.
+pub fn simplify_lod_chain(
+    high: &Mesh,
+    targets: &[Target],
+    options: &SimplifyOptions,
+) -> Result<Vec<(Mesh, SimplifyReport)>, CliError> {
+    lodbake_simplify::simplify_lod_chain(high, targets, options).map_err(simplify_error)
+}
+
+// --- uv ----------------------------------------------------------------------------------------------
+
+/// The atlas the pipeline lays out for a `map_size`^2 map: fresh UVs (the simplifier's output has no
+/// usable ones) and 8 texels of padding at 2048, never under 2 (the bake's dilation and bilinear
+/// filtering need a gap).
+pub fn atlas_options_for_map(map_size: u32) -> lodbake_uv::AtlasOptions {
+    lodbake_uv::AtlasOptions {
+        resolution: map_size,
+        padding_texels: (map_size / 256).clamp(2, 8),
+        force: true,
+        ..lodbake_uv::AtlasOptions::default()
+    }
+}
+
+/// Builds a UV atlas. Every atlas error is about the mesh or the options.
+pub fn atlas(
+    low: &Mesh,
+    options: &lodbake_uv::AtlasOptions,
+) -> Result<(Mesh, lodbake_uv::AtlasReport), CliError> {
+    lodbake_uv::build_atlas(low, options).map_err(|e| CliError::bad_input(format!("atlas: {e}")))
+}
+
+// --- tangents ----------------------------------------------------------------------------------------
+
+/// Tangent frames with `mode`; the pipeline uses MikkTSpace, what glTF viewers decode normal maps with.
+pub fn tangents(
+    mesh: &Mesh,
+    mode: lodbake_tangent::TangentMode,
+) -> Result<(Mesh, lodbake_tangent::TangentReport), CliError> {
+    let mut mesh = mesh.clone();
+    let report = lodbake_tangent::generate_tangents(&mut mesh, mode).map_err(|e| match e {
+        lodbake_tangent::TangentError::MissingUvs => {
+            CliError::bad_input(format!("tangents: {e} (with `lodbake uv`)"))
+        }
+        lodbake_tangent::TangentError::Mesh(_) => CliError::bad_input(format!("tangents: {e}")),
+        lodbake_tangent::TangentError::MikkTSpace(_) => CliError::internal(format!("tangents: {e}")),
+    })?;
+    Ok((mesh, report))
+}
+
+// --- bake --------------------------------------------------------------------------------------------
+
+/// What [`bake`] calls the two meshes in its errors (file names, or the input and a level).
+pub struct BakeNames<'a> {
+    pub high: &'a str,
+    pub low: &'a str,
+}
+
+/// Bakes `high` onto `low` (which has UVs and tangents). Every bake error is bad input: an option out of
+/// range or a mesh the bake cannot use, named through `names`.
+pub fn bake(
+    high: &Mesh,
+    low: &Mesh,
+    options: &BakeOptions,
+    progress: &dyn lodbake_bake::Progress,
+    names: &BakeNames,
+) -> Result<lodbake_bake::BakeOutput, CliError> {
+    lodbake_bake::bake_maps(high, low, options, progress).map_err(|e| {
+        let name = match &e {
+            BakeError::BadOption(_) => return CliError::bad_input(format!("bake: {e}")),
+            BakeError::InvalidMesh { mesh: Which::High, .. } => names.high,
+            BakeError::InvalidMesh { mesh: Which::Low, .. }
+            | BakeError::MissingAttribute { .. }
+            | BakeError::NoUvArea(_) => names.low,
+        };
+        CliError::bad_input(format!("{name}: bake: {e}"))
+    })
+}
+
+// --- render ------------------------------------------------------------------------------------------
+
+/// The camera of every view of a plan, framed on the ORIGINAL mesh's bounds so all renders of a view
+/// align.
+pub fn views(bounds: Aabb, plan: &RenderPlan) -> Vec<lodbake_render::View> {
+    plan.azimuths_deg.iter().map(|&a| lodbake_render::View::orbit(bounds, a, plan.elevation_deg)).collect()
+}
+
+/// The GPU (or lavapipe) renderer, opened once per run.
+pub struct Renderer(lodbake_render::Renderer);
+
+/// A mesh and its material on the GPU, rendered from as many views as needed.
+pub struct Uploaded {
+    pub mesh: lodbake_render::GpuMesh,
+    material: lodbake_render::GpuMaterial,
+    shading: lodbake_render::Shading,
+}
+
+/// The input's problems (a missing map or attribute, a size out of range) are bad input; the rest is
+/// the machine's.
+fn render_error(e: lodbake_render::RenderError) -> CliError {
+    match e {
+        lodbake_render::RenderError::BadInput(_) => CliError::bad_input(format!("render: {e}")),
+        _ => CliError::internal(format!("render: {e}")),
+    }
+}
+
+impl Renderer {
+    pub fn new() -> Result<Renderer, CliError> {
+        lodbake_render::Renderer::new().map(Renderer).map_err(render_error)
+    }
+
+    /// The adapter's name ("llvmpipe (LLVM 19.1.7, 256 bits)").
+    pub fn adapter_name(&self) -> String {
+        self.0.adapter_name()
+    }
+
+    /// Uploads `mesh` with `material`, to be drawn with `shading`.
+    pub fn upload_with(
+        &self,
+        mesh: &Mesh,
+        material: &lodbake_render::Material,
+        shading: lodbake_render::Shading,
+    ) -> Result<Uploaded, CliError> {
+        Ok(Uploaded {
+            mesh: self.0.upload_mesh(mesh).map_err(render_error)?,
+            material: self.0.upload_material(material).map_err(render_error)?,
+            shading,
+        })
+    }
+
+    /// Uploads `mesh`, to be Phong-shaded with its vertex normals or, given a tangent-space normal map,
+    /// shaded with that (the pipeline's two renders of a level).
+    pub fn upload(&self, mesh: &Mesh, normal_map: Option<&DynamicImage>) -> Result<Uploaded, CliError> {
+        let material = lodbake_render::Material { normal_map, ..Default::default() };
+        let shading =
+            if normal_map.is_some() { lodbake_render::Shading::NormalMap } else { lodbake_render::Shading::Phong };
+        self.upload_with(mesh, &material, shading)
+    }
+
+    /// `scene` as `options` say, with `options.shading` replaced by the scene's.
+    pub fn render_with(
+        &self,
+        scene: &Uploaded,
+        options: &lodbake_render::RenderOptions,
+    ) -> Result<image::RgbaImage, CliError> {
+        let options = lodbake_render::RenderOptions { shading: scene.shading, ..*options };
+        self.0.render(&scene.mesh, &scene.material, &options).map_err(render_error)
+    }
+
+    /// `scene` from `view`, `size`^2 pixels, with the renderer's default light and MSAA.
+    pub fn render(
+        &self,
+        scene: &Uploaded,
+        view: &lodbake_render::View,
+        size: u32,
+    ) -> Result<image::RgbaImage, CliError> {
+        let options =
+            lodbake_render::RenderOptions { width: size, height: size, ..lodbake_render::RenderOptions::new(*view) };
+        self.render_with(scene, &options)
+    }
+
+    /// [`Renderer::render`] of one uploaded scene from every view.
+    pub fn render_views(
+        &self,
+        scene: &Uploaded,
+        views: &[lodbake_render::View],
+        size: u32,
+    ) -> Result<Vec<image::RgbaImage>, CliError> {
+        views.iter().map(|v| self.render(scene, v, size)).collect()
+    }
+}
+
+/// The three panels side by side, labelled with their triangle counts.
+pub fn three_panel_figure(
+    original: (&image::RgbaImage, usize),
+    simplified: &image::RgbaImage,
+    mapped: &image::RgbaImage,
+    simplified_triangles: usize,
+) -> image::RgbaImage {
+    lodbake_render::three_panel_figure(
+        (original.0.clone(), original.1),
+        simplified.clone(),
+        mapped.clone(),
+        simplified_triangles,
+    )
+}
+
+// --- metrics -----------------------------------------------------------------------------------------
+
+/// FLIP, SSIM and PSNR of `test` against `reference`. Renders that cannot be compared (sizes differ,
+/// nothing in the foreground) are bad input.
+pub fn compare(
+    reference: &image::RgbaImage,
+    test: &image::RgbaImage,
+    options: &lodbake_metrics::ImageMetricsOptions,
+) -> Result<lodbake_metrics::ImageComparison, CliError> {
+    lodbake_metrics::compare_images(reference, test, options)
+        .map_err(|e| CliError::bad_input(format!("compare: {e}")))
+}
+
+/// The Metro-style geometric error between two meshes; meshes without a surface are bad input.
+pub fn geometric_error(
+    reference: &Mesh,
+    test: &Mesh,
+    options: &lodbake_metrics::GeometricErrorOptions,
+) -> Result<lodbake_metrics::GeometricError, CliError> {
+    lodbake_metrics::geometric_error(reference, test, options)
+        .map_err(|e| CliError::bad_input(format!("geometric error: {e}")))
+}
+
+// --- reports -----------------------------------------------------------------------------------------
+
+/// A stage report's clock readings, by the report's type: the fields that differ from one run to the
+/// next and that a reproducible report.json leaves out. A stage whose report gains a timing field adds
+/// it here (the test below fails until it does).
+pub trait ClockReadings: serde::Serialize {
+    /// The report's fields that hold wall-clock times or rates.
+    fn clock_fields() -> Vec<String>;
+
+    /// The report as JSON, with its clock readings unless `timings` is false.
+    fn to_json(&self, timings: bool) -> serde_json::Value {
+        // The stage reports are plain structs of numbers and strings: serialising them cannot fail.
+        let mut value = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        if let (false, Some(map)) = (timings, value.as_object_mut()) {
+            for field in Self::clock_fields() {
+                map.remove(&field);
+            }
+        }
+        value
+    }
+}
+
+impl ClockReadings for SimplifyReport {
+    fn clock_fields() -> Vec<String> {
+        vec!["seconds".into(), "meshopt_seconds".into()]
+    }
+}
+
+impl ClockReadings for lodbake_uv::AtlasReport {
+    fn clock_fields() -> Vec<String> {
+        vec!["seconds".into()]
+    }
+}
+
+impl ClockReadings for lodbake_tangent::TangentReport {
+    fn clock_fields() -> Vec<String> {
+        vec!["seconds".into()]
+    }
+}
+
+impl ClockReadings for lodbake_bake::BakeReport {
+    fn clock_fields() -> Vec<String> {
+        // Exactly the fields of the bake's own timing record.
+        match serde_json::to_value(lodbake_bake::BakeTimings::default()) {
+            Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+impl ClockReadings for LoadReport {
+    fn clock_fields() -> Vec<String> {
+        Vec::new()
+    }
+}
+
+impl ClockReadings for lodbake_metrics::GeometricError {
+    fn clock_fields() -> Vec<String> {
+        Vec::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every key at any depth of `value`.
+    fn keys(value: &serde_json::Value, out: &mut Vec<String>) {
+        match value {
+            serde_json::Value::Object(map) => {
+                for (k, v) in map {
+                    out.push(k.clone());
+                    keys(v, out);
+                }
+            }
+            serde_json::Value::Array(items) => items.iter().for_each(|v| keys(v, out)),
+            _ => {}
+        }
+    }
+
+    /// Runs every stage on a small mesh and checks each report's clock fields: all present with timings,
+    /// all gone without, and nothing else in the report that looks like a clock reading.
+    #[test]
+    fn each_stage_report_names_exactly_its_clock_readings() {
+        fn check<R: ClockReadings>(stage: &str, report: &R) {
+            let with = report.to_json(true);
+            let without = report.to_json(false);
+            let fields = R::clock_fields();
+            for field in &fields {
+                assert!(with.get(field).is_some(), "{stage}: no field `{field}` in {with}");
+                assert!(without.get(field).is_none(), "{stage}: `{field}` left in");
+            }
+            let mut left = Vec::new();
+            keys(&without, &mut left);
+            assert!(!left.iter().any(|k| k.contains("second")), "{stage}: an unlisted timing in {left:?}");
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            keys(&with, &mut a);
+            keys(&without, &mut b);
+            assert_eq!(a.len(), b.len() + fields.len(), "{stage}: only the clock fields go");
+        }
+        let high = generate(Generator::BumpySphere, 2000);
+        let (low, simplified) = simplify(&high, Target::Triangles(100), &SimplifyOptions::default()).unwrap();
+        check("simplify", &simplified);
+        let (low, atlas_report) = atlas(&low, &atlas_options_for_map(256)).unwrap();
+        check("atlas", &atlas_report);
+        let (low, tangent_report) = tangents(&low, lodbake_tangent::TangentMode::MikkTSpace).unwrap();
+        check("tangents", &tangent_report);
+        let options = BakeOptions { size: 64, samples: 1, ..BakeOptions::default() };
+        let names = BakeNames { high: "high", low: "low" };
+        let baked = bake(&high, &low, &options, &lodbake_bake::NoProgress, &names).unwrap();
+        check("bake", &baked.report);
+        let options = lodbake_metrics::GeometricErrorOptions { samples_per_side: 100, ..Default::default() };
+        check("geometric error", &geometric_error(&high, &low, &options).unwrap());
+    }
+
+    #[test]
+    fn a_bake_error_names_the_mesh_at_fault() {
+        let high = generate(Generator::BumpySphere, 200);
+        let names = BakeNames { high: "high.ply", low: "low.glb" };
+        let e = bake(&high, &high, &BakeOptions::default(), &lodbake_bake::NoProgress, &names).unwrap_err();
+        assert!(e.message.starts_with("low.glb: bake: low mesh has no"), "{}", e.message);
+        assert_eq!(e.exit_code(), crate::cli::EXIT_BAD_INPUT);
+        let options = BakeOptions { samples: 0, ..BakeOptions::default() };
+        let e = bake(&high, &high, &options, &lodbake_bake::NoProgress, &names).unwrap_err();
+        assert!(e.message.starts_with("bake: samples must be"), "{}", e.message);
+    }
+}
