@@ -121,11 +121,17 @@ fn bad_input_fails_with_one_line_naming_the_file_and_writes_nothing() {
     for (args, expected) in [
         (
             vec!["--high", path(&high), "--low", path(&bare)],
-            format!("{}: low mesh has no tangents", bare.display()),
+            format!("{}: bake: low mesh has no tangents", bare.display()),
         ),
         (vec!["--high", path(&missing), "--low", path(&low)], format!("{}:", missing.display())),
-        (vec!["--high", path(&high), "--low", path(&low), "--samples", "0"], "--samples = 0 is outside".to_string()),
-        (vec!["--high", path(&high), "--low", path(&low), "--size", "0"], "--size = 0 is outside".to_string()),
+        (
+            vec!["--high", path(&high), "--low", path(&low), "--samples", "0"],
+            "--samples = 0 is outside".to_string(),
+        ),
+        (
+            vec!["--high", path(&high), "--low", path(&low), "--size", "0"],
+            "--size = 0 is outside".to_string(),
+        ),
     ] {
         let mut full = vec!["bake", "-o", path(&output)];
         full.extend(args);

@@ -27,9 +27,11 @@ fn generate_checks_the_count_and_the_format_first() {
     let out = dir.join("g.ply");
     refused(&["generate", "bumpy-sphere", "--triangles", "1", "-o", path(&out)], "--triangles = 1", &[&out]);
     let stl = dir.join("g.stl");
-    refused(&["generate", "bumpy-sphere", "--triangles", "100", "-o", path(&stl)], "unsupported extension", &[
-        &stl,
-    ]);
+    refused(
+        &["generate", "bumpy-sphere", "--triangles", "100", "-o", path(&stl)],
+        "unsupported extension",
+        &[&stl],
+    );
     let gltf = dir.join("g.gltf");
     refused(&["generate", "relief-plane", "-o", path(&gltf)], "writing .gltf is not supported", &[&gltf]);
 }
@@ -46,9 +48,11 @@ fn simplify_checks_targets_and_the_format_first() {
     let dir = scratch("args-simplify");
     let (input, out) = (dir.join("none.ply"), dir.join("out.ply"));
     let (i, o) = (path(&input), path(&out));
-    refused(&["simplify", i, "-o", o, "--lods", "1e30"], "--lods = 1000000000000000000000000000000 is outside", &[
-        &out,
-    ]);
+    refused(
+        &["simplify", i, "-o", o, "--lods", "1e30"],
+        "--lods = 1000000000000000000000000000000 is outside",
+        &[&out],
+    );
     refused(&["simplify", i, "-o", o, "--target", "1e30"], "--target", &[&out]);
     refused(&["simplify", i, "-o", o, "--target", "200000000"], "--target = 200000000 is outside", &[&out]);
     refused(&["simplify", i, "-o", o, "--ratio", "nan"], "--ratio", &[&out]);
@@ -75,7 +79,11 @@ fn uv_checks_its_output_formats_and_resolution_first() {
 fn tangents_refuse_obj_output_first() {
     let dir = scratch("args-tangents");
     let out = dir.join("out.obj");
-    refused(&["tangents", &path_of(&dir, "none.glb"), "-o", path(&out)], "OBJ cannot store tangents", &[&out]);
+    refused(
+        &["tangents", &path_of(&dir, "none.glb"), "-o", path(&out)],
+        "OBJ cannot store tangents",
+        &[&out],
+    );
 }
 
 #[test]
@@ -89,7 +97,13 @@ fn bake_checks_sizes_samples_and_distances_first() {
     refused(&with(&["--cage", "nan"]), "--cage = NaN is not a finite number", &[&out]);
     refused(&with(&["--max-distance", "inf"]), "--max-distance = inf", &[&out]);
     let png = dir.join("out.png");
-    refused(&["bake", "--high", &high, "--low", &low, "-o", path(&png)], "the bake writes a .glb", &[&png]);
+    refused(
+        &["bake", "--high", &high, "--low", &low, "-o", path(&png)],
+        "unsupported extension .png",
+        &[&png],
+    );
+    let obj = dir.join("out.obj");
+    refused(&["bake", "--high", &high, "--low", &low, "-o", path(&obj)], "the bake writes a .glb", &[&obj]);
 }
 
 /// `--cage 1e30` is finite, but far beyond the mesh: refused once the low mesh's size is known, before
@@ -127,11 +141,19 @@ fn render_and_figure_check_angles_shininess_sizes_and_views_first() {
     // A light direction is parsed by clap, whose usage error spans several lines: exit 2 all the same.
     let run = lodbake(&["render", &input, "-o", o, "--light", "1e30,1e30,1e30"]);
     assert_eq!(run.status.code(), Some(2), "{}", String::from_utf8_lossy(&run.stderr));
-    refused(&["render", &input, "-o", o, "--views", "5", "--size", "8192"], "over the limit", &[&out, &view0]);
+    refused(
+        &["render", &input, "-o", o, "--views", "5", "--size", "8192"],
+        "over the limit",
+        &[&out, &view0],
+    );
     let jpg = dir.join("r.jpg");
     refused(&["render", &input, "-o", path(&jpg)], "name the file .png", &[&jpg]);
     let fig = dir.join("fig.png");
-    refused(&["figure", &input, &input, "-o", path(&fig), "--elevation", "-90"], "--elevation = -90", &[&fig]);
+    refused(
+        &["figure", &input, &input, "-o", path(&fig), "--elevation", "-90"],
+        "--elevation = -90",
+        &[&fig],
+    );
     refused(&["figure", &input, &input, "-o", path(&fig), "--azimuth", "nan"], "--azimuth = NaN", &[&fig]);
 }
 
@@ -140,13 +162,19 @@ fn compare_checks_its_numbers_and_heat_map_name_first() {
     let dir = scratch("args-compare");
     let (a, b) = (path_of(&dir, "a.png"), path_of(&dir, "b.png"));
     let heat = dir.join("heat.png");
-    refused(&["compare", &a, &b, "--pixels-per-degree", "nan", "--heatmap", path(&heat)], "--pixels-per-degree", &[
-        &heat,
-    ]);
+    refused(
+        &["compare", &a, &b, "--pixels-per-degree", "nan", "--heatmap", path(&heat)],
+        "--pixels-per-degree",
+        &[&heat],
+    );
     let heat_bmp = dir.join("heat.bmp");
     refused(&["compare", &a, &b, "--heatmap", path(&heat_bmp)], "name the file .png", &[&heat_bmp]);
     let (m1, m2) = (path_of(&dir, "a.ply"), path_of(&dir, "b.ply"));
-    refused(&["compare", "--meshes", &m1, &m2, "--samples", "100000000"], "--samples = 100000000 is outside", &[]);
+    refused(
+        &["compare", "--meshes", &m1, &m2, "--samples", "100000000"],
+        "--samples = 100000000 is outside",
+        &[],
+    );
     refused(&["compare", "--meshes", &m1, &m2, "--samples", "0"], "--samples = 0", &[]);
 }
 

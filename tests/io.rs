@@ -2,10 +2,11 @@
 //! the file and the problem (exit status 2, no panic), generated meshes round-trip through every format,
 //! and a saved GLB with normal map, height map and tangents passes the Khronos glTF validator.
 
+use crate::common::{run, scratch, test_mesh};
 use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, load, load_asset, save, save_glb_scene};
 use lodbake_mesh::{Mesh, Vec3, Vec4};
-use crate::common::{run, scratch, test_mesh};
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 fn generate(shape: &str, triangles: u32, path: &Path) {
     let (code, _, stderr) =
@@ -226,16 +227,16 @@ fn saved_glb_with_textures_and_tangents_passes_the_gltf_validator() {
 /// welding positions.
 #[test]
 fn test_meshes_load_with_their_documented_triangle_counts() {
-    for (name, triangles) in [("spot.obj", 5856), ("square-torus.ply", 7680), ("bumpy-sphere-20k.ply", 20172)] {
+    for (name, triangles) in [
+        ("spot.obj", 5856),
+        ("square-torus.ply", 7680),
+        ("nefertiti-10k.ply", 9998),
+        ("bumpy-sphere-20k.ply", 20172),
+    ] {
         let (code, stdout, stderr) = run(&["info", test_mesh(name).to_str().unwrap(), "--json"]);
         assert_eq!(code, 0, "{name}: {stderr}");
         let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
         assert_eq!(report["triangles"], triangles, "{name}");
         assert_eq!(report["topology_position_welded"]["boundary_edges"], 0, "{name} is closed");
     }
-    // The scan has its open base.
-    let (code, stdout, stderr) = run(&["info", test_mesh("nefertiti-20k.ply").to_str().unwrap(), "--json"]);
-    assert_eq!(code, 0, "{stderr}");
-    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    assert!(report["topology_position_welded"]["boundary_edges"].as_u64().unwrap() > 0, "{report}");
 }

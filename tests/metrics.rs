@@ -2,10 +2,10 @@
 //! renders, geometric error of two mesh files, one-line errors naming the files (exit status 2, nothing
 //! written), and outputs identical on one and two threads.
 
+use crate::common::{path as s, run_threads, scratch};
 use image::{Rgba, RgbaImage};
 use lodbake_mesh::{Mesh, Vec3};
-use crate::common::{path as s, run_threads, scratch};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A 64x64 render stand-in: a colour ramp in a 40x40 square, transparent elsewhere, every foreground
 /// channel raised by `offset`.
@@ -29,7 +29,8 @@ fn compare_renders_reports_metrics_and_writes_the_heatmap() {
     let (a, b, heat) = (dir.join("a.png"), dir.join("b.png"), dir.join("heat.png"));
     render(0).save(&a).unwrap();
     render(10).save(&b).unwrap();
-    let (code, stdout, stderr) = run_threads(&["compare", s(&a), s(&b), "--heatmap", s(&heat), "--json"], "2");
+    let (code, stdout, stderr) =
+        run_threads(&["compare", s(&a), s(&b), "--heatmap", s(&heat), "--json"], "2");
     assert_eq!(code, 0, "{stderr}");
     let report = json(&stdout);
     // +10 on every channel of every foreground pixel: PSNR = 20 log10(255 / 10).

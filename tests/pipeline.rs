@@ -31,12 +31,7 @@ glb = "low.glb"
 fn run_recipe(dir: &Path, recipe: &str, threads: &str) -> std::process::Output {
     let path = dir.join("recipe.toml");
     std::fs::write(&path, recipe).unwrap();
-    command()
-        .args(["--quiet", "run"])
-        .arg(&path)
-        .env("RAYON_NUM_THREADS", threads)
-        .output()
-        .unwrap()
+    command().args(["--quiet", "run"]).arg(&path).env("RAYON_NUM_THREADS", threads).output().unwrap()
 }
 
 #[test]
@@ -152,12 +147,8 @@ fn a_run_killed_during_the_bake_leaves_only_complete_files_under_final_names() {
         SMALL_RECIPE.replace("samples = 4", "samples = 16").replace("map_size = 256", "map_size = 2048");
     let path = dir.join("recipe.toml");
     std::fs::write(&path, recipe).unwrap();
-    let mut child = command()
-        .args(["--quiet", "run"])
-        .arg(&path)
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child =
+        command().args(["--quiet", "run"]).arg(&path).stderr(std::process::Stdio::null()).spawn().unwrap();
     // The original renders are written just before the simplify, atlas and tangents that precede the bake.
     let last_original = dir.join("out/original_view2.png");
     let waited = std::time::Instant::now();

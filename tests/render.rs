@@ -4,7 +4,7 @@
 use crate::common::{lodbake, scratch};
 use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 use lodbake_mesh::{Mesh, Vec2, Vec3};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 /// Whether `out` failed for want of an adapter, which skips the test outside CI.

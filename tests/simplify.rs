@@ -1,7 +1,7 @@
 //! End-to-end tests of `lodbake simplify`: the built binary on generated and real meshes.
 
-use lodbake_procedural::{BumpySphere, ReliefPlane};
 use crate::common::{lodbake_threads, scratch, test_mesh};
+use lodbake_procedural::{BumpySphere, ReliefPlane};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -143,7 +143,7 @@ fn lod_chains_write_one_file_per_level_or_one_glb() {
 #[test]
 fn real_and_creased_meshes_simplify_to_500_triangles() {
     let dir = scratch("real");
-    for name in ["nefertiti-20k.ply", "spot.obj", "square-torus.ply"] {
+    for name in ["nefertiti-10k.ply", "spot.obj", "square-torus.ply"] {
         let input = test_mesh(name);
         let output = dir.join(format!("{name}.glb"));
         let report =

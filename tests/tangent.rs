@@ -42,8 +42,10 @@ fn per_vertex_output_is_byte_identical_on_one_and_two_threads() {
     let input = relief_plane_file(&dir);
     let outputs = ["1", "2"].map(|threads| {
         let output = dir.join(format!("out-{threads}.ply"));
-        let run =
-            lodbake_threads(&["tangents", path(&input), "-o", path(&output), "--mode", "per-vertex"], threads);
+        let run = lodbake_threads(
+            &["tangents", path(&input), "-o", path(&output), "--mode", "per-vertex"],
+            threads,
+        );
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         assert!(String::from_utf8_lossy(&run.stderr).contains("per-vertex tangents, 800 triangles"));
         std::fs::read(&output).unwrap()

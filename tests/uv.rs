@@ -2,7 +2,7 @@
 //! writes, its preview, and its errors.
 
 use crate::common::{json, lodbake, scratch};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 fn write_mesh(path: &Path, mesh: &lodbake_mesh::Mesh) {
     lodbake_io::save(path, mesh).unwrap();
@@ -101,7 +101,7 @@ fn output_is_byte_identical_on_one_and_two_threads() {
         .iter()
         .map(|threads| {
             let output = dir.join(format!("out-{threads}.glb"));
-            let status = Command::new(env!("CARGO_BIN_EXE_lodbake"))
+            let status = crate::common::command()
                 .args(["uv", input.to_str().unwrap(), "-o", output.to_str().unwrap(), "--quiet"])
                 .env("RAYON_NUM_THREADS", threads)
                 .status()

@@ -71,7 +71,8 @@ pub const GENERATED_TRIANGLES: Bound<usize> = Bound { min: 2, max: 100_000_000, 
 
 /// A ratio above 1 asks for more triangles than the input has. The lower end is exclusive:
 /// [`check_ratio`] refuses 0.
-pub const RATIO: Bound<f64> = Bound { min: 0.0, max: 1.0, unit: "fraction of the input's triangles, above 0" };
+pub const RATIO: Bound<f64> =
+    Bound { min: 0.0, max: 1.0, unit: "fraction of the input's triangles, above 0" };
 
 /// Each level halves the triangles at least: 16 reach 1.
 pub const LOD_LEVELS: Bound<usize> = Bound { min: 1, max: 16, unit: "levels" };
@@ -92,7 +93,8 @@ pub const PIXELS_PER_DEGREE: Bound<f32> = Bound { min: 1.0, max: 1000.0, unit: "
 pub const MESH_SAMPLES: Bound<usize> = Bound { min: 1, max: 10_000_000, unit: "points per surface" };
 
 /// Rays that start or search farther than the whole mesh hit its other side.
-pub const BAKE_DISTANCE_REL: Bound<f32> = Bound { min: 0.0, max: 1.0, unit: "fraction of the low mesh's bounding-box diagonal" };
+pub const BAKE_DISTANCE_REL: Bound<f32> =
+    Bound { min: 0.0, max: 1.0, unit: "fraction of the low mesh's bounding-box diagonal" };
 
 /// `ratio` if it is in (0, 1].
 pub fn check_ratio(name: &str, ratio: f64) -> Result<f64, String> {

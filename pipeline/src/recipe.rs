@@ -263,13 +263,17 @@ impl Plan {
             limits::MAP_SIZE.check(name(field), level.map_size).map_err(at(field))?;
         }
         limits::SAMPLES.check(name(Field::Samples), self.bake.samples).map_err(at(Field::Samples))?;
-        let size = limits::RENDER_SIZE.check(name(Field::RenderSize), self.render.size).map_err(at(Field::RenderSize))?;
+        let size = limits::RENDER_SIZE
+            .check(name(Field::RenderSize), self.render.size)
+            .map_err(at(Field::RenderSize))?;
         let azimuths = &self.render.azimuths_deg;
         for &azimuth in azimuths {
             limits::AZIMUTH_DEG.check(name(Field::Azimuths), azimuth).map_err(at(Field::Azimuths))?;
         }
         limits::check_views(name(Field::Azimuths), azimuths.len(), size).map_err(at(Field::Azimuths))?;
-        limits::ELEVATION_DEG.check(name(Field::Elevation), self.render.elevation_deg).map_err(at(Field::Elevation))?;
+        limits::ELEVATION_DEG
+            .check(name(Field::Elevation), self.render.elevation_deg)
+            .map_err(at(Field::Elevation))?;
         Ok(())
     }
 }

@@ -50,7 +50,10 @@ pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, CliError> {
 pub fn mesh_output_format(path: &Path) -> Result<lodbake_io::Format, CliError> {
     let format = lodbake_io::Format::from_path(path).map_err(CliError::bad_input)?;
     if format == lodbake_io::Format::Gltf {
-        return Err(CliError::bad_input(format!("{}: writing .gltf is not supported: use .glb", path.display())));
+        return Err(CliError::bad_input(format!(
+            "{}: writing .gltf is not supported: use .glb",
+            path.display()
+        )));
     }
     Ok(format)
 }
@@ -60,7 +63,10 @@ pub fn mesh_output_format(path: &Path) -> Result<lodbake_io::Format, CliError> {
 pub fn check_png_output(path: &Path) -> Result<(), CliError> {
     match path.extension().and_then(|e| e.to_str()) {
         Some(ext) if ext.eq_ignore_ascii_case("png") => Ok(()),
-        _ => Err(CliError::bad_input(format!("{}: images are written as PNG: name the file .png", path.display()))),
+        _ => Err(CliError::bad_input(format!(
+            "{}: images are written as PNG: name the file .png",
+            path.display()
+        ))),
     }
 }
 
@@ -105,7 +111,11 @@ fn simplify_error(e: lodbake_simplify::SimplifyError) -> CliError {
 }
 
 /// Simplifies `high` to `target`.
-pub fn simplify(high: &Mesh, target: Target, options: &SimplifyOptions) -> Result<(Mesh, SimplifyReport), CliError> {
+pub fn simplify(
+    high: &Mesh,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<(Mesh, SimplifyReport), CliError> {
     lodbake_simplify::simplify(high, target, options).map_err(simplify_error)
 }
 
@@ -242,8 +252,11 @@ impl Renderer {
     /// shaded with that (the pipeline's two renders of a level).
     pub fn upload(&self, mesh: &Mesh, normal_map: Option<&DynamicImage>) -> Result<Uploaded, CliError> {
         let material = lodbake_render::Material { normal_map, ..Default::default() };
-        let shading =
-            if normal_map.is_some() { lodbake_render::Shading::NormalMap } else { lodbake_render::Shading::Phong };
+        let shading = if normal_map.is_some() {
+            lodbake_render::Shading::NormalMap
+        } else {
+            lodbake_render::Shading::Phong
+        };
         self.upload_with(mesh, &material, shading)
     }
 
@@ -264,8 +277,11 @@ impl Renderer {
         view: &lodbake_render::View,
         size: u32,
     ) -> Result<image::RgbaImage, CliError> {
-        let options =
-            lodbake_render::RenderOptions { width: size, height: size, ..lodbake_render::RenderOptions::new(*view) };
+        let options = lodbake_render::RenderOptions {
+            width: size,
+            height: size,
+            ..lodbake_render::RenderOptions::new(*view)
+        };
         self.render_with(scene, &options)
     }
 

@@ -5,7 +5,8 @@ use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, low_triangles};
 use crate::tracer::HighMesh;
 use crate::{
-    BakeError, BakeOptions, BakeReport, BakeTimings, Progress, Space, SurfacePoint, TexelCoverage, dilate, distances, encode,
+    BakeError, BakeOptions, BakeReport, BakeTimings, Progress, Space, SurfacePoint, TexelCoverage, dilate,
+    distances, encode,
 };
 use glam::{Vec2, Vec3};
 use image::DynamicImage;

@@ -301,7 +301,10 @@ mod tests {
         assert_eq!(normal_map.get_pixel(3, 1).0, [180, 200, 255]);
         let height_map = asset.height_map.unwrap().to_luma16();
         assert_eq!(height_map.get_pixel(2, 1).0, [2001]);
-        assert_eq!(asset.height_range(), Some(crate::HeightRange { min: -0.25, max: 0.5 }));
+        assert_eq!(
+            crate::HeightRange::from_extras(&asset.extras),
+            Some(crate::HeightRange { min: -0.25, max: 0.5 })
+        );
 
         let bytes = std::fs::read(&path).unwrap();
         let root: Value = serde_json::from_slice(glb_container::parse(&bytes).unwrap().json).unwrap();

@@ -28,10 +28,10 @@ mod height_range;
 mod limits;
 mod obj_read;
 mod obj_write;
-mod png;
 mod ply_header;
 mod ply_read;
 mod ply_write;
+mod png;
 mod report;
 mod triangulate;
 

@@ -58,7 +58,9 @@ mod tests {
         assert_eq!(bytes, encode_png(Path::new("t.png"), &DynamicImage::ImageRgba8(rgba.clone())).unwrap());
         assert_eq!(image::load_from_memory(&bytes).unwrap().to_rgba8(), rgba);
         // 16-bit grey (the height map) keeps its 16 bits.
-        let grey = image::ImageBuffer::<image::Luma<u16>, _>::from_fn(3, 2, |x, y| image::Luma([(x * 20000 + y) as u16]));
+        let grey = image::ImageBuffer::<image::Luma<u16>, _>::from_fn(3, 2, |x, y| {
+            image::Luma([(x * 20000 + y) as u16])
+        });
         let back = image::load_from_memory(&encode_png(Path::new("h.png"), &grey).unwrap()).unwrap();
         assert_eq!(back.into_luma16(), grey);
     }

@@ -5,8 +5,8 @@
 mod common;
 
 use common::{
-    assert_frames_orthonormal, bend, bevy_mikktspace_corners, plane, plane_with_degenerate_triangles,
-    asset_mesh,
+    assert_frames_orthonormal, asset_mesh, bend, bevy_mikktspace_corners, plane,
+    plane_with_degenerate_triangles,
 };
 use glam::{Vec2, Vec4};
 use lodbake_mesh::{Mesh, NormalWeighting};

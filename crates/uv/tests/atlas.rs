@@ -160,7 +160,7 @@ fn real_meshes_simplified_to_low_poly() {
     for (folder, file, triangles) in [
         ("tests/data", "square-torus.ply", 1000),
         ("assets", "spot.obj", 800),
-        ("tests/data", "nefertiti-20k.ply", 2000),
+        ("tests/data", "nefertiti-10k.ply", 2000),
     ] {
         let path = repo_mesh(folder, file);
         let mut input = low_poly(&lodbake_io::load(&path).unwrap().mesh, triangles);

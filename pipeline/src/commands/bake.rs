@@ -160,7 +160,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let names = stages::BakeNames { high: &args.high.to_string_lossy(), low: &args.low.to_string_lossy() };
     let baked = stages::bake(&high.mesh, &low.mesh, &options, &BarProgress(&progress), &names)?;
 
-    let png = |suffix: &str, image: &image::DynamicImage| stages::png_bytes(&sibling(&args.output, suffix), image);
+    let png =
+        |suffix: &str, image: &image::DynamicImage| stages::png_bytes(&sibling(&args.output, suffix), image);
     let normal_png = baked.normal_map.as_ref().map(|m| png("normal", m)).transpose()?;
     let height_png = baked.height_map.as_ref().map(|m| png("height", m)).transpose()?;
     // glTF's normalTexture is tangent space with +Y green: a DirectX map is flipped back for the .glb.

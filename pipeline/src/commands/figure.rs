@@ -64,8 +64,12 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let mapped_scene = upload(&renderer, &args.low, &low, tangent, Shading::NormalMap)?;
     let mapped_image = renderer.render_with(&mapped_scene, &options).map_err(about_low)?;
 
-    let figure =
-        stages::three_panel_figure((&original_image, original_triangles), &low_image, &mapped_image, low_triangles);
+    let figure = stages::three_panel_figure(
+        (&original_image, original_triangles),
+        &low_image,
+        &mapped_image,
+        low_triangles,
+    );
     stages::write_png(&args.output, &figure)?;
     let report = Report {
         output: args.output.clone(),

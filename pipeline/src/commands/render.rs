@@ -4,8 +4,8 @@
 //! `height_max`).
 
 use crate::cli::{CliError, Output};
-use crate::stages::{self, Renderer, Uploaded};
 use crate::limits;
+use crate::stages::{self, Renderer, Uploaded};
 use lodbake_io::Asset;
 use lodbake_mesh::{Aabb, Vec3};
 use lodbake_render::{HeightMap, Material, NormalMapSpace, RenderOptions, Shading, View};

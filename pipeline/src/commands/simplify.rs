@@ -246,7 +246,8 @@ fn human_summary(report: &Report) -> String {
     let mut lines = Vec::new();
     for (k, level) in report.levels.iter().enumerate() {
         let s = &level.simplify;
-        let prefix = if report.levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
+        let prefix =
+            if report.levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
         lines.push(format!(
             "{prefix}{} -> {} triangles ({} vertices), error {:.3}% of extent = {:.4e} units = {:.3}% of \
              diagonal (accumulated {:.3}%), {:.2} s{} -> {}",

@@ -112,15 +112,20 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         let plain = scores(&low, None)?;
         for &size in &sizes {
             progress.set_message(format!("{target} triangles, {size}^2"));
-            let (with_uvs, _) = stages::atlas(&low, &stages::atlas_options_for_map(size)).map_err(about_input)?;
-            let (with_tangents, _) = stages::tangents(&with_uvs, lodbake_tangent::TangentMode::MikkTSpace)
-                .map_err(about_input)?;
+            let (with_uvs, _) =
+                stages::atlas(&low, &stages::atlas_options_for_map(size)).map_err(about_input)?;
+            let (with_tangents, _) =
+                stages::tangents(&with_uvs, lodbake_tangent::TangentMode::MikkTSpace).map_err(about_input)?;
             let start = Instant::now();
             let options = lodbake_bake::BakeOptions { size, ..bake.clone() };
-            let names = stages::BakeNames { high: &args.input.to_string_lossy(), low: &format!("{target} triangles") };
+            let names = stages::BakeNames {
+                high: &args.input.to_string_lossy(),
+                low: &format!("{target} triangles"),
+            };
             let baked = stages::bake(high, &with_tangents, &options, &lodbake_bake::NoProgress, &names)?;
             let bake_seconds = start.elapsed().as_secs_f64();
-            let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
+            let normal =
+                baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
             let mapped = scores(&with_tangents, Some(&normal))?;
             rows.push(SweepRow {
                 target_triangles: target,
