@@ -7,11 +7,11 @@ use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, low_triangles};
 use crate::tracer::{HighMesh, Hit};
 use crate::{
-    BakeError, BakeOptions, BakeReport, Space, SurfacePoint, TexelCoverage, dilate, distances, encode,
+    BakeError, BakeOptions, BakeReport, BakeTimings, Progress, Space, SurfacePoint, TexelCoverage, dilate,
+    distances, encode,
 };
 use glam::{Vec2, Vec3};
 use image::DynamicImage;
-use indicatif::ProgressBar;
 use lodbake_mesh::Mesh;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -49,13 +49,14 @@ pub struct BakeOutput {
 /// sample casts from its own surface point; a texel's samples are summed in object space, taken into the
 /// (T, B, N) frame of the texel centre (see [`crate::texel_centre_points`]) and renormalised.
 ///
-/// `progress` gets one step per 16 x 16 tile and the phase as its message, and is cleared at the end.
+/// `progress` is told each phase and every 16 x 16 tile traced ([`Progress`]; [`crate::NoProgress`] for
+/// none).
 /// The output is byte-identical whatever the rayon thread count.
 pub fn bake_maps(
     high: &Mesh,
     low: &Mesh,
     options: &BakeOptions,
-    progress: &ProgressBar,
+    progress: &dyn Progress,
 ) -> Result<BakeOutput, BakeError> {
     bake_maps_with_material(high, None, low, options, progress)
 }
@@ -70,7 +71,7 @@ pub fn bake_maps_with_material(
     material: Option<&dyn HighMaterial>,
     low: &Mesh,
     options: &BakeOptions,
-    progress: &ProgressBar,
+    progress: &dyn Progress,
 ) -> Result<BakeOutput, BakeError> {
     let start = Instant::now();
     options.check()?;
@@ -87,7 +88,7 @@ pub fn bake_maps_with_material(
         return Err(BakeError::NoUvArea(low_triangles.len()));
     }
 
-    progress.set_message("building BVH");
+    progress.phase("building BVH");
     let phase = Instant::now();
     let high_mesh = HighMesh::build(high)?;
     let bvh_build_seconds = phase.elapsed().as_secs_f64();
@@ -103,10 +104,9 @@ pub fn bake_maps_with_material(
     };
     let distances_seconds = phase.elapsed().as_secs_f64();
 
-    progress.set_message("casting rays");
     let tiles = raster.tiles_per_side() * raster.tiles_per_side();
-    progress.set_length(tiles as u64);
-    progress.set_position(0);
+    progress.tiles(tiles as u64);
+    progress.phase("casting rays");
     let phase = Instant::now();
     let tracer = TileTracer {
         raster: &raster,
@@ -130,7 +130,7 @@ pub fn bake_maps_with_material(
         .into_par_iter()
         .map(|tile| {
             let result = tracer.trace_tile(tile);
-            progress.inc(1);
+            progress.tile_done();
             result
         })
         .collect();
@@ -171,7 +171,7 @@ pub fn bake_maps_with_material(
         height_range = (height_range.0 - pad, height_range.1 + pad);
     }
 
-    progress.set_message("dilating");
+    progress.phase("dilating");
     let phase = Instant::now();
     let padded = dilate::padding_sources(&mut coverage, options.size, options.padding);
     for &(texel, source) in &padded {
@@ -184,7 +184,7 @@ pub fn bake_maps_with_material(
     // Outside the padding: the flat tangent normal, and zero height (clamped into the range).
     let dilation_seconds = phase.elapsed().as_secs_f64();
 
-    progress.set_message("encoding");
+    progress.phase("encoding");
     let phase = Instant::now();
     let normal_map =
         options.maps.normal.then(|| encode::normal_map(&normals, options.size, options.bits, options.green));
@@ -193,7 +193,7 @@ pub fn bake_maps_with_material(
     let orm_map = options.maps.orm().then(|| encode::orm_map(&materials, options.size));
     let emissive_map = options.maps.emissive.then(|| encode::emissive_map(&materials, options.size));
     let encode_seconds = phase.elapsed().as_secs_f64();
-    progress.finish_and_clear();
+    progress.finished();
 
     let samples = texels_covered * options.samples as u64;
     let fraction = |n: u64| if samples == 0 { 0.0 } else { n as f64 / samples as f64 };
@@ -228,13 +228,15 @@ pub fn bake_maps_with_material(
         distances_measured,
         height_min: height_range.0,
         height_max: height_range.1,
-        bvh_build_seconds,
-        distances_seconds,
-        rays_seconds,
-        dilation_seconds,
-        encode_seconds,
-        total_seconds: start.elapsed().as_secs_f64(),
-        mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
+        timings: BakeTimings {
+            bvh_build_seconds,
+            distances_seconds,
+            rays_seconds,
+            dilation_seconds,
+            encode_seconds,
+            total_seconds: start.elapsed().as_secs_f64(),
+            mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
+        },
     };
     Ok(BakeOutput {
         normal_map,

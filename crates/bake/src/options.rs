@@ -158,7 +158,8 @@ pub const MAX_SAMPLES: u32 = 256;
 pub const MAX_AO_RAYS: u32 = 4096;
 
 impl BakeOptions {
-    pub(crate) fn check(&self) -> Result<(), BakeError> {
+    /// Refuses sizes, sample counts and distances out of range, and a bake of no map.
+    pub fn check(&self) -> Result<(), BakeError> {
         if self.size == 0 || self.size > MAX_SIZE {
             return Err(BakeError::BadOption(format!(
                 "size must be 1..={MAX_SIZE} texels, got {}",

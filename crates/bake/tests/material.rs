@@ -3,9 +3,8 @@
 //! surface, and ambient occlusion inside an open box against the analytic view factor to its opening.
 
 use glam::{Vec2, Vec3, Vec4};
-use indicatif::ProgressBar;
 use lodbake_bake::{
-    BakeOptions, BakeOutput, Bits, HighHit, HighMaterial, MapSet, MaterialSample, TexelCoverage,
+    BakeOptions, BakeOutput, Bits, HighHit, HighMaterial, MapSet, MaterialSample, NoProgress, TexelCoverage,
     bake_maps_with_material, decode_normal, perturbed_normal,
 };
 use lodbake_mesh::Mesh;
@@ -107,7 +106,7 @@ fn checker(uv: Vec2) -> f32 {
 }
 
 fn bake(high: &Mesh, material: Option<&dyn HighMaterial>, low: &Mesh, options: &BakeOptions) -> BakeOutput {
-    bake_maps_with_material(high, material, low, options, &ProgressBar::hidden()).unwrap()
+    bake_maps_with_material(high, material, low, options, &NoProgress).unwrap()
 }
 
 fn colour_options(size: u32) -> BakeOptions {
@@ -308,7 +307,7 @@ fn ambient_occlusion_inside_an_open_box_is_the_view_factor_to_its_opening() {
 fn material_maps_without_a_material_are_refused_and_output_is_thread_independent() {
     let high = plane(8);
     let low = rotated_low();
-    let error = bake_maps_with_material(&high, None, &low, &colour_options(16), &ProgressBar::hidden())
+    let error = bake_maps_with_material(&high, None, &low, &colour_options(16), &NoProgress)
         .unwrap_err()
         .to_string();
     assert!(error.contains("need the high mesh's material"), "{error}");

@@ -24,12 +24,14 @@ mod error;
 mod glb_container;
 mod glb_write;
 mod gltf_read;
+mod height_range;
 mod limits;
 mod obj_read;
 mod obj_write;
 mod ply_header;
 mod ply_read;
 mod ply_write;
+mod png;
 mod report;
 mod triangulate;
 
@@ -37,7 +39,9 @@ pub use atomic::{write_atomically, write_file_atomically};
 pub use error::FileError;
 pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 pub use gltf_read::GltfOptions;
+pub use height_range::HeightRange;
 pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
+pub use png::{PngImage, encode_png, write_png};
 pub use report::{LoadReport, SaveReport, SkippedPrimitive};
 
 use image::DynamicImage;
