@@ -9,6 +9,7 @@
 use crate::{FileError, SaveReport, glb_container, write_atomically};
 use lodbake_mesh::{Aabb, Mesh, Vec3, Vec4};
 use serde_json::{Value, json};
+use std::borrow::Cow;
 use std::path::Path;
 
 // The attribute vectors are written as their in-memory bytes; glTF is little-endian.
@@ -49,35 +50,66 @@ pub enum SceneLayout {
     ScenePerMesh,
 }
 
-/// The BIN chunk being laid out: sections with their offsets, and the JSON arrays that point at them.
-struct Layout<'a> {
-    sections: Vec<&'a [u8]>,
-    offset: usize,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
+/// The BIN chunk (or `.bin` file) being laid out: sections with their offsets, and the JSON arrays
+/// that point at them. Sections are borrowed where the data is already in the right form, owned where
+/// it had to be converted.
+pub(crate) struct Layout<'a> {
+    pub sections: Vec<Cow<'a, [u8]>>,
+    pub offset: usize,
+    pub views: Vec<Value>,
+    pub accessors: Vec<Value>,
 }
 
+/// The bytes of a slice of plain values, borrowed.
+pub(crate) fn pod_bytes<T: bytemuck::Pod>(values: &[T]) -> Cow<'_, [u8]> {
+    Cow::Borrowed(bytemuck::cast_slice(values))
+}
+
+pub(crate) const ARRAY_BUFFER: u32 = 34962;
+pub(crate) const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+pub(crate) const FLOAT: u32 = 5126;
+
 impl<'a> Layout<'a> {
+    pub fn new() -> Layout<'a> {
+        Layout { sections: Vec::new(), offset: 0, views: Vec::new(), accessors: Vec::new() }
+    }
+
     /// Adds a buffer view over `bytes` (padded to 4 bytes in the file) and returns its index.
-    fn view(&mut self, bytes: &'a [u8], target: Option<u32>) -> usize {
+    pub fn view(&mut self, bytes: Cow<'a, [u8]>, target: Option<u32>) -> usize {
         let mut view = json!({ "buffer": 0, "byteOffset": self.offset, "byteLength": bytes.len() });
         if let Some(target) = target {
             view["target"] = json!(target);
         }
         self.views.push(view);
-        self.sections.push(bytes);
         self.offset += bytes.len().next_multiple_of(4);
+        self.sections.push(bytes);
         self.views.len() - 1
     }
 
-    /// Adds a float accessor of `kind` (`VEC2`, `VEC3`, `VEC4`) over `bytes`, in its own view.
-    fn float_accessor(&mut self, bytes: &'a [u8], count: usize, kind: &str) -> usize {
-        const ARRAY_BUFFER: u32 = 34962;
-        const FLOAT: u32 = 5126;
-        let view = self.view(bytes, Some(ARRAY_BUFFER));
+    /// Adds an accessor of `component_type` and `kind` (`SCALAR`, `VEC2`, ..., `MAT4`) over `bytes`, in
+    /// its own view with `target`, and returns its index.
+    pub fn accessor(
+        &mut self,
+        bytes: Cow<'a, [u8]>,
+        count: usize,
+        component_type: u32,
+        kind: &str,
+        target: Option<u32>,
+    ) -> usize {
+        let view = self.view(bytes, target);
         self.accessors
-            .push(json!({ "bufferView": view, "componentType": FLOAT, "count": count, "type": kind }));
+            .push(json!({ "bufferView": view, "componentType": component_type, "count": count, "type": kind }));
         self.accessors.len() - 1
+    }
+
+    /// Adds a float vertex attribute accessor of `kind` (`VEC2`, `VEC3`, `VEC4`) over `bytes`.
+    pub fn float_accessor(&mut self, bytes: Cow<'a, [u8]>, count: usize, kind: &str) -> usize {
+        self.accessor(bytes, count, FLOAT, kind, Some(ARRAY_BUFFER))
+    }
+
+    /// The sections as slices, for [`glb_container::write`].
+    pub fn slices(&self) -> Vec<&[u8]> {
+        self.sections.iter().map(|s| &s[..]).collect()
     }
 }
 
@@ -94,7 +126,7 @@ pub fn save_glb_scene<'a>(
     if meshes.is_empty() {
         return Err(err("no mesh to write".to_string()));
     }
-    let mut bin = Layout { sections: Vec::new(), offset: 0, views: Vec::new(), accessors: Vec::new() };
+    let mut bin = Layout::new();
     let (mut gltf_meshes, mut nodes, mut materials) = (Vec::new(), Vec::new(), Vec::new());
     let (mut textures, mut images) = (Vec::new(), Vec::new());
     let mut dropped = Vec::new();
@@ -127,27 +159,26 @@ pub fn save_glb_scene<'a>(
         let mesh = entry.mesh;
         let n = mesh.vertex_count();
         let bounds = Aabb::from_points(&mesh.positions);
-        let position = bin.float_accessor(bytemuck::cast_slice(&mesh.positions), n, "VEC3");
+        let position = bin.float_accessor(pod_bytes(&mesh.positions), n, "VEC3");
         bin.accessors[position]["min"] = json!(bounds.min.to_array());
         bin.accessors[position]["max"] = json!(bounds.max.to_array());
         let mut attributes = json!({ "POSITION": position });
         let (fixed_normals, fixed_tangents) = &corrected[m];
         if let Some(normals) = fixed_normals.as_ref().or(mesh.normals.as_ref()) {
-            attributes["NORMAL"] = json!(bin.float_accessor(bytemuck::cast_slice(normals), n, "VEC3"));
+            attributes["NORMAL"] = json!(bin.float_accessor(pod_bytes(normals), n, "VEC3"));
         }
         if let Some(uvs) = &mesh.uvs {
-            attributes["TEXCOORD_0"] = json!(bin.float_accessor(bytemuck::cast_slice(uvs), n, "VEC2"));
+            attributes["TEXCOORD_0"] = json!(bin.float_accessor(pod_bytes(uvs), n, "VEC2"));
         }
         match (fixed_tangents.as_ref().or(mesh.tangents.as_ref()), &mesh.normals) {
             (Some(tangents), Some(_)) => {
-                attributes["TANGENT"] = json!(bin.float_accessor(bytemuck::cast_slice(tangents), n, "VEC4"));
+                attributes["TANGENT"] = json!(bin.float_accessor(pod_bytes(tangents), n, "VEC4"));
             }
             (Some(_), None) => dropped.push(format!("TANGENT of mesh {:?} (it has no NORMAL)", entry.name)),
             _ => {}
         }
-        const ELEMENT_ARRAY_BUFFER: u32 = 34963;
         const UNSIGNED_INT: u32 = 5125;
-        let index_view = bin.view(bytemuck::cast_slice(&mesh.indices), Some(ELEMENT_ARRAY_BUFFER));
+        let index_view = bin.view(pod_bytes(&mesh.indices), Some(ELEMENT_ARRAY_BUFFER));
         bin.accessors.push(json!({
             "bufferView": index_view, "componentType": UNSIGNED_INT, "count": mesh.indices.len(), "type": "SCALAR"
         }));
@@ -165,7 +196,7 @@ pub fn save_glb_scene<'a>(
                 if let Some(&(_, index)) = stored_pngs.iter().find(|(p, _)| std::ptr::eq(*p, png)) {
                     return index;
                 }
-                images.push(json!({ "bufferView": bin.view(png, None), "mimeType": "image/png" }));
+                images.push(json!({ "bufferView": bin.view(Cow::Borrowed(png), None), "mimeType": "image/png" }));
                 textures.push(json!({ "sampler": 0, "source": images.len() - 1 }));
                 stored_pngs.push((png, textures.len() - 1));
                 textures.len() - 1
@@ -220,7 +251,7 @@ pub fn save_glb_scene<'a>(
         root["images"] = json!(images);
     }
     let json_text = serde_json::to_vec(&root).map_err(|e| err(e.to_string()))?;
-    write_atomically(path, |w| glb_container::write(w, &json_text, &bin.sections))?;
+    write_atomically(path, |w| glb_container::write(w, &json_text, &bin.slices()))?;
     let mut report = SaveReport::of_file(path, dropped)?;
     report.adjusted = adjusted;
     Ok(report)
@@ -234,7 +265,7 @@ const UNIT_TOLERANCE: f32 = 5e-4;
 
 /// Unit copies of `normals` when some are not (zero ones become +Z), with how many changed; `None` when
 /// all are unit, so that good data is written bit for bit.
-fn unit_normals(normals: &[Vec3]) -> Option<(Vec<Vec3>, usize)> {
+pub(crate) fn unit_normals(normals: &[Vec3]) -> Option<(Vec<Vec3>, usize)> {
     let bad = |n: &Vec3| (n.length() - 1.0).abs() > UNIT_TOLERANCE;
     let count = normals.iter().filter(|n| bad(n)).count();
     (count > 0)
@@ -243,7 +274,7 @@ fn unit_normals(normals: &[Vec3]) -> Option<(Vec<Vec3>, usize)> {
 
 /// Like [`unit_normals`] for tangents: xyz unit (a zero one becomes any vector orthogonal to the
 /// normal) and w exactly +1 or -1 (0 becomes +1).
-fn unit_tangents(tangents: &[Vec4], normals: Option<&[Vec3]>) -> Option<(Vec<Vec4>, usize)> {
+pub(crate) fn unit_tangents(tangents: &[Vec4], normals: Option<&[Vec3]>) -> Option<(Vec<Vec4>, usize)> {
     let bad = |t: &Vec4| (t.truncate().length() - 1.0).abs() > UNIT_TOLERANCE || t.w.abs() != 1.0;
     let count = tangents.iter().filter(|t| bad(t)).count();
     let fix = |v: usize, t: &Vec4| {

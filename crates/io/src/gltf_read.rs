@@ -7,9 +7,12 @@
 //! file that lies about its sizes is an error, never a panic or an out-of-bounds read. Reading accessors
 //! directly out of the BIN chunk (no copy of the chunk) keeps peak memory at file + mesh.
 
+use crate::gltf_accessor::{
+    check_position_accessors, decode_image, image_bytes, read_floats_into, read_indices_into,
+    resolve_buffers, strip_or_fan_triangles,
+};
 use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container, read_input};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::{Mode, Semantic};
 use image::DynamicImage;
 use lodbake_mesh::Mesh;
@@ -77,68 +80,6 @@ pub(crate) fn parse(
     Ok(asset)
 }
 
-/// gltf-json 1.4.1's validation reads the accessor of every POSITION attribute without a bounds check
-/// (`mesh.rs:151`), so a file naming a missing accessor panics inside `Document::from_json` (found by
-/// the `glb` fuzz target): those indices are checked here first.
-fn check_position_accessors(root: &gltf::json::Root) -> Result<(), String> {
-    let positions = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
-    for (m, mesh) in root.meshes.iter().enumerate() {
-        for (p, primitive) in mesh.primitives.iter().enumerate() {
-            if let Some(index) = primitive.attributes.get(&positions)
-                && index.value() >= root.accessors.len()
-            {
-                return Err(format!(
-                    "mesh {m} primitive {p}: POSITION names accessor {}, the file has {} accessors",
-                    index.value(),
-                    root.accessors.len()
-                ));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The bytes of every buffer: the BIN chunk, a `data:` URI or a file next to the glTF file.
-fn resolve_buffers<'a>(
-    path: &Path,
-    document: &gltf::Document,
-    bin: Option<&'a [u8]>,
-) -> Result<Vec<Cow<'a, [u8]>>, String> {
-    document
-        .buffers()
-        .map(|buffer| {
-            let data: Cow<[u8]> = match buffer.source() {
-                gltf::buffer::Source::Bin => Cow::Borrowed(
-                    bin.ok_or(format!("buffer {} refers to a BIN chunk the file lacks", buffer.index()))?,
-                ),
-                gltf::buffer::Source::Uri(uri) => Cow::Owned(read_uri(path, uri)?),
-            };
-            if data.len() < buffer.length() {
-                return Err(format!(
-                    "buffer {} declares {} bytes but has {} (truncated file?)",
-                    buffer.index(),
-                    buffer.length(),
-                    data.len()
-                ));
-            }
-            Ok(data)
-        })
-        .collect()
-}
-
-/// The bytes a buffer or image URI names: base64 `data:` URIs, or a relative file path.
-fn read_uri(path: &Path, uri: &str) -> Result<Vec<u8>, String> {
-    if let Some(rest) = uri.strip_prefix("data:") {
-        let (_, payload) = rest.split_once(";base64,").ok_or("data: URI is not base64")?;
-        return base64::decode(payload).map_err(|e| format!("data: URI: {e}"));
-    }
-    if uri.contains("://") {
-        return Err(format!("URI {uri:?}: only relative file paths and data: URIs are supported"));
-    }
-    let decoded = urlencoding::decode(uri).map_err(|e| format!("URI {uri:?}: {e}"))?;
-    let file = path.parent().unwrap_or(Path::new(".")).join(decoded.as_ref());
-    std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
-}
 
 /// A mesh placed in the scene by a node, with the node's world transform.
 struct Instance<'a> {
@@ -392,151 +333,6 @@ fn append_triangles(
     Ok(())
 }
 
-/// Triangle-list indices of a TRIANGLE_STRIP or TRIANGLE_FAN, following glTF 2.0 section 3.7.2.1
-/// (which keeps every triangle's winding).
-fn strip_or_fan_triangles(local: &[u32], mode: Mode) -> Vec<u32> {
-    let n = local.len().saturating_sub(2);
-    let mut out = Vec::with_capacity(3 * n);
-    for i in 0..n {
-        out.extend_from_slice(&if mode == Mode::TriangleStrip {
-            [local[i], local[i + 1 + i % 2], local[i + 2 - i % 2]]
-        } else {
-            [local[i + 1], local[i + 2], local[0]]
-        });
-    }
-    out
-}
-
-/// The checked bytes of an accessor: (data starting at its first element, stride, element size).
-fn accessor_bytes<'b>(
-    accessor: &gltf::Accessor,
-    buffers: &'b [Cow<[u8]>],
-) -> Result<(&'b [u8], usize, usize), String> {
-    let index = accessor.index();
-    if accessor.sparse().is_some() {
-        return Err(format!("accessor {index} is sparse, which lodbake does not read"));
-    }
-    let view = accessor.view().ok_or(format!("accessor {index} has no buffer view"))?;
-    let element = accessor.size();
-    let stride = view.stride().unwrap_or(element);
-    if stride < element {
-        return Err(format!(
-            "accessor {index}: byteStride {stride} is smaller than its element ({element} bytes)"
-        ));
-    }
-    let buffer = &buffers[view.buffer().index()];
-    let view_end = view.offset().checked_add(view.length()).filter(|&e| e <= buffer.len()).ok_or(format!(
-        "buffer view {} ({} bytes at {}) runs past its buffer ({} bytes)",
-        view.index(),
-        view.length(),
-        view.offset(),
-        buffer.len()
-    ))?;
-    let needed = match accessor.count() {
-        0 => 0,
-        n => (n - 1).checked_mul(stride).and_then(|b| b.checked_add(element)).unwrap_or(usize::MAX),
-    };
-    let start = view.offset() + accessor.offset();
-    if accessor.offset().checked_add(needed).is_none_or(|end| end > view.length()) {
-        return Err(format!(
-            "accessor {index} ({} elements of {element} bytes, stride {stride}) runs past buffer view {} ({} bytes)",
-            accessor.count(),
-            view.index(),
-            view.length()
-        ));
-    }
-    Ok((&buffer[start..view_end], stride, element))
-}
-
-/// Appends an accessor of `N` components to `out`, through `map`, converting normalized integers
-/// (KHR_mesh_quantization, normalized UVs) by glTF's rules.
-fn read_floats_into<const N: usize, T>(
-    accessor: &gltf::Accessor,
-    buffers: &[Cow<[u8]>],
-    out: &mut Vec<T>,
-    map: impl Fn([f32; N]) -> T,
-) -> Result<(), String> {
-    let expected = match N {
-        2 => Dimensions::Vec2,
-        3 => Dimensions::Vec3,
-        _ => Dimensions::Vec4,
-    };
-    if accessor.dimensions() != expected {
-        return Err(format!(
-            "accessor {} is {:?}, expected {expected:?}",
-            accessor.index(),
-            accessor.dimensions()
-        ));
-    }
-    let (bytes, stride, _) = accessor_bytes(accessor, buffers)?;
-    let count = accessor.count();
-    let cs = accessor.data_type().size();
-    let mut gather = |component: &dyn Fn(&[u8]) -> f32| {
-        out.extend((0..count).map(|i| {
-            let element = &bytes[i * stride..];
-            map(std::array::from_fn(|c| component(&element[c * cs..])))
-        }))
-    };
-    match (accessor.data_type(), accessor.normalized()) {
-        (DataType::F32, _) => {
-            // The common case, monomorphised rather than through the dynamic component reader.
-            out.extend((0..count).map(|i| {
-                let element = &bytes[i * stride..i * stride + 4 * N];
-                map(std::array::from_fn(|c| {
-                    f32::from_le_bytes(element[4 * c..4 * c + 4].try_into().expect("4 bytes"))
-                }))
-            }))
-        }
-        (DataType::U16, true) => gather(&|b| u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0),
-        (DataType::I16, true) => gather(&|b| (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0)),
-        (DataType::U8, true) => gather(&|b| b[0] as f32 / 255.0),
-        (DataType::I8, true) => gather(&|b| (b[0] as i8 as f32 / 127.0).max(-1.0)),
-        (DataType::U16, false) => gather(&|b| u16::from_le_bytes([b[0], b[1]]) as f32),
-        (DataType::I16, false) => gather(&|b| i16::from_le_bytes([b[0], b[1]]) as f32),
-        (DataType::U8, false) => gather(&|b| b[0] as f32),
-        (DataType::I8, false) => gather(&|b| b[0] as i8 as f32),
-        (DataType::U32, _) => {
-            return Err(format!(
-                "accessor {}: UNSIGNED_INT is not a vertex attribute type",
-                accessor.index()
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Appends an index accessor to `out`, each index checked against `vertex_count` and offset by `offset`.
-fn read_indices_into(
-    accessor: &gltf::Accessor,
-    buffers: &[Cow<[u8]>],
-    vertex_count: usize,
-    offset: u32,
-    out: &mut Vec<u32>,
-) -> Result<(), String> {
-    if accessor.dimensions() != Dimensions::Scalar {
-        return Err(format!("index accessor {} is not SCALAR", accessor.index()));
-    }
-    let (bytes, stride, _) = accessor_bytes(accessor, buffers)?;
-    let count = accessor.count();
-    let at = |i: usize| &bytes[i * stride..];
-    let start = out.len();
-    match accessor.data_type() {
-        DataType::U32 => {
-            out.extend((0..count).map(|i| u32::from_le_bytes(at(i)[..4].try_into().expect("4 bytes"))))
-        }
-        DataType::U16 => out.extend((0..count).map(|i| u16::from_le_bytes([at(i)[0], at(i)[1]]) as u32)),
-        DataType::U8 => out.extend((0..count).map(|i| at(i)[0] as u32)),
-        other => return Err(format!("index accessor {} has component type {other:?}", accessor.index())),
-    }
-    let appended = &mut out[start..];
-    if let Some((corner, &i)) = appended.iter().enumerate().find(|&(_, &i)| i as usize >= vertex_count) {
-        return Err(format!("index {i} at corner {corner} is out of range ({vertex_count} vertices)"));
-    }
-    if offset > 0 {
-        appended.iter_mut().for_each(|i| *i += offset);
-    }
-    Ok(())
-}
 
 /// The material of the first triangle primitive, the one [`merge_primitives`] reports as kept.
 fn first_material<'a>(instances: &[Instance<'a>]) -> Option<gltf::Material<'a>> {
@@ -583,25 +379,8 @@ fn decode_texture(
     limits: &LoadLimits,
 ) -> Result<DynamicImage, String> {
     let image = texture.source();
-    let (bytes, mime): (Cow<[u8]>, Option<&str>) = match image.source() {
-        gltf::image::Source::View { view, mime_type } => {
-            let buffer = &buffers[view.buffer().index()];
-            let range = view.offset()..view.offset().saturating_add(view.length());
-            let slice =
-                buffer.get(range).ok_or(format!("buffer view {} runs past its buffer", view.index()))?;
-            (Cow::Borrowed(slice), Some(mime_type))
-        }
-        gltf::image::Source::Uri { uri, mime_type } => (Cow::Owned(read_uri(path, uri)?), mime_type),
-    };
-    if mime.is_some_and(|m| m != "image/png") || !bytes.starts_with(b"\x89PNG") {
-        return Err(format!("image {} is not a PNG (lodbake reads PNG textures only)", image.index()));
-    }
-    let invalid = |e: image::ImageError| format!("image {}: invalid PNG: {e}", image.index());
-    // The size comes from the PNG header: refuse a huge texture before decoding allocates for it.
-    let reader = image::ImageReader::with_format(std::io::Cursor::new(&bytes[..]), image::ImageFormat::Png);
-    let (width, height) = reader.into_dimensions().map_err(invalid)?;
-    limits.check_texture(width, height).map_err(|e| format!("image {}: {e}", image.index()))?;
-    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(invalid)
+    let (bytes, mime) = image_bytes(path, &image, buffers)?;
+    decode_image(&bytes, &mime, limits).map_err(|e| format!("image {}: {e}", image.index()))
 }
 
 #[cfg(test)]

@@ -10,6 +10,13 @@
 //! and height map are embedded PNGs. Every file is written through [`write_atomically`] (a temporary
 //! name renamed into place) so that no reader ever sees half a file.
 //!
+//! Whole assets: [`load_scene`] reads any of the formats into a [`Scene`] (glTF: every scene, node,
+//! mesh, primitive, material, texture, JPEG or PNG image, skin, animation and camera, sparse accessors
+//! and KHR_texture_transform included; OBJ: one primitive per `usemtl` material, `mtllib` materials,
+//! vertex colours; PLY: vertex colours, triangle strips), and [`save_scene`] writes one back as `.glb`
+//! or `.gltf` + `.bin` + images (or, flattened, as `.obj`/`.ply`), LOD chains as `MSFT_lod`
+//! ([`Scene::add_lod_chain`]). What a reader cannot carry is listed in [`Scene::dropped`].
+//!
 //! Every failure is a [`FileError`] that displays as one line, `PATH: PROBLEM`; no input makes a loader
 //! panic, and header counts are checked against the file size before anything is allocated from them,
 //! and against the user's [`LoadLimits`] (triangles, texture size) with [`load_with_limits`].
@@ -23,8 +30,12 @@ mod atomic;
 mod error;
 mod glb_container;
 mod glb_write;
+mod gltf_accessor;
 mod gltf_read;
+mod gltf_scene_read;
+mod gltf_scene_write;
 mod limits;
+mod mtl_read;
 mod obj_read;
 mod obj_write;
 mod ply_header;
@@ -37,6 +48,8 @@ pub use atomic::{write_atomically, write_file_atomically};
 pub use error::FileError;
 pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 pub use gltf_read::GltfOptions;
+pub use gltf_scene_read::SceneOptions;
+pub use lodbake_scene::Scene;
 pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
 pub use report::{LoadReport, SaveReport, SkippedPrimitive};
 
@@ -169,8 +182,59 @@ pub fn load_asset_with_limits(
     }
 }
 
-/// Writes `mesh` to `path`, by extension: `.glb` (one mesh, no material), binary little-endian `.ply`
-/// or `.obj`. Attributes the format cannot hold are listed in the report (OBJ has no tangents; glTF
+/// Reads the whole asset in `path`, by extension, into a [`Scene`], decoding images, under the
+/// default [`LoadLimits`]. glTF keeps its lists and indices; an OBJ or PLY file becomes one node
+/// placing one mesh (OBJ: one primitive per `usemtl` material, in order of first use).
+pub fn load_scene(path: &Path) -> Result<Scene, FileError> {
+    load_scene_with(path, &SceneOptions::default())
+}
+
+/// [`load_scene`] with options (whether to decode images, limits).
+pub fn load_scene_with(path: &Path, options: &SceneOptions) -> Result<Scene, FileError> {
+    match Format::from_path(path)? {
+        Format::Glb | Format::Gltf => gltf_scene_read::load(path, options),
+        Format::Obj => obj_read::load_scene(path, options),
+        Format::Ply => ply_read::load_scene(path, &options.limits),
+    }
+}
+
+/// [`load_scene_with`] of a file already in memory (`path` names it in errors and is where relative
+/// URIs, `mtllib` files and textures are looked up).
+pub fn load_scene_from_bytes(
+    bytes: &[u8],
+    format: Format,
+    path: &Path,
+    options: &SceneOptions,
+) -> Result<Scene, FileError> {
+    if bytes.is_empty() {
+        return Err(FileError::new(path, "empty file"));
+    }
+    match format {
+        Format::Glb | Format::Gltf => gltf_scene_read::parse(path, bytes, options),
+        Format::Obj => obj_read::parse_scene(path, bytes, options),
+        Format::Ply => ply_read::parse_scene(path, bytes, &options.limits),
+    }
+}
+
+/// Writes `scene` to `path`, by extension: `.glb` (one file), `.gltf` (with `STEM.bin` and the image
+/// files beside it, each image written as its original bytes), or, flattened to one world-space mesh
+/// of the default scene ([`Scene::flatten`]), `.obj` or `.ply`, what they cannot hold listed in the
+/// report's `dropped`. Fails without writing if the scene does not validate.
+pub fn save_scene(path: &Path, scene: &Scene) -> Result<SaveReport, FileError> {
+    match Format::from_path(path)? {
+        Format::Glb => gltf_scene_write::save(path, scene, true),
+        Format::Gltf => gltf_scene_write::save(path, scene, false),
+        Format::Obj | Format::Ply => {
+            let flat = scene.flatten(None).map_err(|e| FileError::new(path, e))?;
+            let mut report = save(path, &flat.mesh)?;
+            report.dropped = flat.dropped;
+            Ok(report)
+        }
+    }
+}
+
+/// Writes `mesh` to `path`, by extension: `.glb` (one mesh, no material), `.gltf` (+ `.bin`), binary
+/// little-endian `.ply` or `.obj`. Attributes the format cannot hold are listed in the report (OBJ has no tangents; glTF
 /// forbids TANGENT without NORMAL). Fails without touching `path` if the mesh does not validate.
 pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, FileError> {
     let format = Format::from_path(path)?;
@@ -179,7 +243,9 @@ pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, FileError> {
         Format::Glb => {
             save_glb_scene(path, &[GlbMesh { name: "mesh", mesh, material: None }], SceneLayout::OneScene)
         }
-        Format::Gltf => Err(FileError::new(path, "writing .gltf is not supported: use .glb")),
+        Format::Gltf => {
+            save_scene(path, &Scene::single_mesh("mesh", vec![lodbake_scene::Primitive::new(mesh.clone())], Vec::new()))
+        }
         Format::Obj => obj_write::save(path, mesh),
         Format::Ply => ply_write::save(path, mesh),
     }

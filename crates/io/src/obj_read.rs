@@ -6,11 +6,17 @@
 //! vertex. Each distinct (v, vt, vn) triple becomes one vertex, numbered in the order of the sorted
 //! triples: a file written by [`crate::save`] (`f i/i/i`) comes back in its original vertex order. A
 //! file whose faces use `v` only keeps its positions exactly as listed, unused ones included.
+//!
+//! [`load_scene`] also reads vertex colours (`v x y z r g b`, as MeshLab and scanners write them) as
+//! COLOR_0, and materials: each `usemtl` material becomes one primitive (in order of first use, faces
+//! before any `usemtl` forming one with the default material), described by the `mtllib` files
+//! ([`crate::mtl_read`]) with their textures.
 
 use crate::triangulate::push_fan;
-use crate::{FileError, LoadLimits, LoadReport, read_input};
+use crate::{FileError, LoadLimits, LoadReport, SceneOptions, gltf_accessor, mtl_read, read_input};
 use glam::{Vec2, Vec3};
 use lodbake_mesh::Mesh;
+use lodbake_scene::{Image, Material, Primitive, Scene, Texture, TextureRef};
 use std::path::Path;
 
 /// A corner reference that is absent (`f 1//3` has no vt).
@@ -24,6 +30,15 @@ struct Parsed {
     normals: Vec<Vec3>,
     /// (v, vt, vn) per triangle corner, 0-based, `NONE` where absent.
     corners: Vec<[u32; 3]>,
+    /// `v` line colours (r, g, b), one per position from the first coloured `v` on (NaN for a `v`
+    /// without one); empty when no `v` has a colour.
+    colors: Vec<Vec3>,
+    /// The `usemtl` names, in order of first use.
+    material_names: Vec<String>,
+    /// Per triangle, its `usemtl` material (index in `material_names`), `NONE` before any.
+    triangle_material: Vec<u32>,
+    /// The `mtllib` file names, in order.
+    mtllibs: Vec<String>,
 }
 
 /// [`parse_bytes`] of the file at `path`, validated; the file's bytes are freed as soon as they are
@@ -52,6 +67,7 @@ pub(crate) fn parse_bytes(
 fn parse(bytes: &[u8], limits: &LoadLimits, report: &mut LoadReport) -> Result<Parsed, String> {
     let mut parsed = Parsed::default();
     let mut face: Vec<[u32; 3]> = Vec::with_capacity(8);
+    let mut material = NONE;
     for (line_index, line) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_number = line_index + 1;
         let at = |problem: String| format!("line {line_number}: {problem}");
@@ -75,8 +91,20 @@ fn parse(bytes: &[u8], limits: &LoadLimits, report: &mut LoadReport) -> Result<P
             "v" => {
                 let [x, y, z] = numbers::<f32, 3>(&mut tokens).map_err(at)?;
                 parsed.positions.push(Vec3::new(x, y, z));
-                if tokens.next().is_some() {
-                    report.ignore("OBJ v: values after x y z (w or vertex colours)");
+                let rest: Vec<&str> = tokens.collect();
+                if rest.len() == 3 {
+                    let [r, g, b] = numbers::<f32, 3>(&mut rest.into_iter()).map_err(at)?;
+                    if parsed.colors.is_empty() {
+                        parsed.colors.resize(parsed.positions.len() - 1, Vec3::NAN);
+                    }
+                    parsed.colors.push(Vec3::new(r, g, b));
+                } else {
+                    if !rest.is_empty() {
+                        report.ignore("OBJ v: values after x y z that are not r g b (w)");
+                    }
+                    if !parsed.colors.is_empty() {
+                        parsed.colors.push(Vec3::NAN);
+                    }
                 }
             }
             "vt" => {
@@ -101,9 +129,21 @@ fn parse(bytes: &[u8], limits: &LoadLimits, report: &mut LoadReport) -> Result<P
                 if face.len() > 3 {
                     report.polygons_triangulated += 1;
                 }
-                push_fan(&face, &mut parsed.corners);
+                let triangles = push_fan(&face, &mut parsed.corners);
+                parsed.triangle_material.extend(std::iter::repeat_n(material, triangles));
                 limits.check_triangles(parsed.corners.len() as u64 / 3, "the faces reach").map_err(at)?;
             }
+            "usemtl" => {
+                let name = line.trim_start()[keyword.len()..].trim().to_string();
+                material = match parsed.material_names.iter().position(|n| *n == name) {
+                    Some(i) => i as u32,
+                    None => {
+                        parsed.material_names.push(name);
+                        parsed.material_names.len() as u32 - 1
+                    }
+                };
+            }
+            "mtllib" => parsed.mtllibs.extend(tokens.map(str::to_string)),
             other => report.ignore(format!("OBJ statement `{other}`")),
         }
     }
@@ -154,13 +194,44 @@ fn corner(token: &str, parsed: &Parsed) -> Result<[u32; 3], String> {
     Ok([v, vt, vn])
 }
 
-fn build_mesh(parsed: Parsed, report: &mut LoadReport) -> Result<Mesh, String> {
-    let Parsed { positions, uvs, normals, corners } = parsed;
+/// The merged mesh of every face (what [`crate::load`] gives): materials and colours are reported as
+/// ignored.
+fn build_mesh(mut parsed: Parsed, report: &mut LoadReport) -> Result<Mesh, String> {
+    check_corners(&parsed)?;
+    for (present, what) in [
+        (!parsed.material_names.is_empty(), "OBJ statement `usemtl`"),
+        (!parsed.mtllibs.is_empty(), "OBJ statement `mtllib`"),
+        (!parsed.colors.is_empty(), "OBJ v: vertex colours (COLOR_0: read by load_scene)"),
+    ] {
+        if present {
+            report.ignore(what);
+        }
+    }
+    let corners = std::mem::take(&mut parsed.corners);
+    let (mesh, _) = build_group(&mut parsed, &corners, false, report)?;
+    Ok(mesh)
+}
+
+/// Every face corner refers to a line the file has.
+fn check_corners(parsed: &Parsed) -> Result<(), String> {
+    let Parsed { positions, uvs, normals, corners, .. } = parsed;
     for (what, k, count) in [("v", 0, positions.len()), ("vt", 1, uvs.len()), ("vn", 2, normals.len())] {
         if let Some(c) = corners.iter().find(|c| c[k] != NONE && c[k] as usize >= count) {
             return Err(format!("a face uses {what} {} but the file has {count} `{what}` lines", c[k] + 1));
         }
     }
+    Ok(())
+}
+
+/// The mesh of the triangles with `corners` (checked by [`check_corners`]), and for each of its
+/// vertices the `v` line it comes from. Without `compact` and with positions only, the positions are
+/// moved out of `parsed` as listed (unused ones included); with `compact`, only used ones are kept.
+fn build_group(
+    parsed: &mut Parsed,
+    corners: &[[u32; 3]],
+    compact: bool,
+    report: &mut LoadReport,
+) -> Result<(Mesh, Vec<u32>), String> {
     // An attribute that some corners lack cannot be a per-vertex attribute of the whole mesh.
     let mut keep_attribute = |k: usize, what: &str| {
         let with = corners.iter().filter(|c| c[k] != NONE).count();
@@ -174,9 +245,11 @@ fn build_mesh(parsed: Parsed, report: &mut LoadReport) -> Result<Mesh, String> {
         with > 0 && with == corners.len()
     };
     let (has_uvs, has_normals) = (keep_attribute(1, "vt"), keep_attribute(2, "vn"));
-    if !has_uvs && !has_normals {
+    if !has_uvs && !has_normals && !compact {
         let indices = corners.iter().map(|c| c[0]).collect();
-        return Ok(Mesh { positions, indices, ..Mesh::default() });
+        let positions = std::mem::take(&mut parsed.positions);
+        let sources = (0..positions.len() as u32).collect();
+        return Ok((Mesh { positions, indices, ..Mesh::default() }, sources));
     }
 
     let key = |c: &[u32; 3]| [c[0], if has_uvs { c[1] } else { NONE }, if has_normals { c[2] } else { NONE }];
@@ -192,17 +265,130 @@ fn build_mesh(parsed: Parsed, report: &mut LoadReport) -> Result<Mesh, String> {
         v.dedup();
         v.len()
     };
-    report.vertices_split_for_attributes = vertices.len() - distinct_positions;
-    if distinct_positions < positions.len() {
-        report.ignore(format!("{} `v` lines that no face uses", positions.len() - distinct_positions));
+    report.vertices_split_for_attributes += vertices.len() - distinct_positions;
+    if !compact && distinct_positions < parsed.positions.len() {
+        report.ignore(format!("{} `v` lines that no face uses", parsed.positions.len() - distinct_positions));
     }
-    Ok(Mesh {
+    let Parsed { positions, uvs, normals, .. } = parsed;
+    let mesh = Mesh {
         positions: vertices.iter().map(|k| positions[k[0] as usize]).collect(),
         uvs: has_uvs.then(|| vertices.iter().map(|k| uvs[k[1] as usize]).collect()),
         normals: has_normals.then(|| vertices.iter().map(|k| normals[k[2] as usize]).collect()),
         tangents: None,
         indices,
-    })
+    };
+    Ok((mesh, vertices.iter().map(|k| k[0]).collect()))
+}
+
+/// The OBJ file at `path` as a scene (see the module's documentation).
+pub(crate) fn load_scene(path: &Path, options: &SceneOptions) -> Result<Scene, FileError> {
+    let bytes = read_input(path)?;
+    parse_scene(path, &bytes, options)
+}
+
+/// [`load_scene`] of a file's bytes; `mtllib` files and textures are looked up beside `path`.
+pub(crate) fn parse_scene(path: &Path, bytes: &[u8], options: &SceneOptions) -> Result<Scene, FileError> {
+    let err = |e: String| FileError::new(path, e);
+    let mut report = LoadReport::new("obj");
+    let mut parsed = parse(bytes, &options.limits, &mut report).map_err(err)?;
+    check_corners(&parsed).map_err(err)?;
+    let mut scene = Scene::default();
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let mut library: Vec<(std::path::PathBuf, mtl_read::MtlMaterial)> = Vec::new();
+    for name in &parsed.mtllibs {
+        let file = folder.join(name);
+        match std::fs::read_to_string(&file) {
+            Ok(text) => {
+                let mtl_folder = file.parent().unwrap_or(folder).to_path_buf();
+                let materials =
+                    mtl_read::parse(&text, &mut scene.dropped).map_err(|e| FileError::new(&file, e))?;
+                library.extend(materials.into_iter().map(|m| (mtl_folder.clone(), m)));
+            }
+            Err(e) => scene.report_dropped(format!("mtllib {name}: cannot read {}: {e}", file.display())),
+        }
+    }
+    // Materials, in order of first use, with their textures (one image per distinct file).
+    let mut images: Vec<std::path::PathBuf> = Vec::new();
+    for name in &parsed.material_names {
+        let Some((mtl_folder, mtl)) = library.iter().find(|(_, m)| m.name == *name) else {
+            scene.report_dropped(format!("usemtl {name}: no such material in the mtllib files (default material)"));
+            scene.materials.push(Material { name: Some(name.clone()), ..Material::default() });
+            continue;
+        };
+        let mut material = mtl.material.clone();
+        for (file, slot) in [(&mtl.base_color_map, &mut material.base_color_texture), (&mtl.normal_map, &mut material.normal_texture)] {
+            let Some(file) = file else { continue };
+            let image_path = mtl_folder.join(file);
+            let texture = match images.iter().position(|p| *p == image_path) {
+                Some(t) => t,
+                None => {
+                    let encoded = match std::fs::read(&image_path) {
+                        Ok(bytes) => bytes,
+                        Err(e) => {
+                            scene.report_dropped(format!("material {name}: texture {}: cannot read: {e}", image_path.display()));
+                            continue;
+                        }
+                    };
+                    let mime = if encoded.starts_with(b"\x89PNG") { "image/png" } else { "image/jpeg" };
+                    let pixels = match options.decode_images {
+                        true => Some(gltf_accessor::decode_image(&encoded, mime, &options.limits).map_err(|e| FileError::new(&image_path, e))?),
+                        false => None,
+                    };
+                    scene.images.push(Image { name: None, mime: mime.into(), encoded, pixels, uri: Some(file.clone()) });
+                    scene.textures.push(Texture { image: images.len(), ..Texture::default() });
+                    images.push(image_path);
+                    images.len() - 1
+                }
+            };
+            *slot = Some(TextureRef { texture, ..TextureRef::default() });
+        }
+        scene.materials.push(material);
+    }
+    // One primitive per material, in order of first use.
+    let mut groups: Vec<(u32, Vec<[u32; 3]>)> = Vec::new();
+    for (t, &m) in parsed.triangle_material.iter().enumerate() {
+        let group = match groups.iter().position(|(g, _)| *g == m) {
+            Some(g) => g,
+            None => {
+                groups.push((m, Vec::new()));
+                groups.len() - 1
+            }
+        };
+        groups[group].1.extend_from_slice(&parsed.corners[3 * t..3 * t + 3]);
+    }
+    let compact = groups.len() > 1;
+    let colors = std::mem::take(&mut parsed.colors);
+    let mut primitives = Vec::new();
+    for (material, corners) in groups {
+        let (mesh, sources) = build_group(&mut parsed, &corners, compact, &mut report).map_err(err)?;
+        let (mesh, _) = crate::validated(path, mesh, LoadReport::default())?;
+        let mut primitive = Primitive::new(mesh);
+        primitive.material = (material != NONE).then_some(material as usize);
+        if !colors.is_empty() {
+            let rgb: Vec<Vec3> = sources.iter().map(|&v| colors[v as usize]).collect();
+            if rgb.iter().any(|c| c.is_nan()) {
+                report.ignore("OBJ v: vertex colours (some `v` lines have none, so all were dropped)");
+            } else {
+                primitive.colors = Some(rgb.into_iter().map(|c| c.extend(1.0)).collect());
+            }
+        }
+        primitives.push(primitive);
+    }
+    if primitives.is_empty() {
+        return Err(err("the mesh has no triangles".into()));
+    }
+    let name = path.file_stem().map_or("mesh".into(), |s| s.to_string_lossy().into_owned());
+    let materials = std::mem::take(&mut scene.materials);
+    let single = Scene::single_mesh(&name, primitives, materials);
+    scene.scenes = single.scenes;
+    scene.default_scene = single.default_scene;
+    scene.nodes = single.nodes;
+    scene.meshes = single.meshes;
+    scene.materials = single.materials;
+    for line in report.ignored {
+        scene.report_dropped(line);
+    }
+    Ok(scene)
 }
 
 #[cfg(test)]

@@ -1,7 +1,11 @@
 //! PLY reading, ASCII and binary of either byte order: the `vertex` element's x, y, z, optional
 //! nx, ny, nz, texture coordinates (s/t, u/v, texture_u/texture_v or texture_s/texture_t, flipped to
 //! glTF's top-left origin), optional tx, ty, tz, tw tangents (as lodbake writes them), and the `face`
-//! element's `vertex_indices` (or `vertex_index`) lists of any integer type, polygons triangulated.
+//! element's `vertex_indices` (or `vertex_index`) lists of any integer type, polygons triangulated,
+//! or a `tristrips` element's strips (-1 restarts a strip; stitching triangles with a repeated vertex
+//! are not triangles and are left out), as range scans such as igea.ply store them. Vertex colours
+//! (`red`, `green`, `blue`, optional `alpha`, or `diffuse_red`...) are read by [`load_scene`] as
+//! COLOR_0: integers divided by their type's maximum (255 for uchar), floats as they are.
 //!
 //! One reader serves the three encodings through [`Values`]; every element count of the header is
 //! checked against the bytes that follow before anything is allocated from it, so a header that lies
@@ -12,6 +16,7 @@ use crate::triangulate::push_fan;
 use crate::{FileError, LoadLimits, LoadReport, read_input};
 use glam::{Vec2, Vec3, Vec4};
 use lodbake_mesh::Mesh;
+use lodbake_scene::{Primitive, Scene};
 use std::path::Path;
 
 pub(crate) fn load(path: &Path, limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
@@ -21,8 +26,40 @@ pub(crate) fn load(path: &Path, limits: &LoadLimits) -> Result<(Mesh, LoadReport
     crate::validated(path, mesh, report)
 }
 
-/// Reads the mesh in the bytes of a PLY file (`path` names it in errors), not yet validated.
+/// Reads the mesh in the bytes of a PLY file (`path` names it in errors), not yet validated. Vertex
+/// colours have no place in a [`Mesh`]: they are reported as ignored.
 pub(crate) fn parse(path: &Path, bytes: &[u8], limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
+    let (mesh, colors, mut report) = parse_parts(path, bytes, limits)?;
+    if colors.is_some() {
+        report.ignore("PLY vertex colours (COLOR_0: read by load_scene)");
+    }
+    Ok((mesh, report))
+}
+
+/// The PLY file at `path` as a scene: one node, one mesh, one primitive with the vertex colours.
+pub(crate) fn load_scene(path: &Path, limits: &LoadLimits) -> Result<Scene, FileError> {
+    let bytes = read_input(path)?;
+    parse_scene(path, &bytes, limits)
+}
+
+/// [`load_scene`] of a file's bytes. What the mesh reader reports as ignored is in `dropped`.
+pub(crate) fn parse_scene(path: &Path, bytes: &[u8], limits: &LoadLimits) -> Result<Scene, FileError> {
+    let (mesh, colors, report) = parse_parts(path, bytes, limits)?;
+    let (mesh, report) = crate::validated(path, mesh, report)?;
+    let name = path.file_stem().map_or("mesh".into(), |s| s.to_string_lossy().into_owned());
+    let mut scene = Scene::single_mesh(&name, vec![Primitive { colors, ..Primitive::new(mesh) }], Vec::new());
+    for line in report.ignored {
+        scene.report_dropped(line);
+    }
+    Ok(scene)
+}
+
+/// The mesh and vertex colours (linear RGBA) of a PLY file, not yet validated.
+fn parse_parts(
+    path: &Path,
+    bytes: &[u8],
+    limits: &LoadLimits,
+) -> Result<(Mesh, Option<Vec<Vec4>>, LoadReport), FileError> {
     let header = ply_header::parse(bytes).map_err(|e| FileError::new(path, e))?;
     let body = &bytes[header.body_offset..];
     let format = match header.encoding {
@@ -40,8 +77,8 @@ pub(crate) fn parse(path: &Path, bytes: &[u8], limits: &LoadLimits) -> Result<(M
             &mut report,
         ),
     };
-    let mesh = result.map_err(|e| FileError::new(path, e))?;
-    Ok((mesh, report))
+    let (mesh, colors) = result.map_err(|e| FileError::new(path, e))?;
+    Ok((mesh, colors, report))
 }
 
 /// A stream of property values, whatever the encoding.
@@ -132,6 +169,8 @@ enum Slot {
     Normal(usize),
     Uv(usize),
     Tangent(usize),
+    /// Red, green, blue, alpha.
+    Color(usize),
     Ignored,
 }
 
@@ -139,7 +178,7 @@ const UV_NAMES: [[&str; 2]; 4] =
     [["s", "t"], ["u", "v"], ["texture_u", "texture_v"], ["texture_s", "texture_t"]];
 
 /// The slot of every property of the vertex element; attributes with a missing component are ignored.
-fn vertex_slots(element: &Element, report: &mut LoadReport) -> Result<(Vec<Slot>, [bool; 3]), String> {
+fn vertex_slots(element: &Element, report: &mut LoadReport) -> Result<(Vec<Slot>, [bool; 4]), String> {
     let mut slots = vec![Slot::Ignored; element.properties.len()];
     let mut assign = |names: &[&str], slot: fn(usize) -> Slot| -> bool {
         let found: Vec<Option<usize>> = names.iter().map(|n| element.property(n)).collect();
@@ -157,12 +196,15 @@ fn vertex_slots(element: &Element, report: &mut LoadReport) -> Result<(Vec<Slot>
     let normals = assign(&["nx", "ny", "nz"], Slot::Normal);
     let uvs = UV_NAMES.iter().any(|names| assign(names, Slot::Uv));
     let tangents = assign(&["tx", "ty", "tz", "tw"], Slot::Tangent);
+    let colors = [["red", "green", "blue", "alpha"], ["diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha"]]
+        .iter()
+        .any(|names| assign(names, Slot::Color) || assign(&names[..3], Slot::Color));
     for (property, slot) in element.properties.iter().zip(&slots) {
         if *slot == Slot::Ignored {
             report.ignore(format!("PLY vertex property {}", property.name));
         }
     }
-    Ok((slots, [normals, uvs, tangents]))
+    Ok((slots, [normals, uvs, tangents, colors]))
 }
 
 /// Checks a header count against the bytes left, before anything is allocated from it.
@@ -185,17 +227,22 @@ fn read_body(
     mut values: impl Values,
     limits: &LoadLimits,
     report: &mut LoadReport,
-) -> Result<Mesh, String> {
+) -> Result<(Mesh, Option<Vec<Vec4>>), String> {
     let vertex_element = elements.iter().find(|e| e.name == "vertex").ok_or("no vertex element")?;
-    let face_element =
-        elements.iter().find(|e| e.name == "face").ok_or("no face element (a point cloud?)")?;
-    // Every face is at least one triangle.
-    limits.check_triangles(face_element.count as u64, "the face element declares at least")?;
+    let face_element = elements
+        .iter()
+        .find(|e| e.name == "face" || e.name == "tristrips")
+        .ok_or("no face or tristrips element (a point cloud?)")?;
+    // Every face is at least one triangle (a strip may be none).
+    if face_element.name == "face" {
+        limits.check_triangles(face_element.count as u64, "the face element declares at least")?;
+    }
     let vertex_count = vertex_element.count;
     if vertex_count > u32::MAX as usize {
         return Err(format!("{vertex_count} vertices do not fit 32-bit indices"));
     }
     let mut mesh = Mesh::default();
+    let mut colors: Option<Vec<Vec4>> = None;
     let (mut read_vertices, mut read_faces) = (false, false);
     for element in elements {
         if read_vertices && read_faces {
@@ -206,13 +253,15 @@ fn read_body(
         let context = |i: usize, e: String| format!("{} {i} of {}: {e}", element.name, element.count);
         if element.name == "vertex" && !read_vertices {
             read_vertices = true;
-            let (slots, [normals, uvs, tangents]) = vertex_slots(element, report)?;
+            let (slots, [normals, uvs, tangents, has_colors]) = vertex_slots(element, report)?;
+            colors = has_colors.then(|| Vec::with_capacity(element.count));
             mesh.positions.reserve_exact(element.count);
             mesh.normals = normals.then(|| Vec::with_capacity(element.count));
             mesh.uvs = uvs.then(|| Vec::with_capacity(element.count));
             mesh.tangents = tangents.then(|| Vec::with_capacity(element.count));
             for i in 0..element.count {
                 let (mut p, mut n, mut uv, mut t) = ([0f64; 3], [0f64; 3], [0f64; 2], [0f64; 4]);
+                let mut c = [0f64, 0.0, 0.0, 1.0];
                 for (property, &slot) in element.properties.iter().zip(&slots) {
                     let PropertyType::Scalar(ty) = property.ty else {
                         skip_list(&property.ty, &mut values).map_err(|e| context(i, e))?;
@@ -224,6 +273,7 @@ fn read_body(
                         Slot::Normal(k) => n[k] = value,
                         Slot::Uv(k) => uv[k] = value,
                         Slot::Tangent(k) => t[k] = value,
+                        Slot::Color(k) => c[k] = value / color_scale(ty),
                         Slot::Ignored => {}
                     }
                 }
@@ -238,10 +288,14 @@ fn read_body(
                 if let Some(tangents) = &mut mesh.tangents {
                     tangents.push(Vec4::from_array(t.map(|x| x as f32)));
                 }
+                if let Some(colors) = &mut colors {
+                    colors.push(Vec4::from_array(c.map(|x| x as f32)));
+                }
             }
-        } else if element.name == "face" && !read_faces {
+        } else if element.name == face_element.name && !read_faces {
             read_faces = true;
-            mesh.indices = read_faces_of(element, vertex_count, &mut values, report)?;
+            let strips = element.name == "tristrips";
+            mesh.indices = read_faces_of(element, vertex_count, strips, &mut values, report)?;
             limits.check_triangles(mesh.indices.len() as u64 / 3, "the faces triangulate to")?;
         } else {
             report.ignore(format!("PLY element {} ({} items)", element.name, element.count));
@@ -252,12 +306,24 @@ fn read_body(
             }
         }
     }
-    Ok(mesh)
+    Ok((mesh, colors))
 }
 
+/// What a colour component of type `ty` is divided by to give [0, 1]: the integer type's maximum.
+fn color_scale(ty: Scalar) -> f64 {
+    match ty {
+        Scalar::U8 | Scalar::I8 => 255.0,
+        Scalar::U16 | Scalar::I16 => 65535.0,
+        Scalar::U32 | Scalar::I32 => u32::MAX as f64,
+        Scalar::F32 | Scalar::F64 => 1.0,
+    }
+}
+
+/// The triangles of a `face` element's polygons or, with `strips`, of a `tristrips` element's strips.
 fn read_faces_of(
     element: &Element,
     vertex_count: usize,
+    strips: bool,
     values: &mut impl Values,
     report: &mut LoadReport,
 ) -> Result<Vec<u32>, String> {
@@ -265,7 +331,7 @@ fn read_faces_of(
         .iter()
         .find_map(|n| element.property(n))
         .filter(|&k| matches!(element.properties[k].ty, PropertyType::List { .. }))
-        .ok_or("the face element has no vertex_indices list")?;
+        .ok_or(format!("the {} element has no vertex_indices list", element.name))?;
     for (k, property) in element.properties.iter().enumerate() {
         if k != list {
             report.ignore(format!("PLY face property {}", property.name));
@@ -291,6 +357,10 @@ fn read_faces_of(
                     polygon.clear();
                     for _ in 0..n as usize {
                         let index = values.next(*item).map_err(context)?;
+                        if strips && index == -1.0 {
+                            polygon.push(STRIP_RESTART);
+                            continue;
+                        }
                         if index < 0.0 || index >= vertex_count as f64 {
                             return Err(context(format!(
                                 "vertex index {index} is out of range ({vertex_count} vertices)"
@@ -302,6 +372,12 @@ fn read_faces_of(
                 (ty, _) => skip_value(ty, values).map_err(context)?,
             }
         }
+        if strips {
+            for strip in polygon.split(|&i| i == STRIP_RESTART) {
+                push_strip(strip, &mut indices);
+            }
+            continue;
+        }
         match polygon.len() {
             0..3 => report.degenerate_faces_dropped += 1,
             3 => indices.extend_from_slice(&polygon),
@@ -312,6 +388,21 @@ fn read_faces_of(
         }
     }
     Ok(indices)
+}
+
+/// The -1 of a `tristrips` list, which ends a strip and starts the next.
+const STRIP_RESTART: u32 = u32::MAX;
+
+/// Appends the triangles of one strip, every other one with two corners swapped so that all keep the
+/// first one's winding (glTF 2.0's TRIANGLE_STRIP order); those with a repeated vertex, which strip
+/// writers use to stitch strips together, have no area and are left out.
+fn push_strip(strip: &[u32], indices: &mut Vec<u32>) {
+    for i in 0..strip.len().saturating_sub(2) {
+        let t = [strip[i], strip[i + 1 + i % 2], strip[i + 2 - i % 2]];
+        if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+            indices.extend_from_slice(&t);
+        }
+    }
 }
 
 fn skip_value(ty: &PropertyType, values: &mut impl Values) -> Result<(), String> {

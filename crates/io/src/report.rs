@@ -46,6 +46,9 @@ pub struct SaveReport {
     pub dropped_attributes: Vec<String>,
     /// Values changed to what the format requires, e.g. non-unit normals normalized for glTF.
     pub adjusted: Vec<String>,
+    /// What else the format could not hold, one line each (materials of a scene flattened into an
+    /// OBJ, COLOR_0, skins, ...).
+    pub dropped: Vec<String>,
 }
 
 impl SaveReport {
@@ -55,7 +58,7 @@ impl SaveReport {
         dropped_attributes: Vec<String>,
     ) -> Result<SaveReport, crate::FileError> {
         let bytes_written = std::fs::metadata(path).map_err(|e| crate::FileError::new(path, e))?.len();
-        Ok(SaveReport { bytes_written, dropped_attributes, adjusted: Vec::new() })
+        Ok(SaveReport { bytes_written, dropped_attributes, ..SaveReport::default() })
     }
 }
 
