@@ -327,7 +327,10 @@ pub(crate) fn decode_image(bytes: &[u8], mime: &str, limits: &LoadLimits) -> Res
         "image/png" | "image/jpeg" => return Err(format!("the bytes are not the {mime} they are declared as")),
         other => return Err(format!("{other} images cannot be decoded (lodbake reads PNG and JPEG)")),
     };
-    let invalid = |e: image::ImageError| format!("invalid {name}: {e}");
+    // Decoder messages may end with or hold line breaks: errors are one line.
+    let invalid = |e: image::ImageError| {
+        format!("invalid {name}: {}", e.to_string().split_whitespace().collect::<Vec<_>>().join(" "))
+    };
     let reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
     let (width, height) = reader.into_dimensions().map_err(invalid)?;
     limits.check_texture(width, height)?;

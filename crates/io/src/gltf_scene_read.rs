@@ -385,17 +385,19 @@ impl Reader<'_> {
         }
 
         let mut targets = Vec::new();
-        for target in primitive.morph_targets() {
-            let check = |a: Option<gltf::Accessor<'_>>, what: &str| -> Result<Option<gltf::Accessor<'_>>, String> {
-                match a {
-                    Some(a) if a.count() != count => Err(format!("morph target {what} has {} values for {count} positions", a.count())),
-                    a => Ok(a),
+        fn same_count<'d>(a: Option<gltf::Accessor<'d>>, count: usize, what: &str) -> Result<Option<gltf::Accessor<'d>>, String> {
+            match a {
+                Some(a) if a.count() != count => {
+                    Err(format!("morph target {what} has {} values for {count} positions", a.count()))
                 }
-            };
+                a => Ok(a),
+            }
+        }
+        for target in primitive.morph_targets() {
             targets.push(MorphTarget {
-                positions: read::<3, _>(check(target.positions(), "POSITION")?, buffers, Vec3::from)?,
-                normals: read::<3, _>(check(target.normals(), "NORMAL")?, buffers, Vec3::from)?,
-                tangents: read::<3, _>(check(target.tangents(), "TANGENT")?, buffers, Vec3::from)?,
+                positions: read::<3, _>(same_count(target.positions(), count, "POSITION")?, buffers, Vec3::from)?,
+                normals: read::<3, _>(same_count(target.normals(), count, "NORMAL")?, buffers, Vec3::from)?,
+                tangents: read::<3, _>(same_count(target.tangents(), count, "TANGENT")?, buffers, Vec3::from)?,
             });
         }
         let raw = &self.raw["meshes"][m]["primitives"][primitive.index()];

@@ -188,7 +188,7 @@ fn bounds<const N: usize>(values: impl Iterator<Item = [f32; N]>) -> (Value, Val
             max[c] = max[c].max(v[c]);
         }
     }
-    (json!(min), json!(max))
+    (json!(min.as_slice()), json!(max.as_slice()))
 }
 
 /// `value` unless it is `Null`.

@@ -491,6 +491,6 @@ mod tests {
         let e = load_bytes("ply-cut", &ASCII_QUAD.as_bytes()[..ASCII_QUAD.len() - 4]).unwrap_err();
         assert!(e.to_string().ends_with("face 0 of 1: the data ends early (truncated file)"), "{e}");
         let e = load_bytes("ply-points", ASCII_QUAD.replace("face", "point").as_bytes()).unwrap_err();
-        assert!(e.to_string().ends_with("no face element (a point cloud?)"), "{e}");
+        assert!(e.to_string().ends_with("no face or tristrips element (a point cloud?)"), "{e}");
     }
 }

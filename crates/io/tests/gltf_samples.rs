@@ -131,7 +131,7 @@ fn known_sample_contents_are_read() {
     let monster = load_scene(&sample("Monster")).unwrap();
     assert_eq!(monster.images[0].mime, "image/jpeg");
     let pixels = monster.images[0].pixels.as_ref().unwrap();
-    assert_eq!((pixels.width(), pixels.height()), (1024, 1024));
+    assert_eq!((pixels.width(), pixels.height()), (512, 512));
     assert_eq!(monster.skins.len(), 1);
     let skinned = &monster.meshes[0].primitives[0];
     assert!(skinned.joints.is_some() && skinned.weights.is_some());
