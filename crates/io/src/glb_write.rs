@@ -97,8 +97,9 @@ impl<'a> Layout<'a> {
         target: Option<u32>,
     ) -> usize {
         let view = self.view(bytes, target);
-        self.accessors
-            .push(json!({ "bufferView": view, "componentType": component_type, "count": count, "type": kind }));
+        self.accessors.push(
+            json!({ "bufferView": view, "componentType": component_type, "count": count, "type": kind }),
+        );
         self.accessors.len() - 1
     }
 
@@ -196,7 +197,9 @@ pub fn save_glb_scene<'a>(
                 if let Some(&(_, index)) = stored_pngs.iter().find(|(p, _)| std::ptr::eq(*p, png)) {
                     return index;
                 }
-                images.push(json!({ "bufferView": bin.view(Cow::Borrowed(png), None), "mimeType": "image/png" }));
+                images.push(
+                    json!({ "bufferView": bin.view(Cow::Borrowed(png), None), "mimeType": "image/png" }),
+                );
                 textures.push(json!({ "sampler": 0, "source": images.len() - 1 }));
                 stored_pngs.push((png, textures.len() - 1));
                 textures.len() - 1

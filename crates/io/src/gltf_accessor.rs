@@ -120,18 +120,18 @@ pub(crate) fn accessor_bytes<'b>(
 }
 
 /// The bytes of a buffer view, checked against its buffer.
-pub(crate) fn view_bytes<'b>(view: &gltf::buffer::View, buffers: &'b [Cow<[u8]>]) -> Result<&'b [u8], String> {
+pub(crate) fn view_bytes<'b>(
+    view: &gltf::buffer::View,
+    buffers: &'b [Cow<[u8]>],
+) -> Result<&'b [u8], String> {
     let buffer = &buffers[view.buffer().index()];
-    view.offset()
-        .checked_add(view.length())
-        .and_then(|end| buffer.get(view.offset()..end))
-        .ok_or(format!(
-            "buffer view {} ({} bytes at {}) runs past its buffer ({} bytes)",
-            view.index(),
-            view.length(),
-            view.offset(),
-            buffer.len()
-        ))
+    view.offset().checked_add(view.length()).and_then(|end| buffer.get(view.offset()..end)).ok_or(format!(
+        "buffer view {} ({} bytes at {}) runs past its buffer ({} bytes)",
+        view.index(),
+        view.length(),
+        view.offset(),
+        buffer.len()
+    ))
 }
 
 /// The most elements of a sparse accessor without a buffer view (all zeros but the substitutions):
@@ -178,10 +178,8 @@ pub(crate) fn read_floats_into<const N: usize, T>(
             accessor.dimensions()
         ));
     }
-    let component = component_reader(accessor.data_type(), accessor.normalized()).ok_or(format!(
-        "accessor {}: UNSIGNED_INT is not a vertex attribute type",
-        accessor.index()
-    ))?;
+    let component = component_reader(accessor.data_type(), accessor.normalized())
+        .ok_or(format!("accessor {}: UNSIGNED_INT is not a vertex attribute type", accessor.index()))?;
     let Some(sparse) = accessor.sparse() else {
         return read_dense_into(accessor, buffers, component, out, map);
     };
@@ -246,7 +244,9 @@ fn read_dense_into<const N: usize, T>(
         // The common case, monomorphised rather than through the component reader.
         out.extend((0..count).map(|i| {
             let element = &bytes[i * stride..i * stride + 4 * N];
-            map(std::array::from_fn(|c| f32::from_le_bytes(element[4 * c..4 * c + 4].try_into().expect("4 bytes"))))
+            map(std::array::from_fn(|c| {
+                f32::from_le_bytes(element[4 * c..4 * c + 4].try_into().expect("4 bytes"))
+            }))
         }));
     } else {
         let cs = accessor.data_type().size();
@@ -302,7 +302,9 @@ pub(crate) fn image_bytes<'b>(
     buffers: &'b [Cow<[u8]>],
 ) -> Result<(Cow<'b, [u8]>, String), String> {
     let (bytes, declared): (Cow<[u8]>, Option<&str>) = match image.source() {
-        gltf::image::Source::View { view, mime_type } => (Cow::Borrowed(view_bytes(&view, buffers)?), Some(mime_type)),
+        gltf::image::Source::View { view, mime_type } => {
+            (Cow::Borrowed(view_bytes(&view, buffers)?), Some(mime_type))
+        }
         gltf::image::Source::Uri { uri, mime_type } => {
             (Cow::Owned(read_uri(path, uri).map_err(|e| format!("image {}: {e}", image.index()))?), mime_type)
         }
@@ -320,11 +322,17 @@ pub(crate) fn image_bytes<'b>(
 /// Decodes a PNG or JPEG image, its size checked against `limits` from the header before decoding
 /// allocates for it. A JPEG without its end-of-image marker is refused: the decoder would otherwise
 /// fill the missing rows with grey, and a truncated download would pass unnoticed.
-pub(crate) fn decode_image(bytes: &[u8], mime: &str, limits: &LoadLimits) -> Result<image::DynamicImage, String> {
+pub(crate) fn decode_image(
+    bytes: &[u8],
+    mime: &str,
+    limits: &LoadLimits,
+) -> Result<image::DynamicImage, String> {
     let (format, name) = match mime {
         "image/png" if bytes.starts_with(b"\x89PNG") => (image::ImageFormat::Png, "PNG"),
         "image/jpeg" if bytes.starts_with(&[0xFF, 0xD8]) => (image::ImageFormat::Jpeg, "JPEG"),
-        "image/png" | "image/jpeg" => return Err(format!("the bytes are not the {mime} they are declared as")),
+        "image/png" | "image/jpeg" => {
+            return Err(format!("the bytes are not the {mime} they are declared as"));
+        }
         other => return Err(format!("{other} images cannot be decoded (lodbake reads PNG and JPEG)")),
     };
     // Decoder messages may end with or hold line breaks: errors are one line.

@@ -80,7 +80,6 @@ pub(crate) fn parse(
     Ok(asset)
 }
 
-
 /// A mesh placed in the scene by a node, with the node's world transform.
 struct Instance<'a> {
     mesh: gltf::Mesh<'a>,
@@ -332,7 +331,6 @@ fn append_triangles(
     }
     Ok(())
 }
-
 
 /// The material of the first triangle primitive, the one [`merge_primitives`] reports as kept.
 fn first_material<'a>(instances: &[Instance<'a>]) -> Option<gltf::Material<'a>> {

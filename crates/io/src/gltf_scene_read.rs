@@ -61,13 +61,15 @@ pub(crate) fn parse(path: &Path, bytes: &[u8], options: &SceneOptions) -> Result
     let mut root = gltf::json::Root::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
     check_position_accessors(&root).map_err(err)?;
     // gltf-json refuses every required extension it was not built with; the ones read here are allowed.
-    if let Some(unknown) = root.extensions_required.iter().find(|e| !CARRIED_EXTENSIONS.contains(&e.as_str())) {
+    if let Some(unknown) = root.extensions_required.iter().find(|e| !CARRIED_EXTENSIONS.contains(&e.as_str()))
+    {
         return Err(err(format!("the file requires extension {unknown}, which lodbake cannot read")));
     }
     root.extensions_required.clear();
     let document = gltf::Document::from_json(root).map_err(|e| err(validation_line(e)))?;
     let buffers = resolve_buffers(path, &document, bin).map_err(err)?;
-    let mut reader = Reader { path, document: &document, raw: &raw, buffers: &buffers, options, scene: Scene::default() };
+    let mut reader =
+        Reader { path, document: &document, raw: &raw, buffers: &buffers, options, scene: Scene::default() };
     reader.read().map_err(err)?;
     let scene = reader.scene;
     scene.validate().map_err(|e| err(e.to_string()))?;
@@ -116,7 +118,9 @@ impl Reader<'_> {
         }
         self.scene.textures = document.textures().map(|t| self.texture(&t)).collect();
         for material in document.materials() {
-            let m = self.material(&material).map_err(|e| format!("materials[{}]: {e}", material.index().unwrap_or(0)))?;
+            let m = self
+                .material(&material)
+                .map_err(|e| format!("materials[{}]: {e}", material.index().unwrap_or(0)))?;
             self.scene.materials.push(m);
         }
         for mesh in document.meshes() {
@@ -132,7 +136,8 @@ impl Reader<'_> {
             self.scene.skins.push(s);
         }
         for animation in document.animations() {
-            let a = self.animation(&animation).map_err(|e| format!("animations[{}]: {e}", animation.index()))?;
+            let a =
+                self.animation(&animation).map_err(|e| format!("animations[{}]: {e}", animation.index()))?;
             self.scene.animations.push(a);
         }
         self.scene.cameras = document.cameras().map(|c| self.camera(&c)).collect();
@@ -156,10 +161,16 @@ impl Reader<'_> {
                     if key == "extensions" {
                         for name in child.as_object().into_iter().flat_map(|o| o.keys()) {
                             let known = CARRIED_EXTENSIONS.contains(&name.as_str());
-                            let seen = self.scene.dropped.iter().any(|d| d.starts_with(&format!("extension {name} ")));
+                            let seen = self
+                                .scene
+                                .dropped
+                                .iter()
+                                .any(|d| d.starts_with(&format!("extension {name} ")));
                             if !known && !seen {
                                 let place = if at.is_empty() { "the asset".to_string() } else { at.clone() };
-                                self.scene.report_dropped(format!("extension {name} (first on {place}) is not carried"));
+                                self.scene.report_dropped(format!(
+                                    "extension {name} (first on {place}) is not carried"
+                                ));
                             }
                         }
                     }
@@ -254,7 +265,10 @@ impl Reader<'_> {
             base_color_texture: info(pbr.base_color_texture(), &raw_pbr["baseColorTexture"])?,
             metallic_factor: pbr.metallic_factor(),
             roughness_factor: pbr.roughness_factor(),
-            metallic_roughness_texture: info(pbr.metallic_roughness_texture(), &raw_pbr["metallicRoughnessTexture"])?,
+            metallic_roughness_texture: info(
+                pbr.metallic_roughness_texture(),
+                &raw_pbr["metallicRoughnessTexture"],
+            )?,
             normal_texture: material
                 .normal_texture()
                 .map(|t| texture_ref(t.texture().index(), t.tex_coord(), &raw["normalTexture"]))
@@ -285,7 +299,10 @@ impl Reader<'_> {
             let p = primitive.index();
             let at = format!("meshes[{m}].primitives[{p}]");
             if !matches!(primitive.mode(), Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
-                self.scene.report_dropped(format!("{at}: mode {:?} is not triangles (primitive left out)", primitive.mode()));
+                self.scene.report_dropped(format!(
+                    "{at}: mode {:?} is not triangles (primitive left out)",
+                    primitive.mode()
+                ));
                 continue;
             }
             let read = self.primitive(&primitive, m, &at).map_err(|e| format!("{at}: {e}"))?;
@@ -364,7 +381,9 @@ impl Reader<'_> {
         }
 
         match (primitive.indices(), primitive.mode()) {
-            (Some(indices), Mode::Triangles) => read_indices_into(&indices, buffers, count, 0, &mut mesh.indices)?,
+            (Some(indices), Mode::Triangles) => {
+                read_indices_into(&indices, buffers, count, 0, &mut mesh.indices)?
+            }
             (None, Mode::Triangles) => mesh.indices.extend(0..count as u32),
             (indices, mode) => {
                 let mut local = Vec::new();
@@ -377,7 +396,9 @@ impl Reader<'_> {
             }
         }
         if !mesh.indices.len().is_multiple_of(3) {
-            self.scene.report_dropped(format!("{at}: trailing indices of a triangle list that is not a multiple of 3"));
+            self.scene.report_dropped(format!(
+                "{at}: trailing indices of a triangle list that is not a multiple of 3"
+            ));
             mesh.indices.truncate(mesh.indices.len() / 3 * 3);
         }
         if !mesh.indices.is_empty() {
@@ -385,7 +406,11 @@ impl Reader<'_> {
         }
 
         let mut targets = Vec::new();
-        fn same_count<'d>(a: Option<gltf::Accessor<'d>>, count: usize, what: &str) -> Result<Option<gltf::Accessor<'d>>, String> {
+        fn same_count<'d>(
+            a: Option<gltf::Accessor<'d>>,
+            count: usize,
+            what: &str,
+        ) -> Result<Option<gltf::Accessor<'d>>, String> {
             match a {
                 Some(a) if a.count() != count => {
                     Err(format!("morph target {what} has {} values for {count} positions", a.count()))
@@ -395,9 +420,17 @@ impl Reader<'_> {
         }
         for target in primitive.morph_targets() {
             targets.push(MorphTarget {
-                positions: read::<3, _>(same_count(target.positions(), count, "POSITION")?, buffers, Vec3::from)?,
+                positions: read::<3, _>(
+                    same_count(target.positions(), count, "POSITION")?,
+                    buffers,
+                    Vec3::from,
+                )?,
                 normals: read::<3, _>(same_count(target.normals(), count, "NORMAL")?, buffers, Vec3::from)?,
-                tangents: read::<3, _>(same_count(target.tangents(), count, "TANGENT")?, buffers, Vec3::from)?,
+                tangents: read::<3, _>(
+                    same_count(target.tangents(), count, "TANGENT")?,
+                    buffers,
+                    Vec3::from,
+                )?,
             });
         }
         let raw = &self.raw["meshes"][m]["primitives"][primitive.index()];
@@ -434,13 +467,19 @@ impl Reader<'_> {
                     .as_array()
                     .ok_or(format!("nodes[{n}].extensions.MSFT_lod has no ids array"))?
                     .iter()
-                    .map(|id| id.as_u64().map(|i| i as usize).ok_or(format!("nodes[{n}].extensions.MSFT_lod.ids: {id} is not a node index")))
+                    .map(|id| {
+                        id.as_u64()
+                            .map(|i| i as usize)
+                            .ok_or(format!("nodes[{n}].extensions.MSFT_lod.ids: {id} is not a node index"))
+                    })
                     .collect::<Result<Vec<_>, _>>()?;
                 // The coverage lives in the node's extras by the extension's definition: moved into the
                 // chain so that a writer puts it back in one place.
                 let coverage = extras.as_object_mut().and_then(|o| o.remove("MSFT_screencoverage"));
                 let screen_coverage = coverage
-                    .and_then(|c| c.as_array().map(|a| a.iter().filter_map(Value::as_f64).map(|c| c as f32).collect()))
+                    .and_then(|c| {
+                        c.as_array().map(|a| a.iter().filter_map(Value::as_f64).map(|c| c as f32).collect())
+                    })
                     .unwrap_or_default();
                 if extras.as_object().is_some_and(|o| o.is_empty()) {
                     extras = Value::Null;
@@ -490,7 +529,9 @@ impl Reader<'_> {
             let buffers = self.buffers;
             let flat = |out: &mut Vec<f32>, v: &[f32]| out.extend_from_slice(v);
             match output_accessor.dimensions() {
-                gltf::accessor::Dimensions::Scalar => read_floats_into::<1, _>(&output_accessor, buffers, &mut output, |v| v[0])?,
+                gltf::accessor::Dimensions::Scalar => {
+                    read_floats_into::<1, _>(&output_accessor, buffers, &mut output, |v| v[0])?
+                }
                 gltf::accessor::Dimensions::Vec3 => {
                     let mut v3: Vec<[f32; 3]> = Vec::new();
                     read_floats_into::<3, _>(&output_accessor, buffers, &mut v3, |v| v)?;
@@ -526,7 +567,9 @@ impl Reader<'_> {
                     gltf::json::validation::Checked::Valid(gltf::json::animation::Property::Rotation) => {
                         AnimationPath::Rotation
                     }
-                    gltf::json::validation::Checked::Valid(gltf::json::animation::Property::Scale) => AnimationPath::Scale,
+                    gltf::json::validation::Checked::Valid(gltf::json::animation::Property::Scale) => {
+                        AnimationPath::Scale
+                    }
                     _ => AnimationPath::Weights,
                 },
             })

@@ -9,7 +9,9 @@
 //! a primitive without NORMAL (reported), KHR_texture_transform and MSFT_lod are declared in
 //! `extensionsUsed` when used.
 
-use crate::glb_write::{ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, FLOAT, Layout, pod_bytes, unit_normals, unit_tangents};
+use crate::glb_write::{
+    ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, FLOAT, Layout, pod_bytes, unit_normals, unit_tangents,
+};
 use crate::{FileError, SaveReport, glb_container, write_atomically, write_file_atomically};
 use glam::{Quat, Vec3, Vec4};
 use lodbake_scene::*;
@@ -221,7 +223,13 @@ impl<'a> Writer<'a> {
         if !scene.extras.is_null() {
             root["extras"] = scene.extras.clone();
         }
-        let meshes: Vec<Value> = scene.meshes.iter().zip(prepared).enumerate().map(|(m, (mesh, prep))| self.mesh(m, mesh, prep)).collect();
+        let meshes: Vec<Value> = scene
+            .meshes
+            .iter()
+            .zip(prepared)
+            .enumerate()
+            .map(|(m, (mesh, prep))| self.mesh(m, mesh, prep))
+            .collect();
         let nodes: Vec<Value> = scene.nodes.iter().map(|n| self.node(n)).collect();
         let skins: Vec<Value> = scene.skins.iter().map(|s| self.skin(s)).collect();
         let animations: Vec<Value> = scene.animations.iter().map(|a| self.animation(a)).collect();
@@ -271,7 +279,9 @@ impl<'a> Writer<'a> {
             .iter()
             .zip(prepared)
             .enumerate()
-            .map(|(p, (primitive, prep))| self.primitive(&format!("meshes[{m}].primitives[{p}]"), primitive, prep))
+            .map(|(p, (primitive, prep))| {
+                self.primitive(&format!("meshes[{m}].primitives[{p}]"), primitive, prep)
+            })
             .collect();
         let mut json = with_extras(named(json!({ "primitives": primitives }), &mesh.name), &mesh.extras);
         if !mesh.weights.is_empty() {
@@ -300,16 +310,24 @@ impl<'a> Writer<'a> {
             (Some(tangents), Some(_)) => {
                 attributes["TANGENT"] = json!(bin.float_accessor(pod_bytes(tangents), n, "VEC4"));
             }
-            (Some(_), None) => self.report.dropped_attributes.push(format!("TANGENT of {at} (it has no NORMAL)")),
+            (Some(_), None) => {
+                self.report.dropped_attributes.push(format!("TANGENT of {at} (it has no NORMAL)"))
+            }
             _ => {}
         }
-        for (what, count) in [("NORMAL", prep.normals.as_ref().map(|n| n.1)), ("TANGENT", prep.tangents.as_ref().map(|t| t.1))] {
+        for (what, count) in
+            [("NORMAL", prep.normals.as_ref().map(|n| n.1)), ("TANGENT", prep.tangents.as_ref().map(|t| t.1))]
+        {
             if let Some(count) = count {
-                self.report.adjusted.push(format!("{count} {what} values of {at} made unit length (glTF requires it)"));
+                self.report
+                    .adjusted
+                    .push(format!("{count} {what} values of {at} made unit length (glTF requires it)"));
             }
         }
         if let Some((_, count)) = &prep.weights {
-            self.report.adjusted.push(format!("{count} WEIGHTS_0 values of {at} rescaled to sum to 1 (glTF requires it)"));
+            self.report
+                .adjusted
+                .push(format!("{count} WEIGHTS_0 values of {at} rescaled to sum to 1 (glTF requires it)"));
         }
         let bin = &mut self.bin;
         if let Some(uvs1) = &primitive.uvs1 {
@@ -319,14 +337,27 @@ impl<'a> Writer<'a> {
             attributes["COLOR_0"] = json!(bin.float_accessor(pod_bytes(colors), n, "VEC4"));
         }
         if let Some(joints) = &primitive.joints {
-            attributes["JOINTS_0"] = json!(bin.accessor(pod_bytes(joints), n, UNSIGNED_SHORT, "VEC4", Some(ARRAY_BUFFER)));
+            attributes["JOINTS_0"] =
+                json!(bin.accessor(pod_bytes(joints), n, UNSIGNED_SHORT, "VEC4", Some(ARRAY_BUFFER)));
         }
         if let Some(weights) = prep.weights.as_ref().map(|w| &w.0).or(primitive.weights.as_ref()) {
             attributes["WEIGHTS_0"] = json!(bin.float_accessor(pod_bytes(weights), n, "VEC4"));
         }
         let indices = match &prep.short_indices {
-            Some(short) => bin.accessor(pod_bytes(short), short.len(), UNSIGNED_SHORT, "SCALAR", Some(ELEMENT_ARRAY_BUFFER)),
-            None => bin.accessor(pod_bytes(&mesh.indices), mesh.indices.len(), UNSIGNED_INT, "SCALAR", Some(ELEMENT_ARRAY_BUFFER)),
+            Some(short) => bin.accessor(
+                pod_bytes(short),
+                short.len(),
+                UNSIGNED_SHORT,
+                "SCALAR",
+                Some(ELEMENT_ARRAY_BUFFER),
+            ),
+            None => bin.accessor(
+                pod_bytes(&mesh.indices),
+                mesh.indices.len(),
+                UNSIGNED_INT,
+                "SCALAR",
+                Some(ELEMENT_ARRAY_BUFFER),
+            ),
         };
         let mut json = json!({ "attributes": attributes, "indices": indices, "mode": 4 });
         if let Some(material) = primitive.material {
@@ -402,7 +433,8 @@ impl<'a> Writer<'a> {
     fn skin(&mut self, skin: &'a Skin) -> Value {
         let mut json = with_extras(named(json!({ "joints": skin.joints }), &skin.name), &skin.extras);
         if let Some(ibm) = &skin.inverse_bind_matrices {
-            json["inverseBindMatrices"] = json!(self.bin.accessor(pod_bytes(ibm), ibm.len(), FLOAT, "MAT4", None));
+            json["inverseBindMatrices"] =
+                json!(self.bin.accessor(pod_bytes(ibm), ibm.len(), FLOAT, "MAT4", None));
         }
         if let Some(root) = skin.skeleton {
             json["skeleton"] = json!(root);
@@ -416,7 +448,8 @@ impl<'a> Writer<'a> {
             .iter()
             .enumerate()
             .map(|(s, sampler)| {
-                let input = self.bin.accessor(pod_bytes(&sampler.input), sampler.input.len(), FLOAT, "SCALAR", None);
+                let input =
+                    self.bin.accessor(pod_bytes(&sampler.input), sampler.input.len(), FLOAT, "SCALAR", None);
                 let (min, max) = bounds(sampler.input.iter().map(|&t| [t]));
                 self.bin.accessors[input]["min"] = min;
                 self.bin.accessors[input]["max"] = max;
@@ -427,8 +460,13 @@ impl<'a> Writer<'a> {
                     Some(AnimationPath::Rotation) => ("VEC4", 4),
                     Some(AnimationPath::Weights) | None => ("SCALAR", 1),
                 };
-                let output =
-                    self.bin.accessor(pod_bytes(&sampler.output), sampler.output.len() / components, FLOAT, kind, None);
+                let output = self.bin.accessor(
+                    pod_bytes(&sampler.output),
+                    sampler.output.len() / components,
+                    FLOAT,
+                    kind,
+                    None,
+                );
                 let interpolation = match sampler.interpolation {
                     Interpolation::Linear => "LINEAR",
                     Interpolation::Step => "STEP",
@@ -448,7 +486,10 @@ impl<'a> Writer<'a> {
                 json!({ "sampler": c.sampler, "target": target })
             })
             .collect();
-        with_extras(named(json!({ "channels": channels, "samplers": samplers }), &animation.name), &animation.extras)
+        with_extras(
+            named(json!({ "channels": channels, "samplers": samplers }), &animation.name),
+            &animation.extras,
+        )
     }
 
     fn texture_ref(&mut self, r: &TextureRef) -> Value {
@@ -458,7 +499,8 @@ impl<'a> Writer<'a> {
         }
         if let Some(t) = &r.transform {
             self.use_extension("KHR_texture_transform");
-            let mut transform = json!({ "offset": t.offset.to_array(), "rotation": t.rotation, "scale": t.scale.to_array() });
+            let mut transform =
+                json!({ "offset": t.offset.to_array(), "rotation": t.rotation, "scale": t.scale.to_array() });
             if let Some(tex_coord) = t.tex_coord {
                 transform["texCoord"] = json!(tex_coord);
             }

@@ -49,8 +49,8 @@ pub use error::FileError;
 pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 pub use gltf_read::GltfOptions;
 pub use gltf_scene_read::SceneOptions;
-pub use lodbake_scene::Scene;
 pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
+pub use lodbake_scene::Scene;
 pub use report::{LoadReport, SaveReport, SkippedPrimitive};
 
 use image::DynamicImage;
@@ -243,9 +243,10 @@ pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, FileError> {
         Format::Glb => {
             save_glb_scene(path, &[GlbMesh { name: "mesh", mesh, material: None }], SceneLayout::OneScene)
         }
-        Format::Gltf => {
-            save_scene(path, &Scene::single_mesh("mesh", vec![lodbake_scene::Primitive::new(mesh.clone())], Vec::new()))
-        }
+        Format::Gltf => save_scene(
+            path,
+            &Scene::single_mesh("mesh", vec![lodbake_scene::Primitive::new(mesh.clone())], Vec::new()),
+        ),
         Format::Obj => obj_write::save(path, mesh),
         Format::Ply => ply_write::save(path, mesh),
     }

@@ -311,12 +311,17 @@ pub(crate) fn parse_scene(path: &Path, bytes: &[u8], options: &SceneOptions) -> 
     let mut images: Vec<std::path::PathBuf> = Vec::new();
     for name in &parsed.material_names {
         let Some((mtl_folder, mtl)) = library.iter().find(|(_, m)| m.name == *name) else {
-            scene.report_dropped(format!("usemtl {name}: no such material in the mtllib files (default material)"));
+            scene.report_dropped(format!(
+                "usemtl {name}: no such material in the mtllib files (default material)"
+            ));
             scene.materials.push(Material { name: Some(name.clone()), ..Material::default() });
             continue;
         };
         let mut material = mtl.material.clone();
-        for (file, slot) in [(&mtl.base_color_map, &mut material.base_color_texture), (&mtl.normal_map, &mut material.normal_texture)] {
+        for (file, slot) in [
+            (&mtl.base_color_map, &mut material.base_color_texture),
+            (&mtl.normal_map, &mut material.normal_texture),
+        ] {
             let Some(file) = file else { continue };
             let image_path = mtl_folder.join(file);
             let texture = match images.iter().position(|p| *p == image_path) {
@@ -325,16 +330,28 @@ pub(crate) fn parse_scene(path: &Path, bytes: &[u8], options: &SceneOptions) -> 
                     let encoded = match std::fs::read(&image_path) {
                         Ok(bytes) => bytes,
                         Err(e) => {
-                            scene.report_dropped(format!("material {name}: texture {}: cannot read: {e}", image_path.display()));
+                            scene.report_dropped(format!(
+                                "material {name}: texture {}: cannot read: {e}",
+                                image_path.display()
+                            ));
                             continue;
                         }
                     };
                     let mime = if encoded.starts_with(b"\x89PNG") { "image/png" } else { "image/jpeg" };
                     let pixels = match options.decode_images {
-                        true => Some(gltf_accessor::decode_image(&encoded, mime, &options.limits).map_err(|e| FileError::new(&image_path, e))?),
+                        true => Some(
+                            gltf_accessor::decode_image(&encoded, mime, &options.limits)
+                                .map_err(|e| FileError::new(&image_path, e))?,
+                        ),
                         false => None,
                     };
-                    scene.images.push(Image { name: None, mime: mime.into(), encoded, pixels, uri: Some(file.clone()) });
+                    scene.images.push(Image {
+                        name: None,
+                        mime: mime.into(),
+                        encoded,
+                        pixels,
+                        uri: Some(file.clone()),
+                    });
                     scene.textures.push(Texture { image: images.len(), ..Texture::default() });
                     images.push(image_path);
                     images.len() - 1

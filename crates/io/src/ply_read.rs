@@ -196,9 +196,12 @@ fn vertex_slots(element: &Element, report: &mut LoadReport) -> Result<(Vec<Slot>
     let normals = assign(&["nx", "ny", "nz"], Slot::Normal);
     let uvs = UV_NAMES.iter().any(|names| assign(names, Slot::Uv));
     let tangents = assign(&["tx", "ty", "tz", "tw"], Slot::Tangent);
-    let colors = [["red", "green", "blue", "alpha"], ["diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha"]]
-        .iter()
-        .any(|names| assign(names, Slot::Color) || assign(&names[..3], Slot::Color));
+    let colors = [
+        ["red", "green", "blue", "alpha"],
+        ["diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha"],
+    ]
+    .iter()
+    .any(|names| assign(names, Slot::Color) || assign(&names[..3], Slot::Color));
     for (property, slot) in element.properties.iter().zip(&slots) {
         if *slot == Slot::Ignored {
             report.ignore(format!("PLY vertex property {}", property.name));

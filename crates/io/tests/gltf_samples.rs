@@ -29,7 +29,10 @@ fn counts(s: &Scene) -> [usize; 10] {
 /// The weights the writer stores: rescaled to sum to 1 where they are off by more than 5e-4 (glTF
 /// requires normalized weights; Monster has four vertices that are not).
 fn normalized(weights: &[Vec4]) -> Vec<Vec4> {
-    weights.iter().map(|w| if (w.element_sum() - 1.0).abs() > 5e-4 { *w / w.element_sum() } else { *w }).collect()
+    weights
+        .iter()
+        .map(|w| if (w.element_sum() - 1.0).abs() > 5e-4 { *w / w.element_sum() } else { *w })
+        .collect()
 }
 
 /// `back` holds what `original` holds; `what` names the file in failures.
@@ -78,7 +81,10 @@ fn every_sample_round_trips_through_glb_and_gltf_with_zero_validator_errors() {
     let names = sample_names();
     assert_eq!(names.len(), 13, "the bundled samples: {names:?}");
     let mut written = Vec::new();
-    eprintln!("{:<22} {:>9} {:>9} {:>9}  scenes nodes meshes prims mats texs imgs skins anims cams", "sample", "load s", "glb s", "gltf s");
+    eprintln!(
+        "{:<22} {:>9} {:>9} {:>9}  scenes nodes meshes prims mats texs imgs skins anims cams",
+        "sample", "load s", "glb s", "gltf s"
+    );
     for name in &names {
         let input = sample(name);
         let start = Instant::now();
@@ -106,7 +112,10 @@ fn every_sample_round_trips_through_glb_and_gltf_with_zero_validator_errors() {
             let again = dir.join(format!("again-{}", path.file_name().unwrap().to_string_lossy()));
             save_scene(&again, &back).unwrap();
             if path == &glb {
-                assert!(std::fs::read(&again).unwrap() == std::fs::read(path).unwrap(), "{name}: GLB not stable");
+                assert!(
+                    std::fs::read(&again).unwrap() == std::fs::read(path).unwrap(),
+                    "{name}: GLB not stable"
+                );
             }
         }
         written.push(glb);
@@ -125,7 +134,10 @@ fn known_sample_contents_are_read() {
     // Two wheel nodes place the same mesh: instancing is kept, not expanded.
     let users = |m: usize| truck.nodes.iter().filter(|n| n.mesh == Some(m)).count();
     assert!((0..truck.meshes.len()).any(|m| users(m) == 2), "{:?}", truck.nodes);
-    assert_eq!((truck.nodes.len(), truck.meshes.len(), truck.primitive_count(), truck.materials.len()), (5, 2, 4, 4));
+    assert_eq!(
+        (truck.nodes.len(), truck.meshes.len(), truck.primitive_count(), truck.materials.len()),
+        (5, 2, 4, 4)
+    );
     assert_eq!(truck.animations.len(), 1);
 
     let monster = load_scene(&sample("Monster")).unwrap();
@@ -143,7 +155,9 @@ fn known_sample_contents_are_read() {
         .filter_map(|m| m.base_color_texture.and_then(|t| t.transform))
         .collect::<Vec<_>>();
     assert!(!with_transform.is_empty());
-    assert!(with_transform.iter().any(|t| t.rotation != 0.0) && with_transform.iter().any(|t| t.offset.x != 0.0));
+    assert!(
+        with_transform.iter().any(|t| t.rotation != 0.0) && with_transform.iter().any(|t| t.offset.x != 0.0)
+    );
 
     let multi = load_scene(&sample("MultiUVTest")).unwrap();
     assert!(multi.meshes[0].primitives[0].uvs1.is_some());
@@ -155,7 +169,9 @@ fn known_sample_contents_are_read() {
     assert!(colors.meshes.iter().flat_map(|m| &m.primitives).any(|p| p.colors.is_some()));
 
     // Without decoding, images keep their bytes only.
-    let lazy = load_scene_with(&sample("Duck"), &SceneOptions { decode_images: false, ..SceneOptions::default() }).unwrap();
+    let lazy =
+        load_scene_with(&sample("Duck"), &SceneOptions { decode_images: false, ..SceneOptions::default() })
+            .unwrap();
     assert!(lazy.images[0].pixels.is_none() && lazy.images[0].encoded.starts_with(b"\x89PNG"));
 }
 

@@ -39,14 +39,21 @@ fn obj_materials_become_primitives_with_colours_and_textures() {
     assert_eq!(textured.normal_texture.unwrap().texture, 0);
     assert_eq!(textured.normal_scale, 2.0);
     assert_eq!(scene.images[0].pixels.as_ref().unwrap().to_rgb8().get_pixel(1, 1).0, [255, 255, 7]);
-    assert!(scene.dropped.contains(&"MTL statement `illum` is not carried".to_string()), "{:?}", scene.dropped);
+    assert!(
+        scene.dropped.contains(&"MTL statement `illum` is not carried".to_string()),
+        "{:?}",
+        scene.dropped
+    );
 
     // Faces 1 and 3 use `red`: vertices (v, vt) 1/1 2/2 3/3 4/4, numbered in that order.
     let p0 = &scene.meshes[0].primitives[0];
     assert_eq!(p0.material, Some(0));
     assert_eq!(p0.mesh.indices, vec![0, 1, 2, 1, 2, 3]);
     let rgb = |r, g, b| Vec4::new(r, g, b, 1.0);
-    assert_eq!(p0.colors.as_ref().unwrap(), &vec![rgb(1.0, 0.0, 0.0), rgb(0.0, 1.0, 0.0), rgb(0.0, 0.0, 1.0), rgb(0.5, 0.5, 0.5)]);
+    assert_eq!(
+        p0.colors.as_ref().unwrap(),
+        &vec![rgb(1.0, 0.0, 0.0), rgb(0.0, 1.0, 0.0), rgb(0.0, 0.0, 1.0), rgb(0.5, 0.5, 0.5)]
+    );
     // vt 0 0 is the bottom-left: glTF's v = 1.
     assert_eq!(p0.mesh.uvs.as_ref().unwrap()[0], Vec2::new(0.0, 1.0));
     // Face 2 uses `textured`: vertices 1, 3, 4 only.
@@ -54,12 +61,19 @@ fn obj_materials_become_primitives_with_colours_and_textures() {
     assert_eq!(p1.material, Some(1));
     assert_eq!(p1.mesh.positions, vec![Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
     assert_eq!(p1.mesh.indices, vec![0, 1, 2]);
-    assert_eq!(p1.colors.as_ref().unwrap(), &vec![rgb(1.0, 0.0, 0.0), rgb(0.0, 0.0, 1.0), rgb(0.5, 0.5, 0.5)]);
+    assert_eq!(
+        p1.colors.as_ref().unwrap(),
+        &vec![rgb(1.0, 0.0, 0.0), rgb(0.0, 0.0, 1.0), rgb(0.5, 0.5, 0.5)]
+    );
 
     // The single-mesh reader still merges everything, and says what it left out.
     let merged = load(&dir.join("m.obj")).unwrap();
     assert_eq!(merged.mesh.triangle_count(), 3);
-    assert!(merged.report.ignored.iter().any(|i| i.contains("vertex colours")), "{:?}", merged.report.ignored);
+    assert!(
+        merged.report.ignored.iter().any(|i| i.contains("vertex colours")),
+        "{:?}",
+        merged.report.ignored
+    );
 
     // Written as glTF, it passes the validator and reads back the same.
     let glb = dir.join("m.glb");
@@ -68,7 +82,7 @@ fn obj_materials_become_primitives_with_colours_and_textures() {
     assert_eq!(back.meshes, scene.meshes);
     assert_eq!(back.materials, scene.materials);
     assert!(back.images[0].encoded == scene.images[0].encoded);
-    let text = validate_gltf(&[glb.clone()]);
+    let text = validate_gltf(std::slice::from_ref(&glb));
     assert!(text.contains("m.glb: 0 errors"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -83,13 +97,24 @@ fn ply_vertex_colours_in_uchar_and_float() {
     std::fs::write(dir.join("a.ply"), ascii).unwrap();
     let scene = load_scene(&dir.join("a.ply")).unwrap();
     let colors = scene.meshes[0].primitives[0].colors.clone().unwrap();
-    assert_eq!(colors, vec![Vec4::new(1.0, 0.0, 0.0, 128.0 / 255.0), Vec4::new(0.0, 1.0, 0.0, 1.0), Vec4::new(0.0, 0.0, 0.2, 0.0)]);
+    assert_eq!(
+        colors,
+        vec![
+            Vec4::new(1.0, 0.0, 0.0, 128.0 / 255.0),
+            Vec4::new(0.0, 1.0, 0.0, 1.0),
+            Vec4::new(0.0, 0.0, 0.2, 0.0)
+        ]
+    );
 
     let mut binary = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
         property float z\nproperty float red\nproperty float green\nproperty float blue\nproperty float s\nproperty float t\n\
         element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
         .to_vec();
-    for v in [[0f32, 0., 0., 0.25, 0.5, 0.75, 0.0, 0.0], [1., 0., 0., 1., 1., 1., 1.0, 0.0], [0., 1., 0., 0., 0., 0., 0.0, 0.25]] {
+    for v in [
+        [0f32, 0., 0., 0.25, 0.5, 0.75, 0.0, 0.0],
+        [1., 0., 0., 1., 1., 1., 1.0, 0.0],
+        [0., 1., 0., 0., 0., 0., 0.0, 0.25],
+    ] {
         v.iter().for_each(|x| binary.extend_from_slice(&x.to_le_bytes()));
     }
     binary.push(3);
@@ -145,12 +170,29 @@ fn load_error(dir: &Path, name: &str, members: serde_json::Value) -> String {
 #[test]
 fn bad_scenes_are_one_clear_line_each() {
     let dir = temp_dir("bad-scenes");
-    let e = load_error(&dir, "cycle.gltf", json!({ "scenes": [{ "nodes": [0] }], "nodes": [{ "children": [1] }, { "children": [0] }] }));
+    let e = load_error(
+        &dir,
+        "cycle.gltf",
+        json!({ "scenes": [{ "nodes": [0] }], "nodes": [{ "children": [1] }, { "children": [0] }] }),
+    );
     assert!(e.ends_with(": node 0 is its own ancestor: the node hierarchy has a cycle"), "{e}");
-    let e = load_error(&dir, "shared.gltf", json!({ "scenes": [{ "nodes": [0, 1] }], "nodes": [{ "children": [2] }, { "children": [2] }, {}] }));
+    let e = load_error(
+        &dir,
+        "shared.gltf",
+        json!({ "scenes": [{ "nodes": [0, 1] }], "nodes": [{ "children": [2] }, { "children": [2] }, {}] }),
+    );
     assert!(e.ends_with(": node 2 is a child of both node 0 and node 1 (a node has one parent)"), "{e}");
-    let e = load_error(&dir, "texture.gltf", json!({ "materials": [{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 5 } } }] }));
-    assert!(e.ends_with(": invalid glTF: materials[0].pbrMetallicRoughness.baseColorTexture.index: Index out of bounds"), "{e}");
+    let e = load_error(
+        &dir,
+        "texture.gltf",
+        json!({ "materials": [{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 5 } } }] }),
+    );
+    assert!(
+        e.ends_with(
+            ": invalid glTF: materials[0].pbrMetallicRoughness.baseColorTexture.index: Index out of bounds"
+        ),
+        "{e}"
+    );
     let e = load_error(&dir, "joint.gltf", json!({ "nodes": [{}], "skins": [{ "joints": [0, 7] }] }));
     assert!(e.ends_with(": invalid glTF: skins[0].joints[1]: Index out of bounds"), "{e}");
 
@@ -165,7 +207,12 @@ fn bad_scenes_are_one_clear_line_each() {
     assert!(e.contains(": images[0]: invalid JPEG: "), "{e}");
     // The whole JPEG decodes.
     let path = dir.join("whole.gltf");
-    std::fs::write(&path, serde_json::to_vec(&json!({ "asset": { "version": "2.0" }, "images": [{ "uri": uri(&jpeg) }] })).unwrap()).unwrap();
+    std::fs::write(
+        &path,
+        serde_json::to_vec(&json!({ "asset": { "version": "2.0" }, "images": [{ "uri": uri(&jpeg) }] }))
+            .unwrap(),
+    )
+    .unwrap();
     let scene = load_scene(&path).unwrap();
     assert_eq!(scene.images[0].size(), Some((16, 16)));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -194,7 +241,11 @@ fn grid(n: u32) -> Mesh {
 fn lod_chains_are_written_as_msft_lod_and_read_back() {
     let dir = temp_dir("msft-lod");
     let mut scene = Scene::single_mesh("rock", vec![Primitive::new(grid(8))], Vec::new());
-    let level = |n| SceneMesh { name: Some(format!("grid{n}")), primitives: vec![Primitive::new(grid(n))], ..SceneMesh::default() };
+    let level = |n| SceneMesh {
+        name: Some(format!("grid{n}")),
+        primitives: vec![Primitive::new(grid(n))],
+        ..SceneMesh::default()
+    };
     let ids = scene.add_lod_chain(0, vec![level(4), level(2)], vec![0.5, 0.25, 0.1]).unwrap();
     assert_eq!(ids, vec![1, 2]);
     let path = dir.join("lods.glb");

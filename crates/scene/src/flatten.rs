@@ -23,12 +23,10 @@ impl Scene {
     /// transform flips tangent handedness and triangle winding, so faces keep facing outwards.
     pub fn flatten(&self, scene: Option<usize>) -> Result<Flattened, SceneError> {
         let world = self.world_transforms(scene)?;
-        let placed: Vec<(usize, Mat4)> = world
-            .iter()
-            .enumerate()
-            .filter_map(|(n, w)| Some((self.nodes[n].mesh?, (*w)?)))
-            .collect();
-        let primitives = || placed.iter().flat_map(|&(m, w)| self.meshes[m].primitives.iter().map(move |p| (p, w)));
+        let placed: Vec<(usize, Mat4)> =
+            world.iter().enumerate().filter_map(|(n, w)| Some((self.nodes[n].mesh?, (*w)?))).collect();
+        let primitives =
+            || placed.iter().flat_map(|&(m, w)| self.meshes[m].primitives.iter().map(move |p| (p, w)));
         let all = |has: fn(&Mesh) -> bool| primitives().all(|(p, _)| has(&p.mesh));
         let normals = all(|m| m.normals.is_some());
         let uvs = all(|m| m.uvs.is_some());
@@ -58,7 +56,9 @@ impl Scene {
             }
             if let (Some(dst), Some(src)) = (&mut out.mesh.tangents, &mesh.tangents) {
                 let sign = if mirrored { -1.0 } else { 1.0 };
-                dst.extend(src.iter().map(|t| (linear * t.truncate()).normalize_or_zero().extend(t.w * sign)));
+                dst.extend(
+                    src.iter().map(|t| (linear * t.truncate()).normalize_or_zero().extend(t.w * sign)),
+                );
             }
             let first = out.mesh.indices.len();
             out.mesh.indices.extend(mesh.indices.iter().map(|&i| i + base));
@@ -116,13 +116,19 @@ mod tests {
         };
         let scene = Scene {
             scenes: vec![SceneRoot { nodes: vec![0, 1], ..SceneRoot::default() }],
-            nodes: vec![node(Vec3::ZERO, Vec3::ONE), node(Vec3::new(5.0, 0.0, 0.0), Vec3::new(1.0, 1.0, -1.0))],
+            nodes: vec![
+                node(Vec3::ZERO, Vec3::ONE),
+                node(Vec3::new(5.0, 0.0, 0.0), Vec3::new(1.0, 1.0, -1.0)),
+            ],
             meshes: vec![SceneMesh { primitives: vec![colored], ..SceneMesh::default() }],
             ..Scene::default()
         };
         let flat = scene.flatten(None).unwrap();
         assert_eq!(flat.primitives_merged, 2);
-        assert_eq!(flat.mesh.positions[3..], [Vec3::new(5.0, 0.0, 0.0), Vec3::new(6.0, 0.0, 0.0), Vec3::new(5.0, 1.0, 0.0)]);
+        assert_eq!(
+            flat.mesh.positions[3..],
+            [Vec3::new(5.0, 0.0, 0.0), Vec3::new(6.0, 0.0, 0.0), Vec3::new(5.0, 1.0, 0.0)]
+        );
         assert_eq!(flat.mesh.indices, vec![0, 1, 2, 3, 5, 4]);
         assert_eq!(flat.mesh.normals.as_ref().unwrap()[3], Vec3::NEG_Z);
         assert_eq!(flat.dropped, vec!["attribute COLOR_0"]);

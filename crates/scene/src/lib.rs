@@ -575,7 +575,8 @@ impl Scene {
     pub fn world_transforms(&self, scene: Option<usize>) -> Result<Vec<Option<Mat4>>, SceneError> {
         self.validate()?;
         let mut world = vec![None; self.nodes.len()];
-        let mut stack: Vec<(usize, Mat4)> = self.roots(scene)?.into_iter().map(|n| (n, Mat4::IDENTITY)).collect();
+        let mut stack: Vec<(usize, Mat4)> =
+            self.roots(scene)?.into_iter().map(|n| (n, Mat4::IDENTITY)).collect();
         while let Some((n, parent)) = stack.pop() {
             let matrix = parent * self.nodes[n].transform.matrix();
             world[n] = Some(matrix);
@@ -635,10 +636,7 @@ mod tests {
         assert_eq!(world[1].unwrap().transform_point3(Vec3::ZERO), Vec3::new(11.0, 0.0, 0.0));
         assert_eq!(world[2], None, "node 2 is in no scene");
         assert_eq!(scene.parentless_nodes(), vec![0, 2]);
-        assert_eq!(
-            scene.roots(Some(4)).unwrap_err().to_string(),
-            "scene 4 requested, the file has 1"
-        );
+        assert_eq!(scene.roots(Some(4)).unwrap_err().to_string(), "scene 4 requested, the file has 1");
     }
 
     #[test]
@@ -646,7 +644,8 @@ mod tests {
         let mut p = Primitive::new(Mesh::default());
         p.colors = Some(vec![Vec4::X, Vec4::Y, Vec4::Z]);
         p.joints = Some(vec![[0, 1, 2, 3], [4, 5, 6, 7], [8, 9, 10, 11]]);
-        p.targets = vec![MorphTarget { positions: Some(vec![Vec3::X, Vec3::Y, Vec3::Z]), ..Default::default() }];
+        p.targets =
+            vec![MorphTarget { positions: Some(vec![Vec3::X, Vec3::Y, Vec3::Z]), ..Default::default() }];
         let g = p.gather_extra_attributes(&[2, 0]);
         assert_eq!(g.colors.unwrap(), vec![Vec4::Z, Vec4::X]);
         assert_eq!(g.joints.unwrap(), vec![[8, 9, 10, 11], [0, 1, 2, 3]]);

@@ -76,7 +76,9 @@ mod tests {
             meshes: vec![SceneMesh::default()],
             ..Scene::default()
         };
-        let ids = scene.add_lod_chain(0, vec![SceneMesh::default(), SceneMesh::default()], vec![0.5, 0.2, 0.05]).unwrap();
+        let ids = scene
+            .add_lod_chain(0, vec![SceneMesh::default(), SceneMesh::default()], vec![0.5, 0.2, 0.05])
+            .unwrap();
         assert_eq!(ids, vec![1, 2]);
         assert_eq!(scene.nodes[2].name.as_deref(), Some("rock_LOD2"));
         assert_eq!(scene.nodes[2].mesh, Some(2));

@@ -23,12 +23,13 @@ pub enum SceneError {
 }
 
 /// An error when `index` is not below `count`.
-fn check_index(at: impl FnOnce() -> String, kind: &'static str, index: usize, count: usize) -> Result<(), SceneError> {
-    if index < count {
-        Ok(())
-    } else {
-        Err(SceneError::IndexOutOfRange { at: at(), kind, index, count })
-    }
+fn check_index(
+    at: impl FnOnce() -> String,
+    kind: &'static str,
+    index: usize,
+    count: usize,
+) -> Result<(), SceneError> {
+    if index < count { Ok(()) } else { Err(SceneError::IndexOutOfRange { at: at(), kind, index, count }) }
 }
 
 impl Scene {
@@ -122,7 +123,12 @@ impl Scene {
         for (a, animation) in self.animations.iter().enumerate() {
             for (c, channel) in animation.channels.iter().enumerate() {
                 let at = || format!("animations[{a}].channels[{c}]");
-                check_index(|| format!("{}.sampler", at()), "sampler", channel.sampler, animation.samplers.len())?;
+                check_index(
+                    || format!("{}.sampler", at()),
+                    "sampler",
+                    channel.sampler,
+                    animation.samplers.len(),
+                )?;
                 if let Some(node) = channel.node {
                     check_index(|| format!("{}.target.node", at()), "node", node, nodes)?;
                 }
@@ -170,7 +176,11 @@ mod tests {
     use crate::*;
 
     fn scene_with(nodes: Vec<Node>) -> Scene {
-        Scene { scenes: vec![SceneRoot { nodes: vec![0], ..SceneRoot::default() }], nodes, ..Scene::default() }
+        Scene {
+            scenes: vec![SceneRoot { nodes: vec![0], ..SceneRoot::default() }],
+            nodes,
+            ..Scene::default()
+        }
     }
 
     fn parent_of(children: &[usize]) -> Node {
@@ -180,9 +190,15 @@ mod tests {
     #[test]
     fn a_cycle_and_a_shared_child_are_one_line_each() {
         let cycle = scene_with(vec![parent_of(&[1]), parent_of(&[2]), parent_of(&[1])]);
-        assert_eq!(cycle.validate().unwrap_err().to_string(), "node 1 is a child of both node 0 and node 2 (a node has one parent)");
+        assert_eq!(
+            cycle.validate().unwrap_err().to_string(),
+            "node 1 is a child of both node 0 and node 2 (a node has one parent)"
+        );
         let cycle = scene_with(vec![parent_of(&[]), parent_of(&[2]), parent_of(&[1])]);
-        assert_eq!(cycle.validate().unwrap_err().to_string(), "node 1 is its own ancestor: the node hierarchy has a cycle");
+        assert_eq!(
+            cycle.validate().unwrap_err().to_string(),
+            "node 1 is its own ancestor: the node hierarchy has a cycle"
+        );
         let own_child = scene_with(vec![parent_of(&[0])]);
         assert_eq!(own_child.validate().unwrap_err(), SceneError::NodeCycle { node: 0 });
         let fine = scene_with(vec![parent_of(&[1, 2]), parent_of(&[3]), parent_of(&[]), parent_of(&[])]);

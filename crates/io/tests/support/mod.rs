@@ -51,7 +51,8 @@ pub fn validate_gltf(files: &[PathBuf]) -> String {
         .args(files)
         .output()
         .expect("node runs (install nodejs)");
-    let text = String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
+    let text =
+        String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "the glTF validator reports errors:\n{text}");
     text
 }
