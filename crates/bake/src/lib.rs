@@ -15,7 +15,7 @@
 //! Material baking ([`bake_maps_with_material`]): the same rays find the high point's material through
 //! a caller's [`HighMaterial`] (its textures sampled at the hit's texture coordinates), averaged into
 //! base-colour, ORM (occlusion, roughness, metallic) and emissive maps, and the high's own normal map
-//! taken into the normal map; ambient occlusion of the high geometry (cosine-weighted hemisphere rays at
+//! taken into the normal map ([`SceneMaterial`] reads a glTF scene's materials that way); ambient occlusion of the high geometry (cosine-weighted hemisphere rays at
 //! each hit) goes into the ORM map's red channel. A multi-material high becomes one set of maps.
 
 mod ambient;
@@ -30,6 +30,7 @@ mod options;
 mod progress;
 mod report;
 mod sampling;
+mod scene_material;
 mod surface;
 mod texels;
 mod tracer;
@@ -41,5 +42,6 @@ pub use material::{HighHit, HighMaterial, MaterialSample, perturbed_normal};
 pub use options::{BakeOptions, Bits, Green, MAX_AO_RAYS, MAX_SAMPLES, MAX_SIZE, MapSet, Space};
 pub use progress::{NoProgress, Progress};
 pub use report::{BakeReport, BakeTimings};
+pub use scene_material::SceneMaterial;
 pub use surface::SurfacePoint;
 pub use texels::{TexelCoverage, texel_centre_points};

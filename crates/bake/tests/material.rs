@@ -307,9 +307,8 @@ fn ambient_occlusion_inside_an_open_box_is_the_view_factor_to_its_opening() {
 fn material_maps_without_a_material_are_refused_and_output_is_thread_independent() {
     let high = plane(8);
     let low = rotated_low();
-    let error = bake_maps_with_material(&high, None, &low, &colour_options(16), &NoProgress)
-        .unwrap_err()
-        .to_string();
+    let error =
+        bake_maps_with_material(&high, None, &low, &colour_options(16), &NoProgress).unwrap_err().to_string();
     assert!(error.contains("need the high mesh's material"), "{error}");
 
     let material = Patterned { high: &high, pattern: checker, normal_map: Some(Vec3::new(0.2, 0.1, 1.0)) };
@@ -329,5 +328,77 @@ fn material_maps_without_a_material_are_refused_and_output_is_thread_independent
         (&one.orm_map, &two.orm_map),
     ] {
         assert_eq!(a.as_ref().unwrap().as_bytes(), b.as_ref().unwrap().as_bytes());
+    }
+}
+
+/// Half of the plane [`plane`] covers: x in [x0, x0 + 1], as one glTF primitive.
+fn half_plane(x0: f32) -> lodbake_scene::Primitive {
+    let mut mesh = plane(2);
+    for p in &mut mesh.positions {
+        p.x = x0 + (p.x + 1.0) * 0.5;
+    }
+    lodbake_scene::Primitive::new(mesh)
+}
+
+#[test]
+fn a_two_material_scene_becomes_one_set_of_maps() {
+    use lodbake_scene::{Image, Material, Scene, Texture, TextureRef};
+    // Left: a red factor times COLOR_0 of 0.5 grey; right: a 1 x 1 sRGB texture of code 188 (linear 0.5)
+    // times a blue-ish factor, and an emissive factor.
+    let mut left = half_plane(-1.0);
+    left.colors = Some(vec![Vec4::new(0.5, 0.5, 0.5, 1.0); left.mesh.vertex_count()]);
+    left.material = Some(0);
+    let mut right = half_plane(0.0);
+    right.material = Some(1);
+    let texel = image::RgbaImage::from_pixel(1, 1, image::Rgba([188, 188, 188, 255]));
+    let scene = Scene::single_mesh(
+        "high",
+        vec![left, right],
+        vec![
+            Material {
+                base_color_factor: Vec4::new(1.0, 0.0, 0.0, 1.0),
+                metallic_factor: 0.0,
+                ..Material::default()
+            },
+            Material {
+                base_color_factor: Vec4::new(0.0, 0.0, 1.0, 1.0),
+                base_color_texture: Some(TextureRef::default()),
+                emissive_factor: Vec3::new(1.0, 1.0, 1.0),
+                roughness_factor: 0.5,
+                ..Material::default()
+            },
+        ],
+    );
+    let scene = Scene {
+        images: vec![Image::from_pixels(None, image::DynamicImage::ImageRgba8(texel)).unwrap()],
+        textures: vec![Texture::default()],
+        ..scene
+    };
+    let high = scene.flatten(None).unwrap().mesh;
+    let material = lodbake_bake::SceneMaterial::new(&scene, None, &high).unwrap();
+    let low = plane(2);
+    let size = 32;
+    let options = BakeOptions {
+        maps: MapSet { base_color: true, metallic_roughness: true, emissive: true, ..MapSet::NONE },
+        ..colour_options(size)
+    };
+    let out = bake(&high, Some(&material), &low, &options);
+    let base = out.base_color_map.as_ref().unwrap().as_rgba8().unwrap();
+    let orm = out.orm_map.as_ref().unwrap().as_rgb8().unwrap();
+    let emissive = out.emissive_map.as_ref().unwrap().as_rgb8().unwrap();
+    // linear 0.5 is sRGB code 188.
+    for j in 4..size - 4 {
+        for (i, colour, rm, glow) in
+            [(4, [188, 0, 0], [255, 0], [0, 0, 0]), (size - 5, [0, 0, 188], [128, 255], [255, 255, 255])]
+        {
+            let texel = base.get_pixel(i, j).0;
+            assert!(
+                texel[..3].iter().zip(colour).all(|(&a, b)| (a as i32 - b).abs() <= 1),
+                "texel ({i}, {j}) = {texel:?}, expected {colour:?}"
+            );
+            let [_, r, m] = orm.get_pixel(i, j).0;
+            assert_eq!([r, m], rm, "roughness, metallic at ({i}, {j})");
+            assert_eq!(emissive.get_pixel(i, j).0, glow);
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! One world-space mesh from a scene: what the single-mesh stages (simplify with `--merge`, bake,
 //! metrics) take.
 
-use crate::{Mat4, Scene, SceneError};
+use crate::{Mat4, Primitive, Scene, SceneError};
 use glam::Mat3;
 use lodbake_mesh::Mesh;
 
@@ -16,17 +16,27 @@ pub struct Flattened {
 }
 
 impl Scene {
+    /// Every primitive placed by the nodes of `scene` (`None`: the default scene) with its node's world
+    /// matrix, in the order [`Scene::flatten`] merges them (node index, then primitive): the i-th
+    /// flattened triangle belongs to the primitive that contributes it in this order.
+    pub fn placed_primitives(&self, scene: Option<usize>) -> Result<Vec<(&Primitive, Mat4)>, SceneError> {
+        let world = self.world_transforms(scene)?;
+        Ok(world
+            .iter()
+            .enumerate()
+            .filter_map(|(n, w)| Some((self.nodes[n].mesh?, (*w)?)))
+            .flat_map(|(m, w)| self.meshes[m].primitives.iter().map(move |p| (p, w)))
+            .collect())
+    }
+
     /// Every primitive placed by the nodes of `scene` (`None`: the default scene, see
     /// [`Scene::roots`]), transformed to world space and merged, in node then primitive order.
     /// NORMAL, TEXCOORD_0 and TANGENT are kept when every primitive has them (TANGENT only with
     /// NORMAL); normals transform by the inverse transpose and are renormalised; a mirroring
     /// transform flips tangent handedness and triangle winding, so faces keep facing outwards.
     pub fn flatten(&self, scene: Option<usize>) -> Result<Flattened, SceneError> {
-        let world = self.world_transforms(scene)?;
-        let placed: Vec<(usize, Mat4)> =
-            world.iter().enumerate().filter_map(|(n, w)| Some((self.nodes[n].mesh?, (*w)?))).collect();
-        let primitives =
-            || placed.iter().flat_map(|&(m, w)| self.meshes[m].primitives.iter().map(move |p| (p, w)));
+        let placed = self.placed_primitives(scene)?;
+        let primitives = || placed.iter().copied();
         let all = |has: fn(&Mesh) -> bool| primitives().all(|(p, _)| has(&p.mesh));
         let normals = all(|m| m.normals.is_some());
         let uvs = all(|m| m.uvs.is_some());

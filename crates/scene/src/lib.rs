@@ -5,7 +5,8 @@
 //! pixels plus the original encoded bytes), skins, animations, cameras, and the `extras` of each object.
 //! Out: the same data checked ([`Scene::validate`]), with world transforms
 //! ([`Scene::world_transforms`]), flattened to one world-space [`Mesh`] ([`Scene::flatten`], what a
-//! single-mesh stage takes), and with LOD chains attached to nodes ([`Scene::add_lod_chain`], written
+//! single-mesh stage takes), its textures read at a UV as a renderer reads them ([`TextureLookup`]), and
+//! with LOD chains attached to nodes ([`Scene::add_lod_chain`], written
 //! as glTF's `MSFT_lod`).
 //!
 //! Conventions are glTF 2.0's (`shared/CONVENTIONS.md`): right-handed, +Y up, metres by glTF's
@@ -20,12 +21,14 @@
 
 mod flatten;
 mod lod;
+mod sample;
 mod validate;
 
 pub use flatten::Flattened;
 pub use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 pub use lod::LodChain;
 pub use lodbake_mesh::Mesh;
+pub use sample::TextureLookup;
 pub use validate::SceneError;
 
 use serde_json::Value;

@@ -51,7 +51,9 @@ mod app;
 mod compose;
 #[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod input;
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod script;
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod state;
 
 pub use compose::{BACKGROUND, Geometry, over_background};
