@@ -49,6 +49,11 @@ pub fn bake_maps(
 ) -> Result<BakeOutput, BakeError> {
     let start = Instant::now();
     options.check()?;
+    // The per-texel buffers first, fallibly: a size the memory cannot hold fails now, not after the rays.
+    let texel_count = (options.size as usize).pow(2);
+    let mut normals = texel_buffer(texel_count, Vec3::Z, options.size, "normals")?;
+    let mut heights = texel_buffer(texel_count, 0.0f32, options.size, "heights")?;
+    let mut coverage = texel_buffer(texel_count, TexelCoverage::Empty, options.size, "coverage")?;
     let low_triangles = low_triangles(low)?;
     let raster = UvRaster::new(&low_triangles, options.size);
     if raster.triangles_without_uv_area() == low_triangles.len() {
@@ -98,10 +103,6 @@ pub fn bake_maps(
         .collect();
     let rays_seconds = phase.elapsed().as_secs_f64();
 
-    let texel_count = (options.size as usize).pow(2);
-    let mut normals = vec![Vec3::Z; texel_count];
-    let mut heights = vec![0.0f32; texel_count];
-    let mut coverage = vec![TexelCoverage::Empty; texel_count];
     let (mut rays, mut misses, mut unresolved) = (0u64, 0u64, 0u64);
     let mut height_range = (f32::INFINITY, f32::NEG_INFINITY);
     for result in &results {
@@ -184,6 +185,20 @@ pub fn bake_maps(
         mrays_per_second: rays as f64 / rays_seconds.max(1e-9) / 1e6,
     };
     Ok(BakeOutput { normal_map, height_map, height_range, coverage, report })
+}
+
+/// `len` copies of `value` for the `size` x `size` map's `what`, or a one-line error naming the buffer
+/// and its size in bytes when the memory is not there (`try_reserve`, not an abort).
+fn texel_buffer<T: Clone>(len: usize, value: T, size: u32, what: &str) -> Result<Vec<T>, BakeError> {
+    let mut buffer = Vec::new();
+    buffer.try_reserve_exact(len).map_err(|_| {
+        let bytes = len as u64 * size_of::<T>() as u64;
+        BakeError::BadOption(format!(
+            "bake: cannot allocate {bytes} bytes for the {what} of a {size}x{size} map (lower the size)"
+        ))
+    })?;
+    buffer.resize(len, value);
+    Ok(buffer)
 }
 
 /// One covered texel's averaged result.

@@ -17,25 +17,32 @@ fn u32_at(bytes: &[u8], offset: usize) -> Option<u32> {
     Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
-/// Splits a GLB file into its chunks. Errors are one-line problems for the caller to prefix.
-pub(crate) fn parse(bytes: &[u8]) -> Result<GlbChunks<'_>, String> {
-    if bytes.len() < 12 {
-        return Err(format!("truncated GLB: {} bytes, the header alone is 12", bytes.len()));
+/// Checks the 12-byte header at the start of `prefix` against `file_len`, the file's real length, and
+/// returns the length it declares: a loader calls this on a prefix before reading the whole file.
+pub(crate) fn check_header(prefix: &[u8], file_len: u64) -> Result<usize, String> {
+    if prefix.len() < 12 {
+        return Err(format!("truncated GLB: {file_len} bytes, the header alone is 12"));
     }
-    if &bytes[0..4] != MAGIC {
+    if &prefix[0..4] != MAGIC {
         return Err(format!(
             "not a GLB file: magic {:?} instead of \"glTF\"",
-            String::from_utf8_lossy(&bytes[0..4])
+            String::from_utf8_lossy(&prefix[0..4])
         ));
     }
-    let version = u32_at(bytes, 4).unwrap_or_default();
+    let version = u32_at(prefix, 4).unwrap_or_default();
     if version != 2 {
         return Err(format!("GLB version {version} is not supported (only glTF 2.0)"));
     }
-    let declared = u32_at(bytes, 8).unwrap_or_default() as usize;
-    if declared > bytes.len() {
-        return Err(format!("truncated GLB: header declares {declared} bytes, the file has {}", bytes.len()));
+    let declared = u32_at(prefix, 8).unwrap_or_default() as usize;
+    if declared as u64 > file_len {
+        return Err(format!("truncated GLB: header declares {declared} bytes, the file has {file_len}"));
     }
+    Ok(declared)
+}
+
+/// Splits a GLB file into its chunks. Errors are one-line problems for the caller to prefix.
+pub(crate) fn parse(bytes: &[u8]) -> Result<GlbChunks<'_>, String> {
+    let declared = check_header(bytes, bytes.len() as u64)?;
     let mut offset = 12;
     let mut json = None;
     let mut bin = None;

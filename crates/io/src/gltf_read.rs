@@ -7,7 +7,7 @@
 //! file that lies about its sizes is an error, never a panic or an out-of-bounds read. Reading accessors
 //! directly out of the BIN chunk (no copy of the chunk) keeps peak memory at file + mesh.
 
-use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container, read_input};
+use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::{Mode, Semantic};
@@ -28,7 +28,13 @@ pub struct GltfOptions {
 
 /// Reads the mesh (and, with `options.textures`, the maps) of a `.glb` or `.gltf` file.
 pub(crate) fn load(path: &Path, options: &GltfOptions, limits: &LoadLimits) -> Result<Asset, FileError> {
-    let bytes = read_input(path)?;
+    let mut input = crate::input::open(path)?;
+    let prefix = input.prefix(12)?;
+    if prefix.starts_with(b"glTF") {
+        // The declared length against the real one before the body is read.
+        glb_container::check_header(&prefix, input.len()).map_err(|e| FileError::new(path, e))?;
+    }
+    let bytes = input.read_all()?;
     let mut asset = parse(path, &bytes, options, limits)?;
     // The file bytes are not needed any more: free them before validation allocates.
     drop(bytes);

@@ -10,34 +10,47 @@
 //! and height map are embedded PNGs. Every file is written through [`write_atomically`] (a temporary
 //! name renamed into place) so that no reader ever sees half a file.
 //!
-//! Every failure is a [`FileError`] that displays as one line, `PATH: PROBLEM`; no input makes a loader
-//! panic, and header counts are checked against the file size before anything is allocated from them,
-//! and against the user's [`LoadLimits`] (triangles, texture size) with [`load_with_limits`].
+//! Outputs that are several files a reader must see together go through an [`OutputSet`]: staged in a
+//! hidden folder, hashed into a [`Manifest`], put in place all at once by [`OutputSet::commit`].
+//! Only regular files are read or replaced: a FIFO, a device or a folder given as an input or an output
+//! is refused (a symlink to a regular file is followed).
+//!
+//! Every failure is a [`FileError`] that displays as one line, `PATH: PROBLEM`, with a
+//! [`FileErrorKind`] telling a bad input or path (exit 2) from a failure of the system (exit 1); no
+//! input makes a loader panic. A loader reads a bounded prefix first (the PLY header, the GLB header;
+//! OBJ is streamed line by line) and checks what it declares against the file's real length, the
+//! user's [`LoadLimits`] (triangles, texture size; [`load_with_limits`]) and the memory available,
+//! before the body is read into a buffer allocated fallibly.
 //! [`load_from_bytes`] reads a file already in memory (and is what the fuzz targets call).
 //!
 //! Round trips through our own writers are bit-exact: positions, normals and tangents are stored as
 //! float32; OBJ text uses Rust's shortest round-trip formatting; the OBJ/PLY `v = 1 - v` flip is done in
 //! float64 (PLY stores texture coordinates as `double`) so that flipping back restores the same float32.
 
+mod alloc;
 mod atomic;
 mod error;
 mod glb_container;
 mod glb_write;
 mod gltf_read;
+mod input;
 mod limits;
 mod obj_read;
 mod obj_write;
+mod output_set;
 mod ply_header;
 mod ply_read;
 mod ply_write;
 mod report;
+mod temporary;
 mod triangulate;
 
 pub use atomic::{write_atomically, write_file_atomically};
-pub use error::FileError;
+pub use error::{FileError, FileErrorKind};
 pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
 pub use gltf_read::GltfOptions;
 pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
+pub use output_set::{MANIFEST_NAME, Manifest, ManifestEntry, OutputSet, verify_folder};
 pub use report::{LoadReport, SaveReport, SkippedPrimitive};
 
 use image::DynamicImage;
@@ -183,18 +196,6 @@ pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, FileError> {
         Format::Obj => obj_write::save(path, mesh),
         Format::Ply => ply_write::save(path, mesh),
     }
-}
-
-/// Reads a whole input file, with the errors every loader shares (missing, a directory, empty).
-fn read_input(path: &Path) -> Result<Vec<u8>, FileError> {
-    if path.is_dir() {
-        return Err(FileError::new(path, "is a directory, not a mesh file"));
-    }
-    let bytes = std::fs::read(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
-    if bytes.is_empty() {
-        return Err(FileError::new(path, "empty file"));
-    }
-    Ok(bytes)
 }
 
 /// Validates a freshly parsed mesh, turning its problems into file errors, and records the counts.

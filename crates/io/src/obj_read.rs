@@ -8,9 +8,10 @@
 //! file whose faces use `v` only keeps its positions exactly as listed, unused ones included.
 
 use crate::triangulate::push_fan;
-use crate::{FileError, LoadLimits, LoadReport, read_input};
+use crate::{FileError, LoadLimits, LoadReport};
 use glam::{Vec2, Vec3};
 use lodbake_mesh::Mesh;
+use std::io::{BufRead, Read};
 use std::path::Path;
 
 /// A corner reference that is absent (`f 1//3` has no vt).
@@ -26,13 +27,13 @@ struct Parsed {
     corners: Vec<[u32; 3]>,
 }
 
-/// [`parse_bytes`] of the file at `path`, validated; the file's bytes are freed as soon as they are
-/// parsed, before the mesh is built, so peak memory is the larger of file + parse and parse + mesh.
+/// [`parse_bytes`] of the file at `path`, validated. The file is streamed line by line, never held
+/// whole, so a file over the triangle limit is refused at the face that passes it, having read only that
+/// far, and peak memory is parse + mesh.
 pub(crate) fn load(path: &Path, limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
-    let bytes = read_input(path)?;
+    let reader = crate::input::open(path)?.reader()?;
     let mut report = LoadReport::new("obj");
-    let parsed = parse(&bytes, limits, &mut report).map_err(|e| FileError::new(path, e))?;
-    drop(bytes);
+    let parsed = parse(reader, limits, &mut report).map_err(|e| FileError::new(path, e))?;
     let mesh = build_mesh(parsed, &mut report).map_err(|e| FileError::new(path, e))?;
     crate::validated(path, mesh, report)
 }
@@ -49,12 +50,26 @@ pub(crate) fn parse_bytes(
     Ok((mesh, report))
 }
 
-fn parse(bytes: &[u8], limits: &LoadLimits, report: &mut LoadReport) -> Result<Parsed, String> {
+/// The longest line read, in bytes: far more than any real statement (a face of 40 000 corners), and a
+/// bound on what a file without line breaks (`/dev/zero`'s content, a binary file) makes us hold.
+const MAX_LINE_BYTES: u64 = 1 << 20;
+
+fn parse(mut reader: impl BufRead, limits: &LoadLimits, report: &mut LoadReport) -> Result<Parsed, String> {
     let mut parsed = Parsed::default();
     let mut face: Vec<[u32; 3]> = Vec::with_capacity(8);
-    for (line_index, line) in bytes.split(|&b| b == b'\n').enumerate() {
-        let line_number = line_index + 1;
+    let mut buffer = Vec::new();
+    for line_number in 1usize.. {
         let at = |problem: String| format!("line {line_number}: {problem}");
+        buffer.clear();
+        let read = (&mut reader).take(MAX_LINE_BYTES + 1).read_until(b'\n', &mut buffer);
+        match read.map_err(|e| at(format!("cannot read: {e}")))? {
+            0 => break,
+            n if n as u64 > MAX_LINE_BYTES => {
+                return Err(at(format!("longer than {MAX_LINE_BYTES} bytes (is this an OBJ file?)")));
+            }
+            _ => {}
+        }
+        let line = buffer.strip_suffix(b"\n").unwrap_or(&buffer);
         let line = line.strip_suffix(b"\r").unwrap_or(line);
         if line.first().is_none_or(|&b| b == b'#') {
             continue;

@@ -97,13 +97,15 @@ pub(crate) struct Header {
     pub body_offset: usize,
 }
 
+/// The longest header read: headers are short, and this bound keeps a file without `end_header` from
+/// being scanned line by line (a loader reads only this much before deciding to read the body).
+pub(crate) const MAX_HEADER_BYTES: usize = 1 << 16;
+
 /// Parses the header. Errors are one-line problems, with the header line number.
 pub(crate) fn parse(bytes: &[u8]) -> Result<Header, String> {
     if !bytes.starts_with(b"ply\n") && !bytes.starts_with(b"ply\r\n") {
         return Err("not a PLY file: it does not start with \"ply\"".to_string());
     }
-    // Headers are short; this bound keeps a file without `end_header` from being scanned line by line.
-    const MAX_HEADER_BYTES: usize = 1 << 16;
     let mut offset = 0;
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();

@@ -9,13 +9,17 @@
 
 use crate::ply_header::{self, Element, Encoding, PropertyType, Scalar};
 use crate::triangulate::push_fan;
-use crate::{FileError, LoadLimits, LoadReport, read_input};
+use crate::{FileError, LoadLimits, LoadReport, alloc};
 use glam::{Vec2, Vec3, Vec4};
 use lodbake_mesh::Mesh;
 use std::path::Path;
 
 pub(crate) fn load(path: &Path, limits: &LoadLimits) -> Result<(Mesh, LoadReport), FileError> {
-    let bytes = read_input(path)?;
+    let mut input = crate::input::open(path)?;
+    let header = ply_header::parse(&input.prefix(ply_header::MAX_HEADER_BYTES)?);
+    let header = header.map_err(|e| FileError::new(path, e))?;
+    check_declared(&header, input.len(), limits).map_err(|e| FileError::new(path, e))?;
+    let bytes = input.read_all()?;
     let (mesh, report) = parse(path, &bytes, limits)?;
     drop(bytes);
     crate::validated(path, mesh, report)
@@ -42,6 +46,28 @@ pub(crate) fn parse(path: &Path, bytes: &[u8], limits: &LoadLimits) -> Result<(M
     };
     let mesh = result.map_err(|e| FileError::new(path, e))?;
     Ok((mesh, report))
+}
+
+/// What a header declares, checked from the header alone before the body is read, as [`read_body`]
+/// will check it: the triangle limit and the least bytes of each element against the `file_len` bytes
+/// there are; then the memory the file and its mesh will take (the file, plus at most 48 bytes per
+/// vertex and 12 per face).
+fn check_declared(header: &ply_header::Header, file_len: u64, limits: &LoadLimits) -> Result<(), String> {
+    let count = |name: &str| header.elements.iter().find(|e| e.name == name).map_or(0, |e| e.count as u64);
+    limits.check_triangles(count("face"), "the face element declares at least")?;
+    let binary = header.encoding != Encoding::Ascii;
+    let mut remaining = usize::try_from(file_len).unwrap_or(usize::MAX).saturating_sub(header.body_offset);
+    let (mut vertices, mut faces) = (false, false);
+    for element in &header.elements {
+        if vertices && faces {
+            break;
+        }
+        remaining -= check_count(element, binary, remaining)?;
+        vertices |= element.name == "vertex";
+        faces |= element.name == "face";
+    }
+    let mesh_bytes = count("vertex").saturating_mul(48).saturating_add(count("face").saturating_mul(12));
+    alloc::check_available(file_len.saturating_add(mesh_bytes), "the file and the mesh it declares")
 }
 
 /// A stream of property values, whatever the encoding.
@@ -165,19 +191,18 @@ fn vertex_slots(element: &Element, report: &mut LoadReport) -> Result<(Vec<Slot>
     Ok((slots, [normals, uvs, tangents]))
 }
 
-/// Checks a header count against the bytes left, before anything is allocated from it.
-fn check_count(element: &Element, values: &impl Values) -> Result<(), String> {
-    let min = element.min_item_bytes(values.is_binary());
-    if element.count.checked_mul(min).is_none_or(|need| need > values.remaining()) {
-        return Err(format!(
-            "the header declares {} {} elements (at least {min} bytes each) but only {} bytes follow \
-             (truncated file or wrong header)",
-            element.count,
-            element.name,
-            values.remaining()
-        ));
+/// Checks a header count against the `remaining` bytes, before anything is allocated from it; returns
+/// the least bytes the element takes.
+fn check_count(element: &Element, binary: bool, remaining: usize) -> Result<usize, String> {
+    let min = element.min_item_bytes(binary);
+    match element.count.checked_mul(min) {
+        Some(need) if need <= remaining => Ok(need),
+        _ => Err(format!(
+            "the header declares {} {} elements (at least {min} bytes each) but only {remaining} bytes \
+             follow (truncated file or wrong header)",
+            element.count, element.name,
+        )),
     }
-    Ok(())
 }
 
 fn read_body(
@@ -202,7 +227,7 @@ fn read_body(
             report.ignore(format!("PLY element {} ({} items)", element.name, element.count));
             continue;
         }
-        check_count(element, &values)?;
+        check_count(element, values.is_binary(), values.remaining())?;
         let context = |i: usize, e: String| format!("{} {i} of {}: {e}", element.name, element.count);
         if element.name == "vertex" && !read_vertices {
             read_vertices = true;

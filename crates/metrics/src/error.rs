@@ -14,4 +14,7 @@ pub enum MetricsError {
     /// The sample count must be at least 1.
     #[error("samples per side must be at least 1")]
     NoSamples,
+    /// A buffer could not be allocated (`try_reserve` failed): `what` it was for and its size in bytes.
+    #[error("geometric error: cannot allocate {bytes} bytes for {what} (fewer samples need less)")]
+    OutOfMemory { what: &'static str, bytes: u64 },
 }

@@ -83,6 +83,12 @@ pub fn geometric_error(
     if options.samples_per_side == 0 {
         return Err(MetricsError::NoSamples);
     }
+    // The large buffers first, fallibly: a sample count the memory cannot hold fails now, not after
+    // the surface indices are built.
+    let samples = options.samples_per_side;
+    let mut reference_samples = buffer(samples, "the reference surface's samples")?;
+    let mut test_samples = buffer(samples, "the test surface's samples")?;
+    let mut distances = buffer(samples, "the per-sample distances")?;
     let reference = with_normals(reference, "reference")?;
     let test = with_normals(test, "test")?;
     let no_surface = |which, mesh: &Mesh| MetricsError::InvalidMesh {
@@ -93,12 +99,14 @@ pub fn geometric_error(
     let test_index = SurfaceIndex::new(&test).ok_or_else(|| no_surface("test", &test))?;
     let diagonal = f64::from(reference.bounds().diagonal());
 
-    let reference_samples = sample_surface(&reference, options.samples_per_side, options.seed)
-        .ok_or_else(|| no_surface("reference", &reference))?;
-    let test_samples = sample_surface(&test, options.samples_per_side, options.seed.wrapping_add(1))
-        .ok_or_else(|| no_surface("test", &test))?;
-    let forward = SideSums::measure(&reference, &reference_samples, &test, &test_index);
-    let backward = SideSums::measure(&test, &test_samples, &reference, &reference_index);
+    if !sample_surface(&reference, samples, options.seed, &mut reference_samples) {
+        return Err(no_surface("reference", &reference));
+    }
+    if !sample_surface(&test, samples, options.seed.wrapping_add(1), &mut test_samples) {
+        return Err(no_surface("test", &test));
+    }
+    let forward = SideSums::measure(&reference, &reference_samples, &test, &test_index, &mut distances);
+    let backward = SideSums::measure(&test, &test_samples, &reference, &reference_index, &mut distances);
 
     let both = SideSums {
         samples: forward.samples + backward.samples,
@@ -120,6 +128,16 @@ pub fn geometric_error(
         rms_rel: symmetric.rms_rel,
         normal_angle_mean_deg: symmetric.normal_angle_mean_deg,
     })
+}
+
+/// An empty vector with room for `len` items, or [`MetricsError::OutOfMemory`] naming `what`.
+fn buffer<T>(len: usize, what: &'static str) -> Result<Vec<T>, MetricsError> {
+    let mut buffer = Vec::new();
+    buffer.try_reserve_exact(len).map_err(|_| MetricsError::OutOfMemory {
+        what,
+        bytes: (len as u64).saturating_mul(size_of::<T>() as u64),
+    })?;
+    Ok(buffer)
 }
 
 /// The mesh with vertex normals: itself if it has them, else a copy of its geometry with computed ones.
@@ -172,9 +190,16 @@ struct SideSums {
 }
 
 impl SideSums {
-    /// Distances and normal angles from the `samples` of `from` to the surface `to` (indexed by `index`).
-    fn measure(from: &Mesh, samples: &[SurfacePoint], to: &Mesh, index: &SurfaceIndex) -> SideSums {
-        let per_sample: Vec<(f32, f32)> = samples
+    /// Distances and normal angles from the `samples` of `from` to the surface `to` (indexed by `index`),
+    /// through `per_sample`, a buffer with room for one (distance, angle) pair per sample.
+    fn measure(
+        from: &Mesh,
+        samples: &[SurfacePoint],
+        to: &Mesh,
+        index: &SurfaceIndex,
+        per_sample: &mut Vec<(f32, f32)>,
+    ) -> SideSums {
+        samples
             .par_iter()
             .map_init(BinaryHeap::new, |queue, sample| {
                 let p = point_on(from, sample.triangle, sample.barycentric);
@@ -185,10 +210,10 @@ impl SideSums {
                 let angle = n_from.cross(n_to).length().atan2(n_from.dot(n_to)).to_degrees();
                 (closest.distance_squared.sqrt(), angle)
             })
-            .collect();
+            .collect_into_vec(per_sample);
         let mut sums =
             SideSums { samples: samples.len(), max: 0.0, sum: 0.0, sum_squares: 0.0, angle_sum_deg: 0.0 };
-        for &(distance, angle) in &per_sample {
+        for &(distance, angle) in per_sample.iter() {
             let d = f64::from(distance);
             sums.max = sums.max.max(d);
             sums.sum += d;

@@ -16,8 +16,9 @@ pub(crate) struct SurfacePoint {
     pub barycentric: Vec3,
 }
 
-/// `count` points on `mesh`, or `None` if its surface area is zero.
-pub(crate) fn sample_surface(mesh: &Mesh, count: usize, seed: u64) -> Option<Vec<SurfacePoint>> {
+/// `count` points on `mesh` into `samples` (allocated by the caller, fallibly), or `false` if its
+/// surface area is zero.
+pub(crate) fn sample_surface(mesh: &Mesh, count: usize, seed: u64, samples: &mut Vec<SurfacePoint>) -> bool {
     // Running area sums in f64: with millions of triangles an f32 sum would stop growing.
     let mut cumulative_area = Vec::with_capacity(mesh.triangle_count());
     let mut total = 0.0f64;
@@ -27,9 +28,9 @@ pub(crate) fn sample_surface(mesh: &Mesh, count: usize, seed: u64) -> Option<Vec
         cumulative_area.push(total);
     }
     if total.is_nan() || total <= 0.0 {
-        return None;
+        return false;
     }
-    let samples = (0..count)
+    (0..count)
         .into_par_iter()
         .map(|i| {
             let [r0, r1, r2] = random_unit_floats(seed, i as u64);
@@ -43,8 +44,8 @@ pub(crate) fn sample_surface(mesh: &Mesh, count: usize, seed: u64) -> Option<Vec
             let barycentric = Vec3::new(1.0 - sqrt_r1, sqrt_r1 * (1.0 - r2 as f32), sqrt_r1 * r2 as f32);
             SurfacePoint { triangle: t as u32, barycentric }
         })
-        .collect();
-    Some(samples)
+        .collect_into_vec(samples);
+    true
 }
 
 /// Three independent uniform numbers in [0, 1) for sample `index`: SplitMix64 (Steele, Lea & Flood 2014)

@@ -90,8 +90,26 @@ impl Renderer {
         let validation = pollster::block_on(validation.pop());
         let out_of_memory = pollster::block_on(out_of_memory.pop());
         match validation.or(out_of_memory) {
-            Some(error) => Err(RenderError::Gpu(error.to_string())),
+            // wgpu's message spans several lines (the error and its causes): one line for the user.
+            Some(error) => Err(RenderError::Gpu(one_line(&error.to_string()))),
             None => Ok(value),
         }
+    }
+}
+
+/// `text` with its lines joined by "; ", blank lines and indentation dropped.
+fn one_line(text: &str) -> String {
+    text.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn gpu_errors_become_one_line() {
+        let wgpu_style = "Validation Error\n\nCaused by:\n  In Device::create_buffer\n    size 4294967296 > max 268435456\n";
+        assert_eq!(
+            super::one_line(wgpu_style),
+            "Validation Error; Caused by:; In Device::create_buffer; size 4294967296 > max 268435456"
+        );
     }
 }

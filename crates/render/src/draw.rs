@@ -52,6 +52,16 @@ impl Renderer {
                 "image size {width}x{height} is outside 1..={max_size} pixels on this adapter"
             )));
         }
+        // The readback buffer too, before anything is created: wgpu would fail later with a multi-line
+        // validation error.
+        let (readback, max_buffer) =
+            (padded_bytes_per_row(width) as u64 * height as u64, self.device.limits().max_buffer_size);
+        if readback > max_buffer {
+            return Err(RenderError::BadInput(format!(
+                "image size {width}x{height} needs a {readback}-byte readback buffer, over this adapter's \
+                 limit of {max_buffer} bytes (max_buffer_size)"
+            )));
+        }
         let samples = options.msaa;
         let supported = &self.sample_counts;
         if !supported.contains(&samples) {
