@@ -45,19 +45,13 @@ impl Renderer {
         material: &GpuMaterial,
         options: &RenderOptions,
     ) -> Result<RgbaImage, RenderError> {
-        let (width, height) = (options.width, options.height);
-        let max_size = self.device.limits().max_texture_dimension_2d;
-        if width == 0 || height == 0 || width > max_size || height > max_size {
-            return Err(RenderError::BadInput(format!(
-                "image size {width}x{height} is outside 1..={max_size} pixels on this adapter"
-            )));
-        }
-        let samples = options.msaa;
-        let supported = &self.sample_counts;
-        if !supported.contains(&samples) {
-            return Err(RenderError::BadInput(format!(
-                "MSAA {samples} is not supported here (supported: {supported:?})"
-            )));
+        self.check_target(options)?;
+        if options.shading == Shading::Pbr {
+            return Err(RenderError::BadInput(
+                "PBR shading draws glTF materials: upload them with Renderer::upload_pbr_materials and \
+                 draw with Renderer::render_scene"
+                    .into(),
+            ));
         }
         let space = material.normal_map.as_ref().map(|(_, space)| *space).unwrap_or_default();
         let program = program(options.shading, space);
@@ -83,6 +77,7 @@ impl Renderer {
                 Attribute::Normal => Some(&mesh.normals),
                 Attribute::Uv => mesh.uvs.as_ref(),
                 Attribute::Tangent => mesh.tangents.as_ref(),
+                Attribute::Uv1 | Attribute::Colour => None,
             };
             vertex_buffers.push(buffer.ok_or_else(|| {
                 RenderError::BadInput(format!(
@@ -91,9 +86,48 @@ impl Renderer {
                 ))
             })?);
         }
+        let pipeline =
+            self.checked(|| self.pipelines.get(&self.device, options.shading, space, options.msaa))?;
+        self.draw_frame(options, |pass| {
+            pass.set_pipeline(&pipeline);
+            if let Some(texture) = texture {
+                pass.set_bind_group(1, texture, &[]);
+            }
+            for (slot, buffer) in vertex_buffers.iter().enumerate() {
+                pass.set_vertex_buffer(slot as u32, buffer.slice(..));
+            }
+            mesh.draw_indexed(pass);
+        })
+    }
 
+    /// The image size and sample count are ones this adapter renders.
+    pub(crate) fn check_target(&self, options: &RenderOptions) -> Result<(), RenderError> {
+        let (width, height) = (options.width, options.height);
+        let max_size = self.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max_size || height > max_size {
+            return Err(RenderError::BadInput(format!(
+                "image size {width}x{height} is outside 1..={max_size} pixels on this adapter"
+            )));
+        }
+        let samples = options.msaa;
+        let supported = &self.sample_counts;
+        if !supported.contains(&samples) {
+            return Err(RenderError::BadInput(format!(
+                "MSAA {samples} is not supported here (supported: {supported:?})"
+            )));
+        }
+        Ok(())
+    }
+
+    /// One frame as `options` say: the targets, a render pass with the frame uniforms bound at group 0 in
+    /// which `record` sets pipelines and draws, the resolve and the readback.
+    pub(crate) fn draw_frame(
+        &self,
+        options: &RenderOptions,
+        record: impl FnOnce(&mut wgpu::RenderPass<'_>),
+    ) -> Result<RgbaImage, RenderError> {
+        let (width, height, samples) = (options.width, options.height, options.msaa);
         self.checked(|| {
-            let pipeline = self.pipelines.get(&self.device, options.shading, space, samples);
             let frame = self.frame_bind_group(options);
             let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
             let target = |label: &str, format, sample_count, usage| {
@@ -132,8 +166,13 @@ impl Renderer {
                         resolve_target,
                         ops: wgpu::Operations {
                             load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                            // The samples are not needed after the resolve.
-                            store: wgpu::StoreOp::Discard,
+                            // The samples are not needed after the resolve; without MSAA this target is
+                            // the image itself and must be kept.
+                            store: if resolve_target.is_some() {
+                                wgpu::StoreOp::Discard
+                            } else {
+                                wgpu::StoreOp::Store
+                            },
                         },
                     })],
                     depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
@@ -148,18 +187,8 @@ impl Renderer {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &frame, &[]);
-                if let Some(texture) = texture {
-                    pass.set_bind_group(1, texture, &[]);
-                }
-                for (slot, buffer) in vertex_buffers.iter().enumerate() {
-                    pass.set_vertex_buffer(slot as u32, buffer.slice(..));
-                }
-                for (indices, count) in &mesh.index_chunks {
-                    pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..*count, 0, 0..1);
-                }
+                record(&mut pass);
             }
             let readback = self.copy_to_buffer(&mut encoder, &resolved, width, height);
             self.queue.submit([encoder.finish()]);

@@ -1,21 +1,30 @@
 //! lodbake-render: headless previews of a mesh with wgpu, for eyes (figures) and for image metrics.
 //!
 //! In: a [`lodbake_mesh::Mesh`] (positions; normals, glTF UVs and tangents as the shading needs), an
-//! optional normal map (tangent- or object-space) or height map, and [`RenderOptions`]: one of five
-//! [`Shading`] modes, the image size, MSAA, a [`View`] framed from a bounding box, a light and colours.
+//! optional normal map (tangent- or object-space) or height map, and [`RenderOptions`]: one of the seed's
+//! five [`Shading`] modes, the image size, MSAA, a [`View`] framed from a bounding box, a light and colours.
+//! Or, for [`Shading::Pbr`], a glTF scene as a draw list: [`PbrMesh`] primitives (with TEXCOORD_1 and
+//! COLOR_0) and [`PbrMaterial`]s (glTF metallic-roughness with its textures, samplers and
+//! KHR_texture_transform), each [`Draw`] with a world transform.
 //! Out: an `image::RgbaImage`, sRGB-encoded, with alpha 0 on the background (the foreground mask).
 //!
 //! It runs on any Vulkan, Metal, DX12 or GL adapter, including Mesa's lavapipe on machines without a GPU
 //! (`WGPU_BACKEND=vulkan|gl|...` selects the backend). Reading order: [`Renderer::new`] (device),
 //! [`Renderer::upload_mesh`] / [`Renderer::upload_material`] (buffers, textures), [`Renderer::render`]
-//! (pipeline, pass, readback); the shaders are under `src/shaders/`, one file per shading mode plus
-//! `common.wgsl` (uniforms, Blinn-Phong), whose CPU twin is [`blinn_phong`].
+//! (pipeline, pass, readback); for glTF materials [`Renderer::upload_pbr_materials`] (textures, samplers,
+//! one bind group each), [`Renderer::upload_pbr_mesh`] (MikkTSpace tangents where a normal map needs
+//! them), [`Renderer::render_scene`] (the draw list). The shaders are under `src/shaders/`, one file per
+//! shading mode plus `common.wgsl` (uniforms, Blinn-Phong), whose CPU twin is [`blinn_phong`]; `pbr.wgsl`
+//! states the glTF BRDF it evaluates.
 
 mod camera;
 mod device;
 mod draw;
 mod label;
 mod lighting;
+mod pbr;
+mod pbr_draw;
+mod pbr_upload;
 mod pipelines;
 mod textures;
 mod upload;
@@ -24,13 +33,19 @@ pub use camera::{FIELD_OF_VIEW_DEG, View};
 pub use device::{RenderError, Renderer};
 pub use label::{PANEL_LABEL_HEIGHT, label_panels, seed_figure};
 pub use lighting::{Colours, blinn_phong, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
+pub use pbr::{
+    AlphaMode, MagFilter, MinFilter, PbrMaterial, PbrMesh, Sampler, TextureRef, TextureTransform, Wrap,
+};
+pub use pbr_draw::Draw;
+pub use pbr_upload::{GpuPbrMaterial, GpuPbrMesh};
 pub use textures::{MipLevel, height_gradient_mips, normal_map_mips};
 pub use upload::{GpuMaterial, GpuMesh};
 
 use image::DynamicImage;
 use lodbake_mesh::Vec3;
 
-/// How surfaces are lit (the seed's five modes). Every mode uses Blinn-Phong ([`blinn_phong`]).
+/// How surfaces are lit: the seed's five modes, which use Blinn-Phong ([`blinn_phong`]) with
+/// [`RenderOptions::colours`], and the glTF materials' own BRDF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Shading {
@@ -45,6 +60,9 @@ pub enum Shading {
     NormalMap,
     /// The normal perturbed by the material's height map (Blinn 1978). Needs normals and UVs.
     Bump,
+    /// glTF 2.0 metallic-roughness (the specification's appendix B) with each draw's [`PbrMaterial`]:
+    /// drawn by [`Renderer::render_scene`], not [`Renderer::render`].
+    Pbr,
 }
 
 /// The frame a normal map's normals are expressed in.
@@ -92,10 +110,13 @@ pub struct RenderOptions {
     pub view: View,
     /// Direction towards the directional light in CAMERA space (x right, y up, z towards the viewer), so
     /// every orbit view is lit alike. Need not be unit. Default (-0.4, 0.5, 1): from the upper left, in
-    /// front.
+    /// front. The light is white; in [`Shading::Pbr`] its irradiance is pi, so that a white Lambertian
+    /// surface facing it reflects 1, as in the Blinn-Phong modes.
     pub light_dir: Vec3,
-    /// Blinn-Phong specular exponent (default 32).
+    /// Blinn-Phong specular exponent (default 32). Not used by [`Shading::Pbr`].
     pub shininess: f32,
+    /// The Blinn-Phong modes' colours; [`Shading::Pbr`] uses only `ambient`, as the radiance of a uniform
+    /// environment (lighting `c_diff + F0`, times the material's occlusion).
     pub colours: Colours,
 }
 

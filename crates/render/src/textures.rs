@@ -5,7 +5,11 @@
 //! Both are stored as `Rgba16Float` texels: filterable on every adapter, linear (never sRGB), and precise
 //! where 8 bits are not (the straight-up normal 0.5 decodes to exactly 0, and height differences between
 //! neighbouring texels of a 16-bit map survive).
+//!
+//! The other glTF textures (base colour, metallic-roughness, occlusion, emissive) stay 8-bit RGBA, their mip
+//! levels averaged in linear light for the sRGB-encoded ones ([`rgba8_mips`]).
 
+use crate::lighting::{linear_to_srgb, srgb_to_linear};
 use glam::{Vec2, Vec3};
 use image::DynamicImage;
 
@@ -62,6 +66,39 @@ pub fn height_gradient_mips(image: &DynamicImage, min: f32, max: f32) -> Vec<Mip
     })
 }
 
+/// The mip chain of an 8-bit RGBA texture, each level's texels as RGBA bytes. With `srgb`, RGB are
+/// sRGB-encoded: they are decoded before averaging and encoded again (alpha is always linear), so that a
+/// minified checkerboard keeps its brightness.
+pub(crate) fn rgba8_mips(image: &DynamicImage, srgb: bool) -> Vec<(u32, u32, Vec<u8>)> {
+    let rgba = image.to_rgba8();
+    let decode: Vec<f32> =
+        (0..=255u8).map(|e| if srgb { srgb_to_linear(e as f32 / 255.0) } else { e as f32 / 255.0 }).collect();
+    let level0 = MipLevel {
+        width: rgba.width(),
+        height: rgba.height(),
+        texels: rgba
+            .pixels()
+            .map(|p| {
+                [decode[p[0] as usize], decode[p[1] as usize], decode[p[2] as usize], p[3] as f32 / 255.0]
+            })
+            .collect(),
+    };
+    let encode = |c: f32, colour: bool| {
+        let e = if colour && srgb { linear_to_srgb(c) } else { c.clamp(0.0, 1.0) };
+        (e * 255.0).round() as u8
+    };
+    let mut levels = vec![(level0.width, level0.height, rgba.into_raw())];
+    let chain = mip_chain(level0, |block| {
+        let sum = block.iter().fold([0.0f32; 4], |s, t| std::array::from_fn(|c| s[c] + t[c]));
+        sum.map(|c| c / block.len() as f32)
+    });
+    for level in chain.into_iter().skip(1) {
+        let bytes = level.texels.iter().flat_map(|t| [0, 1, 2, 3].map(|c| encode(t[c], c < 3))).collect();
+        levels.push((level.width, level.height, bytes));
+    }
+    levels
+}
+
 /// Level 0 and every smaller level down to 1x1, each texel `reduce`d from the (up to) 2x2 texels it covers
 /// in the level above (odd sizes: the last row or column is folded into the texel before it).
 fn mip_chain(level0: MipLevel, reduce: impl Fn(&[[f32; 4]]) -> [f32; 4]) -> Vec<MipLevel> {
@@ -114,6 +151,22 @@ mod tests {
         // Level 1's first texel averages two identical normals: unchanged and unit.
         let t = mips[1].texels[0];
         assert!((Vec3::new(t[0], t[1], t[2]) * 2.0 - 1.0 - Vec3::new(s, 0.0, s)).length() < 1e-5);
+    }
+
+    #[test]
+    fn srgb_mips_average_in_linear_light() {
+        // A black and white checkerboard: its 1x1 level is linear 0.5, sRGB 188, not 128; alpha and linear
+        // textures average their bytes.
+        let img = image::RgbaImage::from_fn(4, 2, |x, y| {
+            let v = if (x + y) % 2 == 0 { 255 } else { 0 };
+            image::Rgba([v, v, v, v])
+        });
+        let img = DynamicImage::ImageRgba8(img);
+        let srgb = rgba8_mips(&img, true);
+        assert_eq!(srgb.iter().map(|l| (l.0, l.1)).collect::<Vec<_>>(), vec![(4, 2), (2, 1), (1, 1)]);
+        assert_eq!(srgb[2].2, vec![188, 188, 188, 128]);
+        assert_eq!(rgba8_mips(&img, false)[2].2, vec![128; 4]);
+        assert_eq!(srgb[0].2, img.to_rgba8().into_raw());
     }
 
     #[test]

@@ -18,8 +18,19 @@ pub struct GpuMesh {
     pub(crate) index_chunks: Vec<(wgpu::Buffer, u32)>,
     /// Whether the normals were computed here because the mesh had none (area-weighted).
     pub normals_computed: bool,
+    pub vertex_count: usize,
     pub triangle_count: usize,
     pub bounds: Aabb,
+}
+
+impl GpuMesh {
+    /// Draws every triangle, with the vertex buffers already bound.
+    pub(crate) fn draw_indexed(&self, pass: &mut wgpu::RenderPass<'_>) {
+        for (indices, count) in &self.index_chunks {
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..*count, 0, 0..1);
+        }
+    }
 }
 
 /// A material's textures: the normal map or the height map's gradient, mipmapped, with their sampler.
@@ -59,19 +70,7 @@ impl Renderer {
         };
         let max_bytes = self.device.limits().max_buffer_size;
         self.checked(|| {
-            let vertex = |label: &str, bytes: &[u8]| -> Result<wgpu::Buffer, RenderError> {
-                if bytes.len() as u64 > max_bytes {
-                    return Err(RenderError::BadInput(format!(
-                        "{label}: {} bytes exceed the adapter's largest buffer ({max_bytes} bytes)",
-                        bytes.len()
-                    )));
-                }
-                Ok(self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: bytes,
-                    usage: wgpu::BufferUsages::VERTEX,
-                }))
-            };
+            let vertex = |label: &str, bytes: &[u8]| self.vertex_buffer(label, bytes);
             let positions = vertex("positions", bytemuck::cast_slice(&mesh.positions))?;
             let normals = vertex("normals", bytemuck::cast_slice(normals))?;
             let uvs = mesh.uvs.as_ref().map(|uvs| vertex("uvs", bytemuck::cast_slice(uvs))).transpose()?;
@@ -96,10 +95,27 @@ impl Renderer {
                 tangents,
                 index_chunks,
                 normals_computed,
+                vertex_count: mesh.vertex_count(),
                 triangle_count: mesh.triangle_count(),
                 bounds: mesh.bounds(),
             })
         })?
+    }
+
+    /// A vertex buffer holding `bytes`, or why the adapter cannot hold it.
+    pub(crate) fn vertex_buffer(&self, label: &str, bytes: &[u8]) -> Result<wgpu::Buffer, RenderError> {
+        let max_bytes = self.device.limits().max_buffer_size;
+        if bytes.len() as u64 > max_bytes {
+            return Err(RenderError::BadInput(format!(
+                "{label}: {} bytes exceed the adapter's largest buffer ({max_bytes} bytes)",
+                bytes.len()
+            )));
+        }
+        Ok(self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytes,
+            usage: wgpu::BufferUsages::VERTEX,
+        }))
     }
 
     /// Builds the mip chains of the material's maps (see [`crate::normal_map_mips`] and
@@ -116,36 +132,7 @@ impl Renderer {
     }
 
     fn texture_bind_group(&self, label: &str, mips: &[MipLevel]) -> wgpu::BindGroup {
-        let size = wgpu::Extent3d { width: mips[0].width, height: mips[0].height, depth_or_array_layers: 1 };
-        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size,
-            mip_level_count: mips.len() as u32,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba16Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        for (level, mip) in mips.iter().enumerate() {
-            let texels: Vec<u16> =
-                mip.texels.iter().flat_map(|t| t.map(|c| half::f16::from_f32(c).to_bits())).collect();
-            self.queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: level as u32,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                bytemuck::cast_slice(&texels),
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(mip.width * 8),
-                    rows_per_image: Some(mip.height),
-                },
-                wgpu::Extent3d { width: mip.width, height: mip.height, depth_or_array_layers: 1 },
-            );
-        }
+        let texture = self.upload_float_mips(label, mips);
         let sampler = self.device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some(label),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -164,6 +151,58 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&sampler) },
             ],
         })
+    }
+}
+
+impl Renderer {
+    /// A texture of `format` with one level per entry of `levels` (width, height, bytes), level 0 first.
+    pub(crate) fn upload_texture(
+        &self,
+        label: &str,
+        format: wgpu::TextureFormat,
+        levels: &[(u32, u32, &[u8])],
+    ) -> wgpu::Texture {
+        let (width, height, _) = levels[0];
+        let texel_bytes = format.block_copy_size(None).expect("an uncompressed colour format");
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: levels.len() as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        for (level, &(width, height, bytes)) in levels.iter().enumerate() {
+            self.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: level as u32,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytes,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(width * texel_bytes),
+                    rows_per_image: Some(height),
+                },
+                wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            );
+        }
+        texture
+    }
+
+    /// A mip chain of float texels as an `Rgba16Float` texture.
+    pub(crate) fn upload_float_mips(&self, label: &str, mips: &[MipLevel]) -> wgpu::Texture {
+        let halves: Vec<Vec<u16>> = mips
+            .iter()
+            .map(|mip| mip.texels.iter().flat_map(|t| t.map(|c| half::f16::from_f32(c).to_bits())).collect())
+            .collect();
+        let levels: Vec<(u32, u32, &[u8])> =
+            mips.iter().zip(&halves).map(|(m, h)| (m.width, m.height, bytemuck::cast_slice(h))).collect();
+        self.upload_texture(label, wgpu::TextureFormat::Rgba16Float, &levels)
     }
 }
 
