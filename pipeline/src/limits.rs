@@ -156,6 +156,6 @@ mod tests {
     #[test]
     fn the_map_size_limit_is_the_bakes_own() {
         assert_eq!(MAP_SIZE.max, lodbake_bake::MAX_SIZE);
-        assert!(SAMPLES.max <= lodbake_bake::MAX_SAMPLES);
+        const { assert!(SAMPLES.max <= lodbake_bake::MAX_SAMPLES) };
     }
 }

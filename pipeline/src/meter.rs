@@ -104,7 +104,8 @@ mod tests {
                 while cpu_seconds().unwrap() < before + 0.1 && start.elapsed().as_secs() < 20 {}
             });
             let cpu = meter.stages[1].cpu_seconds.unwrap();
-            assert!(cpu >= 0.09, "cpu {cpu}");
+            // CPU time is counted in clock ticks (10 ms): the stage's own readings may miss one tick.
+            assert!(cpu >= 0.085, "cpu {cpu}");
         }
         meter.stages.truncate(1);
         let stage = &meter.stages[0];

@@ -358,7 +358,7 @@ pub trait ClockReadings: serde::Serialize {
 
 impl ClockReadings for SimplifyReport {
     fn clock_fields() -> Vec<String> {
-        vec!["seconds".into(), "meshopt_seconds".into()]
+        vec!["seconds".into(), "meshopt_seconds".into(), "partition_seconds".into(), "fit_seconds".into()]
     }
 }
 

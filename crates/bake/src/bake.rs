@@ -2,7 +2,7 @@
 
 use crate::ambient::AmbientOcclusion;
 use crate::coverage::UvRaster;
-use crate::material::{HighHit, HighMaterial, MaterialSample, MaterialSum, TexelMaterial};
+use crate::material::{HighHit, HighMaterial, MaterialSum, TexelMaterial};
 use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, low_triangles};
 use crate::tracer::{HighMesh, Hit};
@@ -345,7 +345,7 @@ impl TileTracer<'_> {
                             let key = index as u64 * u64::from(self.samples) + u64::from(s);
                             ambient.at(self.high, hit, *position, key)
                         });
-                        material_sum.add(&looked_up.unwrap_or_else(MaterialSample::default), ambient);
+                        material_sum.add(&looked_up.unwrap_or_default(), ambient);
                     }
                 }
                 normal_sum += normal;

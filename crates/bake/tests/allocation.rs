@@ -2,7 +2,6 @@
 //! limit fails at once, before any ray is cast, with a one-line error naming the buffer and its size.
 //! Alone in its test binary: the limit it sets applies to the whole process.
 
-use indicatif::ProgressBar;
 use lodbake_bake::{BakeError, BakeOptions, bake_maps};
 use lodbake_mesh::Mesh;
 use std::time::Instant;
@@ -24,7 +23,7 @@ fn a_16384_map_under_an_address_space_limit_is_a_one_line_error_before_the_rays(
     let options = BakeOptions { size: 16384, ..BakeOptions::default() };
     let start = Instant::now();
     // No mesh at all: the buffers are allocated before the meshes are even looked at.
-    let e = bake_maps(&Mesh::default(), &Mesh::default(), &options, &ProgressBar::hidden()).unwrap_err();
+    let e = bake_maps(&Mesh::default(), &Mesh::default(), &options, &lodbake_bake::NoProgress).unwrap_err();
     let elapsed = start.elapsed();
     let BakeError::BadOption(message) = &e else { panic!("{e}") };
     assert_eq!(

@@ -40,7 +40,7 @@ fn high_uv(x: f32, z: f32) -> Vec2 {
 }
 
 /// The low plane's atlas: the plane rotated by 30 degrees and scaled into [0, 1]^2.
-const ATLAS_ANGLE: f32 = 0.5235988;
+const ATLAS_ANGLE: f32 = std::f32::consts::FRAC_PI_6;
 const ATLAS_SCALE: f32 = 0.35;
 
 /// A 2 x 2-quad plane (8 triangles) with the rotated atlas; tangents along +u, w = +1.

@@ -13,7 +13,7 @@
 
 use crate::ply_header::{self, Element, Encoding, PropertyType, Scalar};
 use crate::triangulate::push_fan;
-use crate::{FileError, LoadLimits, LoadReport, alloc};
+use crate::{FileError, LoadLimits, LoadReport, alloc, read_input};
 use glam::{Vec2, Vec3, Vec4};
 use lodbake_mesh::Mesh;
 use lodbake_scene::{Primitive, Scene};

@@ -204,7 +204,9 @@ pub(crate) fn unite(phi: &mut [f32], grid: &Grid, min_points: usize) -> Union {
             links.entry(key).and_modify(|best| *best = (*best).min(link)).or_insert(link);
         }
     }
-    let mut edges: Vec<((u32, usize, usize), (u32, u32))> = links.into_iter().map(|(k, v)| (v, k)).collect();
+    // (bridge length in steps, start point, end point) and the two pieces it joins.
+    type Bridge = ((u32, usize, usize), (u32, u32));
+    let mut edges: Vec<Bridge> = links.into_iter().map(|(k, v)| (v, k)).collect();
     edges.sort_unstable();
     let mut root: Vec<u32> = (0..sizes.len() as u32).collect();
     fn find(root: &mut [u32], mut k: u32) -> u32 {

@@ -87,7 +87,7 @@ impl ProxyOptions {
                 self.closing_voxels, self.offset_voxels
             ));
         }
-        if !(self.closing_voxels <= Self::MAX_CLOSING_VOXELS) {
+        if self.closing_voxels.is_nan() || self.closing_voxels > Self::MAX_CLOSING_VOXELS {
             return bad(format!(
                 "proxy closing radius must be at most {} voxels (got {})",
                 Self::MAX_CLOSING_VOXELS,
@@ -338,7 +338,7 @@ pub fn choose_lod(
                  {target_triangles} + 10%)"
             ),
         )
-    } else if !(error_rel <= max_error_rel) {
+    } else if error_rel.is_nan() || error_rel > max_error_rel {
         (
             LodSource::Proxy,
             format!(

@@ -7,6 +7,7 @@
 
 use crate::{Sampler, Scene, TextureRef, Wrap};
 use glam::{Vec2, Vec4};
+use image::GenericImageView;
 
 /// One texture ready for lookups: its decoded pixels, sampler and colour space.
 #[derive(Clone, Debug)]
@@ -44,7 +45,7 @@ impl<'a> TextureLookup<'a> {
         let fetch = |i: f32, j: f32| {
             let i = wrap(i as i64, w, self.sampler.wrap_s);
             let j = wrap(j as i64, h, self.sampler.wrap_t);
-            let p = image::GenericImageView::get_pixel(self.pixels, i, j).0;
+            let p = self.pixels.get_pixel(i, j).0;
             let decode = |c: u8| if self.srgb { SRGB_TO_LINEAR[c as usize] } else { c as f32 / 255.0 };
             Vec4::new(decode(p[0]), decode(p[1]), decode(p[2]), p[3] as f32 / 255.0)
         };
