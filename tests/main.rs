@@ -11,6 +11,7 @@ mod interrupted_bake;
 mod io;
 mod metrics;
 mod pipeline;
+mod reliability;
 mod render;
 mod simplify;
 mod tangent;

@@ -3,7 +3,7 @@
 //! half, SSIM higher), two runs with 1 and 2 threads write the same bytes, and bad recipes exit 2 with
 //! the line of the problem.
 
-use crate::common::{command, files, scratch};
+use crate::common::{command, files, kill_points, leftovers, scratch, test_mesh};
 use std::path::Path;
 
 const SMALL_RECIPE: &str = r#"
@@ -139,38 +139,69 @@ fn a_missing_input_file_exits_2_naming_the_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A demo small enough to be killed 20 times in CI: the 10k-triangle Nefertiti to 200 triangles, a 256^2
+/// map, 64 px renders.
+fn small_demo(out: &Path, samples: &str) -> std::process::Command {
+    let mut command = command();
+    command
+        .args(["--quiet", "demo", "--input"])
+        .arg(test_mesh("nefertiti-10k.ply"))
+        .args(["--target", "200", "--size", "256", "--samples", samples, "--render-size", "64", "-o"])
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    command
+}
+
 #[test]
-fn a_run_killed_during_the_bake_leaves_only_complete_files_under_final_names() {
+fn a_demo_killed_at_20_points_leaves_the_old_folder_or_the_new_one_each_complete() {
+    const TRIES: u32 = 20;
     let dir = scratch("killed");
-    // A bake long enough to be caught in the act: 2048^2 texels x 16 samples.
-    let recipe =
-        SMALL_RECIPE.replace("samples = 4", "samples = 16").replace("map_size = 256", "map_size = 2048");
-    let path = dir.join("recipe.toml");
-    std::fs::write(&path, recipe).unwrap();
-    let mut child =
-        command().args(["--quiet", "run"]).arg(&path).stderr(std::process::Stdio::null()).spawn().unwrap();
-    // The original renders are written just before the simplify, atlas and tangents that precede the bake.
-    let last_original = dir.join("out/original_view2.png");
-    let waited = std::time::Instant::now();
-    while !last_original.exists() && waited.elapsed().as_secs() < 120 {
-        assert!(child.try_wait().unwrap().is_none(), "the run ended before writing its original renders");
-        std::thread::sleep(std::time::Duration::from_millis(20));
+    let out = dir.join("demo");
+    let start = std::time::Instant::now();
+    assert!(small_demo(&out, "1").status().unwrap().success());
+    let full = start.elapsed();
+    // The folder is one set: its manifest lists every file, the report lists the others.
+    let mut current = lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("after a full demo: {e}"));
+    let listed: Vec<&str> = current.files.iter().map(|f| f.name.as_str()).collect();
+    for name in ["low.glb", "lod0_normal.png", "figure.png", "report.json", "report.html"] {
+        assert!(listed.contains(&name), "{name} not in the manifest {listed:?}");
     }
-    assert!(last_original.exists(), "no original render after {:?}", waited.elapsed());
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    // The kill must land on a running process, or this test proves nothing.
-    assert!(child.try_wait().unwrap().is_none(), "the run had already ended when it was to be killed");
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let out = dir.join("out");
-    for name in ["low.glb", "lod0_normal.png", "report.json", "report.html"] {
-        assert!(!out.join(name).exists(), "{name} exists after a kill during the bake");
-    }
-    for (name, bytes) in files(&out) {
-        if !name.starts_with('.') {
-            image::load_from_memory(&bytes)
-                .unwrap_or_else(|e| panic!("{name} under its final name is broken: {e}"));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(
+        report["files"].as_array().unwrap().len(),
+        listed.len() - 2,
+        "report.json lists all but itself and report.html"
+    );
+
+    let mut killed = 0;
+    for at in kill_points(TRIES, full) {
+        let mut child = small_demo(&out, "2").spawn().unwrap();
+        std::thread::sleep(at);
+        let finished = match child.try_wait().unwrap() {
+            Some(status) => {
+                assert!(status.success(), "the demo failed on its own");
+                true
+            }
+            None => {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                killed += 1;
+                false
+            }
+        };
+        // Whatever the instant, the folder is a complete set: the old one unless the demo had finished.
+        let now =
+            lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("killed at {at:?} of {full:?}: {e}"));
+        if !finished {
+            assert!(now == current, "killed at {at:?} of {full:?}: the folder changed");
         }
+        current = now;
     }
+    assert!(killed >= TRIES / 2, "only {killed} of {TRIES} kills landed on a running demo");
+    // The next run removes what the killed ones staged.
+    assert!(small_demo(&out, "1").status().unwrap().success());
+    assert_eq!(leftovers(&dir), Vec::<String>::new(), "staging left by killed demos");
     std::fs::remove_dir_all(&dir).unwrap();
 }

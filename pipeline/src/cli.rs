@@ -46,6 +46,18 @@ impl CliError {
     }
 }
 
+/// A file error keeps its one line (`PATH: PROBLEM`); whose fault it is picks the exit status: a file
+/// or path the user must change (malformed, over a limit, not a regular file, a folder lodbake did not
+/// write) is bad input, a failed write, a busy output set or a failed allocation internal.
+impl From<lodbake_io::FileError> for CliError {
+    fn from(e: lodbake_io::FileError) -> CliError {
+        match e.is_bad_input() {
+            true => CliError::bad_input(e),
+            false => CliError::internal(e),
+        }
+    }
+}
+
 /// What the user allows one run to take (global `--max-triangles`, `--max-texture-size`): a build farm
 /// sets them so that one oversized asset is refused with a clear error instead of exhausting memory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

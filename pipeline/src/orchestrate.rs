@@ -6,7 +6,11 @@
 //! `report.json` and `report.html`.
 //!
 //! Honesty: the levels are rendered from the GLB as written and read back, not from memory, so the
-//! scores are those of the file a user gets. Every file goes through `lodbake_io::write_atomically`.
+//! scores are those of the file a user gets.
+//! All or nothing: the folder is one `lodbake_io::OutputSet`. Every file is staged, and the folder is
+//! swapped into place after the last one (report.json, report.html) is written, with `manifest.json`
+//! listing every file with its SHA-256: a kill, a failure or a full disk leaves the previous folder
+//! whole, never a report that describes other maps.
 //! Determinism: stages are deterministic whatever the thread count, file names derive from level and
 //! view numbers only, and report.json holds no clock reading unless the plan asks for timings.
 
@@ -19,7 +23,7 @@ use crate::report::{
 use crate::report_html;
 use crate::stages::{self, ClockReadings};
 use indicatif::ProgressBar;
-use lodbake_io::HeightRange;
+use lodbake_io::{HeightRange, OutputSet};
 use lodbake_mesh::Mesh;
 use std::path::Path;
 
@@ -97,9 +101,10 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
     for level in &plan.levels {
         out.limits.check_texture_size("map size", level.map_size)?;
     }
+    // Before the input is read: a folder lodbake may not replace, or one another run is writing, is
+    // refused at once.
+    let mut set = stages::output_folder(dir)?;
     let input = steps.run("input", |_| input(&plan.input, &out.limits.load()))?;
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::bad_input(format!("{}: cannot create output folder: {e}", dir.display())))?;
     let high = &input.mesh;
     let bounds = high.bounds();
 
@@ -110,7 +115,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         let mut names = Vec::new();
         for (k, image) in renders.iter().enumerate() {
             names.push(format!("original_view{k}.png"));
-            stages::write_png(&dir.join(&names[k]), image)?;
+            stages::add_png(&mut set, &names[k], image)?;
         }
         Ok::<_, CliError>((renders, names))
     })?;
@@ -164,9 +169,8 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         });
     }
 
-    let glb_path = dir.join(&plan.output.glb);
-    let map_names = steps.run("write", |_| write_levels(dir, &glb_path, &built))?;
-    let reloaded = steps.run("reload", |_| reload_levels(&glb_path, built.len()))?;
+    let map_names = steps.run("write", |_| write_levels(&mut set, &plan.output.glb, &built))?;
+    let reloaded = steps.run("reload", |_| reload_levels(&set.staged_path(&plan.output.glb), built.len()))?;
 
     let mut levels = Vec::new();
     let mut figure_panels = None;
@@ -179,8 +183,10 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 let plain = renderer.render(&plain_scene, view, plan.render.size)?;
                 let mapped = renderer.render(&mapped_scene, view, plan.render.size)?;
                 let stem = stages::level_stem(i);
-                let without_map = score(dir, &original_renders[k], &plain, &format!("{stem}_plain_view{k}"))?;
-                let with_map = score(dir, &original_renders[k], &mapped, &format!("{stem}_mapped_view{k}"))?;
+                let without_map =
+                    score(&mut set, &original_renders[k], &plain, &format!("{stem}_plain_view{k}"))?;
+                let with_map =
+                    score(&mut set, &original_renders[k], &mapped, &format!("{stem}_mapped_view{k}"))?;
                 if i + 1 == built.len() && k == 0 {
                     figure_panels = Some((plain, mapped, low.mesh.triangle_count()));
                 }
@@ -218,7 +224,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             let original = (&original_renders[0], high.triangle_count());
             steps.run("figure", |_| {
                 let figure = stages::three_panel_figure(original, plain, mapped, *low_triangles);
-                stages::write_png(&dir.join(&name), &figure)
+                stages::add_png(&mut set, &name, &figure)
             })?;
             Some(name)
         }
@@ -242,6 +248,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         levels,
         original_renders: original_names,
         figure,
+        files: Vec::new(),
         timings: None,
     };
     if timings {
@@ -253,26 +260,28 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             stages: meter.stages.clone(),
         });
     }
-    write_reports(&report, dir, plan.output.html)?;
+    report.files = set.manifest().files;
+    write_reports(&report, &mut set, plan.output.html)?;
+    set.commit()?;
     Ok(report)
 }
 
-/// Writes the maps of every level as PNG files beside the GLB, then the GLB: one scene per level
-/// (scene `i` holds `LODi`, scene 0 is the default), each mesh with a material embedding the very PNG
-/// bytes written beside it and the height range in its `extras`.
-fn write_levels(dir: &Path, glb: &Path, levels: &[BuiltLevel]) -> Result<Vec<MapNames>, CliError> {
+/// Stages the maps of every level as PNG files and the GLB `glb`: one scene per level (scene `i` holds
+/// `LODi`, scene 0 is the default), each mesh with a material embedding the very PNG bytes staged
+/// beside it and the height range in its `extras`.
+fn write_levels(set: &mut OutputSet, glb: &str, levels: &[BuiltLevel]) -> Result<Vec<MapNames>, CliError> {
     let mut names = Vec::new();
     let mut pngs = Vec::new();
     for (i, level) in levels.iter().enumerate() {
         let stem = stages::level_stem(i);
         let normal = format!("{stem}_normal.png");
-        let normal_png = stages::png_bytes(&dir.join(&normal), &level.normal)?;
-        lodbake_io::write_file_atomically(&dir.join(&normal), &normal_png).map_err(CliError::internal)?;
+        let normal_png = stages::png_bytes(&set.staged_path(&normal), &level.normal)?;
+        set.add(&normal, &normal_png)?;
         let (height, height_png) = match &level.height {
             Some(h) => {
                 let name = format!("{stem}_height.png");
-                let bytes = stages::png_bytes(&dir.join(&name), h)?;
-                lodbake_io::write_file_atomically(&dir.join(&name), &bytes).map_err(CliError::internal)?;
+                let bytes = stages::png_bytes(&set.staged_path(&name), h)?;
+                set.add(&name, &bytes)?;
                 (Some(name), Some(bytes))
             }
             None => (None, None),
@@ -293,8 +302,7 @@ fn write_levels(dir: &Path, glb: &Path, levels: &[BuiltLevel]) -> Result<Vec<Map
             )),
         })
         .collect();
-    lodbake_io::save_glb_scene(glb, &meshes, lodbake_io::SceneLayout::ScenePerMesh)
-        .map_err(CliError::internal)?;
+    lodbake_io::add_glb_scene(set, glb, &meshes, lodbake_io::SceneLayout::ScenePerMesh)?;
     Ok(names)
 }
 
@@ -319,19 +327,19 @@ fn reload_levels(glb: &Path, count: usize) -> Result<Vec<Reloaded>, CliError> {
         .collect()
 }
 
-/// Scores `test` against `reference`, writing the render as `NAME.png` and the heat map as
+/// Scores `test` against `reference`, staging the render as `NAME.png` and the heat map as
 /// `NAME_flip.png`.
 fn score(
-    dir: &Path,
+    set: &mut OutputSet,
     reference: &image::RgbaImage,
     test: &image::RgbaImage,
     name: &str,
 ) -> Result<ImageScores, CliError> {
     let render = format!("{name}.png");
     let flip_heat_map = format!("{name}_flip.png");
-    stages::write_png(&dir.join(&render), test)?;
+    stages::add_png(set, &render, test)?;
     let comparison = stages::compare(reference, test, &lodbake_metrics::ImageMetricsOptions::default())?;
-    stages::write_png(&dir.join(&flip_heat_map), &comparison.heatmap())?;
+    stages::add_png(set, &flip_heat_map, &comparison.heatmap())?;
     let m = comparison.metrics;
     Ok(ImageScores {
         render,
@@ -343,17 +351,16 @@ fn score(
     })
 }
 
-/// Writes report.json and, if asked, report.html (which reads the images back from `dir`).
-pub fn write_reports(report: &PipelineReport, dir: &Path, html: bool) -> Result<(), CliError> {
+/// Stages report.json and, if asked, report.html (which reads the staged images back).
+fn write_reports(report: &PipelineReport, set: &mut OutputSet, html: bool) -> Result<(), CliError> {
     let value = serde_json::to_value(report).map_err(CliError::internal)?;
     let mut json = serde_json::to_string_pretty(&value).map_err(CliError::internal)?;
     json.push('\n');
-    lodbake_io::write_file_atomically(&dir.join("report.json"), json.as_bytes())
-        .map_err(CliError::internal)?;
+    set.add("report.json", json.as_bytes())?;
     if html {
-        let page = report_html::render_page(report, &json, dir).map_err(CliError::internal)?;
-        lodbake_io::write_file_atomically(&dir.join("report.html"), page.as_bytes())
+        let page = report_html::render_page(report, &json, |name| set.staged_path(name))
             .map_err(CliError::internal)?;
+        set.add("report.html", page.as_bytes())?;
     }
     Ok(())
 }

@@ -16,6 +16,9 @@ pub struct PipelineReport {
     pub original_renders: Vec<String>,
     /// The three-panel figure (original / simplified / simplified + normal map) of the last level.
     pub figure: Option<String>,
+    /// Every file of the folder written before this report, with its size and SHA-256: what a reader
+    /// checks the folder against. `manifest.json` lists these, report.json and report.html.
+    pub files: Vec<lodbake_io::ManifestEntry>,
     /// Only when the plan asked for timings: they differ from run to run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub timings: Option<Timings>,
@@ -253,6 +256,7 @@ pub(crate) mod tests {
             }],
             original_renders: vec!["original_0.png".into(), "original_90.png".into()],
             figure: None,
+            files: Vec::new(),
             timings: Some(Timings {
                 stages: vec![StageTiming {
                     stage: "bake".into(),

@@ -5,14 +5,18 @@
 
 use super::report::{PipelineReport, mib};
 use std::fmt::Write;
-use std::path::Path;
+use std::path::PathBuf;
 
-/// The page for `report`, whose file names are relative to `dir`; `json` is report.json's text, shown
-/// at the bottom.
-pub fn render_page(report: &PipelineReport, json: &str, dir: &Path) -> Result<String, String> {
+/// The page for `report`, whose file named `name` is at `path_of(name)` (the run's staged files); `json`
+/// is report.json's text, shown at the bottom.
+pub fn render_page(
+    report: &PipelineReport,
+    json: &str,
+    path_of: impl Fn(&str) -> PathBuf,
+) -> Result<String, String> {
     let image = |name: &str| -> Result<String, String> {
-        let bytes =
-            std::fs::read(dir.join(name)).map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
+        let path = path_of(name);
+        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(format!(
             "<img src=\"data:image/png;base64,{}\" alt=\"{}\" title=\"{}\">",
             base64(&bytes),
@@ -200,7 +204,7 @@ mod tests {
         for name in &names {
             std::fs::write(dir.join(name), name.as_bytes()).unwrap();
         }
-        let page = render_page(&report, "{\"recipe\": \"demo\"}", &dir).unwrap();
+        let page = render_page(&report, "{\"recipe\": \"demo\"}", |name| dir.join(name)).unwrap();
         assert_eq!(page.matches("data:image/png;base64,").count(), names.len());
         for name in &names {
             assert!(page.contains(&base64(name.as_bytes())), "{name}");
@@ -210,7 +214,7 @@ mod tests {
         assert!(!page.contains("src=\"http") && !page.contains("<script"), "self-contained");
         assert!(page.contains("<pre>{&quot;recipe&quot;: &quot;demo&quot;}</pre>"), "report.json, escaped");
         std::fs::remove_file(dir.join(&names[0])).unwrap();
-        let missing = render_page(&report, "{\"recipe\": \"demo\"}", &dir).unwrap_err();
+        let missing = render_page(&report, "{\"recipe\": \"demo\"}", |name| dir.join(name)).unwrap_err();
         assert!(missing.contains("original_0.png"), "{missing}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -11,7 +11,7 @@ use crate::cli::CliError;
 use crate::recipe::{Generator, RenderPlan};
 use image::DynamicImage;
 use lodbake_bake::{BakeError, BakeOptions, Which};
-use lodbake_io::{GlbMaterial, HeightRange, LoadLimits, LoadReport, SaveReport};
+use lodbake_io::{GlbMaterial, HeightRange, LoadLimits, LoadReport, OutputSet, SaveReport};
 use lodbake_mesh::{Aabb, Mesh};
 use lodbake_simplify::{SimplifyOptions, SimplifyReport, Target};
 use std::path::Path;
@@ -29,26 +29,28 @@ pub fn level_stem(i: usize) -> String {
 
 // --- files -------------------------------------------------------------------------------------------
 
-/// Reads a mesh under the user's limits. A file that does not load is bad input.
+/// Reads a mesh under the user's limits. A file that does not load is bad input; a buffer that cannot
+/// be allocated is an internal error.
 pub fn load(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Loaded, CliError> {
-    lodbake_io::load_with_limits(path, limits).map_err(CliError::bad_input)
+    lodbake_io::load_with_limits(path, limits).map_err(CliError::from)
 }
 
 /// Reads a mesh with its material's maps (`.glb`) under the user's limits.
 pub fn load_asset(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Asset, CliError> {
     lodbake_io::load_asset_with_limits(path, &lodbake_io::GltfOptions { scene: None, textures: true }, limits)
-        .map_err(CliError::bad_input)
+        .map_err(CliError::from)
 }
 
 /// Writes a mesh, format by extension (checked beforehand with [`mesh_output_format`]).
 pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, CliError> {
-    lodbake_io::save(path, mesh).map_err(CliError::internal)
+    lodbake_io::save(path, mesh).map_err(CliError::from)
 }
 
 /// The format a mesh output will be written in, refused (bad input) before any work when lodbake
-/// cannot write it: an unknown extension, or `.gltf` (read only).
+/// cannot write it: an unknown extension, `.gltf` (read only), or a path that is not a regular file.
 pub fn mesh_output_format(path: &Path) -> Result<lodbake_io::Format, CliError> {
     let format = lodbake_io::Format::from_path(path).map_err(CliError::bad_input)?;
+    lodbake_io::check_output_file(path)?;
     if format == lodbake_io::Format::Gltf {
         return Err(CliError::bad_input(format!(
             "{}: writing .gltf is not supported: use .glb",
@@ -58,11 +60,11 @@ pub fn mesh_output_format(path: &Path) -> Result<lodbake_io::Format, CliError> {
     Ok(format)
 }
 
-/// Refuses (bad input, before any work) an image output whose name does not end in `.png`: every image
-/// lodbake writes is a PNG, and a `.jpg` name would hold PNG bytes.
+/// Refuses (bad input, before any work) an image output whose name does not end in `.png` (every image
+/// lodbake writes is a PNG, and a `.jpg` name would hold PNG bytes) or that is not a regular file.
 pub fn check_png_output(path: &Path) -> Result<(), CliError> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some(ext) if ext.eq_ignore_ascii_case("png") => Ok(()),
+        Some(ext) if ext.eq_ignore_ascii_case("png") => Ok(lodbake_io::check_output_file(path)?),
         _ => Err(CliError::bad_input(format!(
             "{}: images are written as PNG: name the file .png",
             path.display()
@@ -72,12 +74,44 @@ pub fn check_png_output(path: &Path) -> Result<(), CliError> {
 
 /// Writes an image as PNG (the workspace's one encoder, [`lodbake_io::write_png`]).
 pub fn write_png(path: &Path, image: &impl lodbake_io::PngImage) -> Result<(), CliError> {
-    lodbake_io::write_png(path, image).map_err(CliError::internal)
+    lodbake_io::write_png(path, image).map_err(CliError::from)
 }
 
 /// The PNG bytes of an image, to embed in a GLB and write beside it.
 pub fn png_bytes(path: &Path, image: &impl lodbake_io::PngImage) -> Result<Vec<u8>, CliError> {
-    lodbake_io::encode_png(path, image).map_err(CliError::internal)
+    lodbake_io::encode_png(path, image).map_err(CliError::from)
+}
+
+/// The folder `dir` as an all-or-nothing output set ([`OutputSet::new`]): what `demo`, `run` and `sweep`
+/// write appears at once at [`OutputSet::commit`], or not at all. Refused (bad input) if `dir` holds
+/// files lodbake did not write; fails at once if another run writes it.
+pub fn output_folder(dir: &Path) -> Result<OutputSet, CliError> {
+    Ok(OutputSet::new(dir)?)
+}
+
+/// The files that go beside `main_output` (a baked `.glb` and its maps, the views of a render) as one
+/// output set ([`OutputSet::beside`]) keyed by its file name: none of them is replaced before all of them
+/// are written.
+pub fn output_files_beside(main_output: &Path) -> Result<OutputSet, CliError> {
+    let folder = match main_output.parent() {
+        Some(folder) if !folder.as_os_str().is_empty() => folder,
+        _ => Path::new("."),
+    };
+    let key = file_name(main_output)?;
+    Ok(OutputSet::beside(folder, &key)?)
+}
+
+/// The file-name part of an output path, as a set's files are named.
+pub fn file_name(path: &Path) -> Result<String, CliError> {
+    path.file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .ok_or_else(|| CliError::bad_input(format!("{}: not a file name", path.display())))
+}
+
+/// Encodes `image` as PNG and stages it as the file `name` of `set`.
+pub fn add_png(set: &mut OutputSet, name: &str, image: &impl lodbake_io::PngImage) -> Result<(), CliError> {
+    let bytes = png_bytes(&set.staged_path(name), image)?;
+    Ok(set.add(name, &bytes)?)
 }
 
 /// A GLB material named `name` with a normal map and, if baked, a height map and its range.
@@ -176,8 +210,8 @@ pub struct BakeNames<'a> {
     pub low: &'a str,
 }
 
-/// Bakes `high` onto `low` (which has UVs and tangents). Every bake error is bad input: an option out of
-/// range or a mesh the bake cannot use, named through `names`.
+/// Bakes `high` onto `low` (which has UVs and tangents). A bake error is bad input (an option out of
+/// range, a mesh the bake cannot use, named through `names`) but for a map the memory cannot hold.
 pub fn bake(
     high: &Mesh,
     low: &Mesh,
@@ -188,6 +222,7 @@ pub fn bake(
     lodbake_bake::bake_maps(high, low, options, progress).map_err(|e| {
         let name = match &e {
             BakeError::BadOption(_) => return CliError::bad_input(format!("bake: {e}")),
+            BakeError::OutOfMemory { .. } => return CliError::internal(format!("bake: {e}")),
             BakeError::InvalidMesh { mesh: Which::High, .. } => names.high,
             BakeError::InvalidMesh { mesh: Which::Low, .. }
             | BakeError::MissingAttribute { .. }

@@ -260,9 +260,7 @@ fn texel_buffer<T: Clone>(len: usize, value: T, size: u32, what: &str) -> Result
     let mut buffer = Vec::new();
     buffer.try_reserve_exact(len).map_err(|_| {
         let bytes = len as u64 * size_of::<T>() as u64;
-        BakeError::BadOption(format!(
-            "bake: cannot allocate {bytes} bytes for the {what} of a {size}x{size} map (lower the size)"
-        ))
+        BakeError::OutOfMemory { what: what.to_string(), bytes, size }
     })?;
     buffer.resize(len, value);
     Ok(buffer)

@@ -3,10 +3,13 @@ use lodbake_mesh::MeshError;
 /// Why a bake could not run. Displays as one line naming the mesh (`high`/`low`) or option at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum BakeError {
-    /// An option out of range, or a map size whose per-texel buffers cannot be allocated (the message
-    /// names the buffer and its size in bytes).
+    /// An option out of range.
     #[error("{0}")]
     BadOption(String),
+    /// A per-texel buffer of a `size`^2 map that the memory cannot hold (`try_reserve` failed): `what`
+    /// it was for and its size in bytes.
+    #[error("cannot allocate {bytes} bytes for the {what} of a {size}x{size} map (lower the size)")]
+    OutOfMemory { what: String, bytes: u64, size: u32 },
     #[error("{mesh} mesh: {source}")]
     InvalidMesh { mesh: Which, source: MeshError },
     #[error("low mesh has no {attribute}: {hint}")]

@@ -25,10 +25,11 @@ fn a_16384_map_under_an_address_space_limit_is_a_one_line_error_before_the_rays(
     // No mesh at all: the buffers are allocated before the meshes are even looked at.
     let e = bake_maps(&Mesh::default(), &Mesh::default(), &options, &lodbake_bake::NoProgress).unwrap_err();
     let elapsed = start.elapsed();
-    let BakeError::BadOption(message) = &e else { panic!("{e}") };
+    let BakeError::OutOfMemory { what, bytes, size } = &e else { panic!("{e}") };
+    assert_eq!((what.as_str(), *bytes, *size), ("normals", 3_221_225_472, 16384));
     assert_eq!(
-        message,
-        "bake: cannot allocate 3221225472 bytes for the normals of a 16384x16384 map (lower the size)"
+        e.to_string(),
+        "cannot allocate 3221225472 bytes for the normals of a 16384x16384 map (lower the size)"
     );
     assert!(elapsed.as_secs() < 2, "{elapsed:?}: the error must come before any work");
 }

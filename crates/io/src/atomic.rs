@@ -47,6 +47,12 @@ pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError>
     write_atomically(path, |w| w.write_all(bytes))
 }
 
+/// Refuses, as [`write_atomically`] would, an output `path` that exists and is not a regular file (or a
+/// symlink to one): for a command to check its outputs before any work.
+pub fn check_output_file(path: &Path) -> Result<(), FileError> {
+    output_target(path).map(|_| ())
+}
+
 /// The file the rename must replace: `path` itself, or the regular file a symlink at `path` resolves
 /// to. Anything else that exists at `path` is refused.
 pub(crate) fn output_target(path: &Path) -> Result<PathBuf, FileError> {

@@ -40,6 +40,15 @@ pub(crate) fn check_header(prefix: &[u8], file_len: u64) -> Result<usize, String
     Ok(declared)
 }
 
+/// The JSON chunk of a GLB from a prefix of the file that holds it (the header, checked against
+/// `file_len`, then the chunk): a loader reads `12 + 8` bytes, then [`json_chunk_end`] bytes, and looks
+/// at the JSON before it reads the BIN chunk. `None` if the prefix does not hold a whole JSON chunk.
+pub(crate) fn json_chunk_end(prefix: &[u8], file_len: u64) -> Result<Option<usize>, String> {
+    let declared = check_header(prefix, file_len)?;
+    let (Some(length), Some(CHUNK_JSON)) = (u32_at(prefix, 12), u32_at(prefix, 16)) else { return Ok(None) };
+    Ok(Some(20 + length as usize).filter(|&end| end <= declared))
+}
+
 /// Splits a GLB file into its chunks. Errors are one-line problems for the caller to prefix.
 pub(crate) fn parse(bytes: &[u8]) -> Result<GlbChunks<'_>, String> {
     let declared = check_header(bytes, bytes.len() as u64)?;

@@ -6,7 +6,7 @@
 //!
 //! The vertex data goes from the mesh's vectors to the file without an intermediate buffer.
 
-use crate::{FileError, SaveReport, glb_container, write_atomically};
+use crate::{FileError, OutputSet, SaveReport, glb_container, write_atomically};
 use lodbake_mesh::{Aabb, Mesh, Vec3, Vec4};
 use serde_json::{Value, json};
 use std::borrow::Cow;
@@ -123,145 +123,195 @@ pub fn save_glb_scene<'a>(
     meshes: &'a [GlbMesh<'a>],
     layout: SceneLayout,
 ) -> Result<SaveReport, FileError> {
-    let err = |problem: String| FileError::new(path, problem);
-    if meshes.is_empty() {
-        return Err(err("no mesh to write".to_string()));
-    }
-    let mut bin = Layout::new();
-    let (mut gltf_meshes, mut nodes, mut materials) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut textures, mut images) = (Vec::new(), Vec::new());
-    let mut dropped = Vec::new();
-    let mut adjusted = Vec::new();
-    let mut stored_pngs: Vec<(&[u8], usize)> = Vec::new();
-    for entry in meshes {
-        entry.mesh.validate().map_err(|e| err(format!("mesh {:?}: {e}", entry.name)))?;
-    }
-    // Corrected copies, made only for meshes whose normals or tangents glTF would reject.
-    let corrected: Vec<Corrected> = meshes
-        .iter()
-        .map(|entry| {
-            let normals = entry.mesh.normals.as_deref().and_then(unit_normals);
-            let tangents =
-                entry.mesh.tangents.as_deref().and_then(|t| unit_tangents(t, entry.mesh.normals.as_deref()));
-            for (what, count) in
-                [("NORMAL", normals.as_ref().map(|n| n.1)), ("TANGENT", tangents.as_ref().map(|t| t.1))]
-            {
-                if let Some(count) = count {
-                    adjusted.push(format!(
-                        "{count} {what} values of mesh {:?} made unit length (glTF requires it)",
-                        entry.name
-                    ));
+    let glb = EncodedGlb::new(path, meshes, layout)?;
+    write_atomically(path, |w| glb_container::write(w, &glb.json, &glb.bin.slices()))?;
+    let mut report = SaveReport::of_file(path, glb.dropped)?;
+    report.adjusted = glb.adjusted;
+    Ok(report)
+}
+
+/// [`save_glb_scene`] into the output set `set` as its file `name`: the GLB appears with the set's other
+/// files (its maps) at the commit, or not at all.
+pub fn add_glb_scene<'a>(
+    set: &mut OutputSet,
+    name: &str,
+    meshes: &'a [GlbMesh<'a>],
+    layout: SceneLayout,
+) -> Result<SaveReport, FileError> {
+    let glb = EncodedGlb::new(&set.staged_path(name), meshes, layout)?;
+    let bytes_written = set.write(name, |w| glb_container::write(w, &glb.json, &glb.bin.slices()))?;
+    Ok(SaveReport {
+        bytes_written,
+        dropped_attributes: glb.dropped,
+        adjusted: glb.adjusted,
+        ..SaveReport::default()
+    })
+}
+
+/// A GLB laid out and ready to write: its JSON chunk, its BIN sections (borrowed from the meshes where
+/// they need no conversion) and what was corrected on the way.
+struct EncodedGlb<'a> {
+    json: Vec<u8>,
+    bin: Layout<'a>,
+    dropped: Vec<String>,
+    adjusted: Vec<String>,
+}
+
+impl<'a> EncodedGlb<'a> {
+    /// Lays out `meshes`; errors name `path`.
+    fn new(path: &Path, meshes: &'a [GlbMesh<'a>], layout: SceneLayout) -> Result<EncodedGlb<'a>, FileError> {
+        let err = |problem: String| FileError::new(path, problem);
+        if meshes.is_empty() {
+            return Err(err("no mesh to write".to_string()));
+        }
+        let mut bin = Layout::new();
+        let (mut gltf_meshes, mut nodes, mut materials) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut textures, mut images) = (Vec::new(), Vec::new());
+        let mut dropped = Vec::new();
+        let mut adjusted = Vec::new();
+        let mut stored_pngs: Vec<(&[u8], usize)> = Vec::new();
+        for entry in meshes {
+            entry.mesh.validate().map_err(|e| err(format!("mesh {:?}: {e}", entry.name)))?;
+        }
+        // Corrected copies, made only for meshes whose normals or tangents glTF would reject.
+        let corrected: Vec<Corrected> = meshes
+            .iter()
+            .map(|entry| {
+                let normals = entry.mesh.normals.as_deref().and_then(unit_normals);
+                let tangents = entry
+                    .mesh
+                    .tangents
+                    .as_deref()
+                    .and_then(|t| unit_tangents(t, entry.mesh.normals.as_deref()));
+                for (what, count) in
+                    [("NORMAL", normals.as_ref().map(|n| n.1)), ("TANGENT", tangents.as_ref().map(|t| t.1))]
+                {
+                    if let Some(count) = count {
+                        adjusted.push(format!(
+                            "{count} {what} values of mesh {:?} made unit length (glTF requires it)",
+                            entry.name
+                        ));
+                    }
                 }
+                (normals.map(|n| n.0), tangents.map(|t| t.0))
+            })
+            .collect();
+        for ((m, entry), (fixed_normals, fixed_tangents)) in meshes.iter().enumerate().zip(corrected) {
+            let mesh = entry.mesh;
+            let n = mesh.vertex_count();
+            let bounds = Aabb::from_points(&mesh.positions);
+            let position = bin.float_accessor(pod_bytes(&mesh.positions), n, "VEC3");
+            bin.accessors[position]["min"] = json!(bounds.min.to_array());
+            bin.accessors[position]["max"] = json!(bounds.max.to_array());
+            let mut attributes = json!({ "POSITION": position });
+            if let Some(normals) = corrected_or_original(fixed_normals, mesh.normals.as_deref()) {
+                attributes["NORMAL"] = json!(bin.float_accessor(normals, n, "VEC3"));
             }
-            (normals.map(|n| n.0), tangents.map(|t| t.0))
-        })
-        .collect();
-    for (m, entry) in meshes.iter().enumerate() {
-        let mesh = entry.mesh;
-        let n = mesh.vertex_count();
-        let bounds = Aabb::from_points(&mesh.positions);
-        let position = bin.float_accessor(pod_bytes(&mesh.positions), n, "VEC3");
-        bin.accessors[position]["min"] = json!(bounds.min.to_array());
-        bin.accessors[position]["max"] = json!(bounds.max.to_array());
-        let mut attributes = json!({ "POSITION": position });
-        let (fixed_normals, fixed_tangents) = &corrected[m];
-        if let Some(normals) = fixed_normals.as_ref().or(mesh.normals.as_ref()) {
-            attributes["NORMAL"] = json!(bin.float_accessor(pod_bytes(normals), n, "VEC3"));
-        }
-        if let Some(uvs) = &mesh.uvs {
-            attributes["TEXCOORD_0"] = json!(bin.float_accessor(pod_bytes(uvs), n, "VEC2"));
-        }
-        match (fixed_tangents.as_ref().or(mesh.tangents.as_ref()), &mesh.normals) {
-            (Some(tangents), Some(_)) => {
-                attributes["TANGENT"] = json!(bin.float_accessor(pod_bytes(tangents), n, "VEC4"));
+            if let Some(uvs) = &mesh.uvs {
+                attributes["TEXCOORD_0"] = json!(bin.float_accessor(pod_bytes(uvs), n, "VEC2"));
             }
-            (Some(_), None) => dropped.push(format!("TANGENT of mesh {:?} (it has no NORMAL)", entry.name)),
-            _ => {}
-        }
-        const UNSIGNED_INT: u32 = 5125;
-        let index_view = bin.view(pod_bytes(&mesh.indices), Some(ELEMENT_ARRAY_BUFFER));
-        bin.accessors.push(json!({
+            match (corrected_or_original(fixed_tangents, mesh.tangents.as_deref()), &mesh.normals) {
+                (Some(tangents), Some(_)) => {
+                    attributes["TANGENT"] = json!(bin.float_accessor(tangents, n, "VEC4"));
+                }
+                (Some(_), None) => {
+                    dropped.push(format!("TANGENT of mesh {:?} (it has no NORMAL)", entry.name))
+                }
+                _ => {}
+            }
+            const UNSIGNED_INT: u32 = 5125;
+            let index_view = bin.view(pod_bytes(&mesh.indices), Some(ELEMENT_ARRAY_BUFFER));
+            bin.accessors.push(json!({
             "bufferView": index_view, "componentType": UNSIGNED_INT, "count": mesh.indices.len(), "type": "SCALAR"
         }));
-        let mut primitive =
-            json!({ "attributes": attributes, "indices": bin.accessors.len() - 1, "mode": 4 });
-        if let Some(material) = &entry.material {
-            if material.normal_png.is_some() && mesh.uvs.is_none() {
-                return Err(err(format!(
-                    "mesh {:?}: a normal map needs TEXCOORD_0, the mesh has none",
-                    entry.name
-                )));
-            }
-            let mut texture = |png: &'a [u8]| -> usize {
-                // The same PNG given to several meshes (one material over a LOD chain) is stored once.
-                if let Some(&(_, index)) = stored_pngs.iter().find(|(p, _)| std::ptr::eq(*p, png)) {
-                    return index;
+            let mut primitive =
+                json!({ "attributes": attributes, "indices": bin.accessors.len() - 1, "mode": 4 });
+            if let Some(material) = &entry.material {
+                if material.normal_png.is_some() && mesh.uvs.is_none() {
+                    return Err(err(format!(
+                        "mesh {:?}: a normal map needs TEXCOORD_0, the mesh has none",
+                        entry.name
+                    )));
                 }
-                images.push(
-                    json!({ "bufferView": bin.view(Cow::Borrowed(png), None), "mimeType": "image/png" }),
-                );
-                textures.push(json!({ "sampler": 0, "source": images.len() - 1 }));
-                stored_pngs.push((png, textures.len() - 1));
-                textures.len() - 1
-            };
-            let mut extras = match &material.extras {
-                Value::Null => json!({}),
-                Value::Object(_) => material.extras.clone(),
-                other => return Err(err(format!("material extras must be a JSON object, not {other}"))),
-            };
-            let mut gltf_material = json!({
-                "name": material.name,
-                "pbrMetallicRoughness": { "metallicFactor": 0.0, "roughnessFactor": 0.5 },
-            });
-            if let Some(png) = material.normal_png {
-                gltf_material["normalTexture"] = json!({ "index": texture(png), "texCoord": 0 });
+                let mut texture = |png: &'a [u8]| -> usize {
+                    // The same PNG given to several meshes (one material over a LOD chain) is stored once.
+                    if let Some(&(_, index)) = stored_pngs.iter().find(|(p, _)| std::ptr::eq(*p, png)) {
+                        return index;
+                    }
+                    images.push(
+                        json!({ "bufferView": bin.view(Cow::Borrowed(png), None), "mimeType": "image/png" }),
+                    );
+                    textures.push(json!({ "sampler": 0, "source": images.len() - 1 }));
+                    stored_pngs.push((png, textures.len() - 1));
+                    textures.len() - 1
+                };
+                let mut extras = match &material.extras {
+                    Value::Null => json!({}),
+                    Value::Object(_) => material.extras.clone(),
+                    other => return Err(err(format!("material extras must be a JSON object, not {other}"))),
+                };
+                let mut gltf_material = json!({
+                    "name": material.name,
+                    "pbrMetallicRoughness": { "metallicFactor": 0.0, "roughnessFactor": 0.5 },
+                });
+                if let Some(png) = material.normal_png {
+                    gltf_material["normalTexture"] = json!({ "index": texture(png), "texCoord": 0 });
+                }
+                if let Some(png) = material.height_png {
+                    extras["height_texture"] = json!({ "index": texture(png) });
+                }
+                if extras.as_object().is_some_and(|o| !o.is_empty()) {
+                    gltf_material["extras"] = extras;
+                }
+                materials.push(gltf_material);
+                primitive["material"] = json!(materials.len() - 1);
             }
-            if let Some(png) = material.height_png {
-                extras["height_texture"] = json!({ "index": texture(png) });
-            }
-            if extras.as_object().is_some_and(|o| !o.is_empty()) {
-                gltf_material["extras"] = extras;
-            }
-            materials.push(gltf_material);
-            primitive["material"] = json!(materials.len() - 1);
+            gltf_meshes.push(json!({ "name": entry.name, "primitives": [primitive] }));
+            nodes.push(json!({ "name": entry.name, "mesh": m }));
         }
-        gltf_meshes.push(json!({ "name": entry.name, "primitives": [primitive] }));
-        nodes.push(json!({ "name": entry.name, "mesh": m }));
-    }
-    let scenes: Vec<Value> = match layout {
-        SceneLayout::OneScene => vec![json!({ "nodes": (0..meshes.len()).collect::<Vec<_>>() })],
-        SceneLayout::ScenePerMesh => {
-            meshes.iter().enumerate().map(|(m, e)| json!({ "name": e.name, "nodes": [m] })).collect()
+        let scenes: Vec<Value> = match layout {
+            SceneLayout::OneScene => vec![json!({ "nodes": (0..meshes.len()).collect::<Vec<_>>() })],
+            SceneLayout::ScenePerMesh => {
+                meshes.iter().enumerate().map(|(m, e)| json!({ "name": e.name, "nodes": [m] })).collect()
+            }
+        };
+        let mut root = json!({
+            "asset": { "version": "2.0", "generator": "lodbake" },
+            "scene": 0,
+            "scenes": scenes,
+            "nodes": nodes,
+            "meshes": gltf_meshes,
+            "accessors": bin.accessors,
+            "bufferViews": bin.views,
+            "buffers": [{ "byteLength": bin.offset }],
+        });
+        if !materials.is_empty() {
+            root["materials"] = json!(materials);
         }
-    };
-    let mut root = json!({
-        "asset": { "version": "2.0", "generator": "lodbake" },
-        "scene": 0,
-        "scenes": scenes,
-        "nodes": nodes,
-        "meshes": gltf_meshes,
-        "accessors": bin.accessors,
-        "bufferViews": bin.views,
-        "buffers": [{ "byteLength": bin.offset }],
-    });
-    if !materials.is_empty() {
-        root["materials"] = json!(materials);
+        if !textures.is_empty() {
+            // Linear, mipmapped: normal maps are data, and minification without mipmaps aliases.
+            root["samplers"] = json!([{ "magFilter": 9729, "minFilter": 9987 }]);
+            root["textures"] = json!(textures);
+            root["images"] = json!(images);
+        }
+        let json = serde_json::to_vec(&root).map_err(|e| err(e.to_string()))?;
+        Ok(EncodedGlb { json, bin, dropped, adjusted })
     }
-    if !textures.is_empty() {
-        // Linear, mipmapped: normal maps are data, and minification without mipmaps aliases.
-        root["samplers"] = json!([{ "magFilter": 9729, "minFilter": 9987 }]);
-        root["textures"] = json!(textures);
-        root["images"] = json!(images);
-    }
-    let json_text = serde_json::to_vec(&root).map_err(|e| err(e.to_string()))?;
-    write_atomically(path, |w| glb_container::write(w, &json_text, &bin.slices()))?;
-    let mut report = SaveReport::of_file(path, dropped)?;
-    report.adjusted = adjusted;
-    Ok(report)
 }
 
 /// Normalized copies of a mesh's normals and tangents, where the originals are not unit.
 type Corrected = (Option<Vec<Vec3>>, Option<Vec<Vec4>>);
+
+/// The bytes of the corrected copy (owned: the laid-out GLB outlives the copy) or else of the original.
+fn corrected_or_original<'a, T: bytemuck::Pod>(
+    corrected: Option<Vec<T>>,
+    original: Option<&'a [T]>,
+) -> Option<Cow<'a, [u8]>> {
+    match corrected {
+        Some(values) => Some(Cow::Owned(bytemuck::cast_slice(&values).to_vec())),
+        None => original.map(pod_bytes),
+    }
+}
 
 /// How far a length may be from 1 and still pass the glTF validator's unit-length check.
 const UNIT_TOLERANCE: f32 = 5e-4;

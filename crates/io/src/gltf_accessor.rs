@@ -10,6 +10,18 @@ use gltf::mesh::Mode;
 use std::borrow::Cow;
 use std::path::Path;
 
+/// The triangles the primitives of `document`'s meshes declare (index counts, or vertex counts without
+/// indices, over 3), each mesh counted once whatever its instances: what a reader checks against
+/// [`LoadLimits::max_triangles`] before it reads a buffer.
+pub(crate) fn declared_triangles(document: &gltf::Document) -> u64 {
+    let corners: u64 = document
+        .meshes()
+        .flat_map(|m| m.primitives())
+        .map(|p| p.indices().or(p.get(&gltf::Semantic::Positions)).map_or(0, |a| a.count() as u64))
+        .sum();
+    corners / 3
+}
+
 /// gltf-json 1.4.1's validation reads the accessor of every POSITION attribute without a bounds check
 /// (`mesh.rs:151`), so a file naming a missing accessor panics inside `Document::from_json` (found by
 /// the `glb` fuzz target): those indices are checked here first.

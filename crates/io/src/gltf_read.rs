@@ -8,10 +8,10 @@
 //! directly out of the BIN chunk (no copy of the chunk) keeps peak memory at file + mesh.
 
 use crate::gltf_accessor::{
-    check_position_accessors, decode_image, image_bytes, read_floats_into, read_indices_into,
-    resolve_buffers, strip_or_fan_triangles,
+    check_position_accessors, declared_triangles, decode_image, image_bytes, read_floats_into,
+    read_indices_into, resolve_buffers, strip_or_fan_triangles,
 };
-use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container, read_input};
+use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container, read_gltf_input};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::mesh::{Mode, Semantic};
 use image::DynamicImage;
@@ -31,7 +31,7 @@ pub struct GltfOptions {
 
 /// Reads the mesh (and, with `options.textures`, the maps) of a `.glb` or `.gltf` file.
 pub(crate) fn load(path: &Path, options: &GltfOptions, limits: &LoadLimits) -> Result<Asset, FileError> {
-    let bytes = read_input(path)?;
+    let bytes = read_gltf_input(path, limits)?;
     let mut asset = parse(path, &bytes, options, limits)?;
     // The file bytes are not needed any more: free them before validation allocates.
     drop(bytes);
@@ -61,6 +61,8 @@ pub(crate) fn parse(
     let root = gltf::json::Root::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
     check_position_accessors(&root).map_err(err)?;
     let document = gltf::Document::from_json(root).map_err(|e| err(e.to_string()))?;
+    // Before an external buffer is read.
+    limits.check_triangles(declared_triangles(&document), "the primitives declare").map_err(err)?;
     let buffers = resolve_buffers(path, &document, bin).map_err(err)?;
 
     let mut report = LoadReport::new(if is_glb { "glb" } else { "gltf" });

@@ -9,10 +9,10 @@
 //! and any attribute without a place in the scene model, is a line in [`Scene::dropped`].
 
 use crate::gltf_accessor::{
-    check_position_accessors, decode_image, image_bytes, read_floats_into, read_indices_into,
-    resolve_buffers, strip_or_fan_triangles,
+    check_position_accessors, declared_triangles, decode_image, image_bytes, read_floats_into,
+    read_indices_into, resolve_buffers, strip_or_fan_triangles,
 };
-use crate::{FileError, LoadLimits, glb_container, read_input};
+use crate::{FileError, LoadLimits, glb_container, read_gltf_input};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 use gltf::mesh::{Mode, Semantic};
 use lodbake_mesh::Mesh;
@@ -41,7 +41,7 @@ const CARRIED_EXTENSIONS: [&str; 3] = ["KHR_texture_transform", "MSFT_lod", "KHR
 
 /// Reads the scene of the `.glb` or `.gltf` file at `path`.
 pub(crate) fn load(path: &Path, options: &SceneOptions) -> Result<Scene, FileError> {
-    let bytes = read_input(path)?;
+    let bytes = read_gltf_input(path, &options.limits)?;
     parse(path, &bytes, options)
 }
 
@@ -191,13 +191,7 @@ impl Reader<'_> {
 
     /// The triangle limit, from the index (or vertex) counts the file declares, before any read.
     fn check_limits(&self) -> Result<(), String> {
-        let corners: u64 = self
-            .document
-            .meshes()
-            .flat_map(|m| m.primitives())
-            .map(|p| p.indices().or(p.get(&Semantic::Positions)).map_or(0, |a| a.count() as u64))
-            .sum();
-        self.options.limits.check_triangles(corners / 3, "the primitives declare")
+        self.options.limits.check_triangles(declared_triangles(self.document), "the primitives declare")
     }
 
     fn image(&mut self, image: &gltf::Image) -> Result<Image, String> {

@@ -58,9 +58,9 @@ mod report;
 mod temporary;
 mod triangulate;
 
-pub use atomic::{write_atomically, write_file_atomically};
+pub use atomic::{check_output_file, write_atomically, write_file_atomically};
 pub use error::{FileError, FileErrorKind};
-pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, save_glb_scene};
+pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, add_glb_scene, save_glb_scene};
 pub use gltf_read::GltfOptions;
 pub use gltf_scene_read::SceneOptions;
 pub use height_range::HeightRange;
@@ -276,6 +276,31 @@ fn read_input(path: &Path) -> Result<Vec<u8>, FileError> {
     let prefix = input.prefix(12)?;
     if prefix.starts_with(b"glTF") {
         glb_container::check_header(&prefix, input.len()).map_err(|e| FileError::new(path, e))?;
+    }
+    input.read_all()
+}
+
+/// [`read_input`] for a glTF file under `limits`: a GLB's JSON chunk is read first (a bounded prefix)
+/// and the triangles it declares checked, so that a file over `max_triangles` is refused before its BIN
+/// chunk is read. A JSON chunk that does not parse is left for the reader to report.
+fn read_gltf_input(path: &Path, limits: &LoadLimits) -> Result<Vec<u8>, FileError> {
+    let mut input = input::open(path)?;
+    let head = input.prefix(20)?;
+    if head.starts_with(b"glTF") {
+        let end = glb_container::json_chunk_end(&head, input.len()).map_err(|e| FileError::new(path, e))?;
+        if let Some(end) = end {
+            let prefix = input.prefix(end)?;
+            let document = gltf::json::Root::from_slice(&prefix[20..])
+                .ok()
+                .filter(|root| gltf_accessor::check_position_accessors(root).is_ok())
+                .and_then(|root| gltf::Document::from_json(root).ok());
+            if let Some(document) = document {
+                let triangles = gltf_accessor::declared_triangles(&document);
+                limits
+                    .check_triangles(triangles, "the primitives declare")
+                    .map_err(|e| FileError::new(path, e))?;
+            }
+        }
     }
     input.read_all()
 }

@@ -144,16 +144,17 @@ impl OutputSet {
 
     /// Stages `bytes` as the file `name` of the set.
     pub fn add(&mut self, name: &str, bytes: &[u8]) -> Result<(), FileError> {
-        self.write(name, |w| w.write_all(bytes))
+        self.write(name, |w| w.write_all(bytes)).map(|_| ())
     }
 
     /// Stages the file `name`, written by `write` (streamed, and seekable as image encoders need). `name`
     /// is a plain file name, not yet in the set, not `manifest.json` and not starting with `.lodbake.`.
+    /// Returns the file's size in bytes.
     pub fn write(
         &mut self,
         name: &str,
         write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
-    ) -> Result<(), FileError> {
+    ) -> Result<u64, FileError> {
         let path = self.staged_path(name);
         let bad = |problem: &str| FileError::new(&path, format!("cannot add {name:?} to the set: {problem}"));
         if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\', '\0']) {
@@ -183,7 +184,7 @@ impl OutputSet {
             targets.push(target);
         }
         self.manifest.files.push(ManifestEntry { name: name.to_string(), bytes, sha256 });
-        Ok(())
+        Ok(bytes)
     }
 
     /// Where the staged file `name` is until the commit: to read back what was added (a report page

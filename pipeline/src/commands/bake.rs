@@ -1,12 +1,13 @@
 //! `lodbake bake --high HIGH --low LOW -o OUT.glb`: bakes the high mesh's normals (and heights) into the
 //! low mesh's UV space and writes OUT.glb (the low mesh with TANGENT, the normal map as its material's
 //! `normalTexture`, the height map referenced from the material's extras with its range) plus the maps
-//! as OUT_normal.png and OUT_height.png next to it.
+//! as OUT_normal.png and OUT_height.png next to it, all three as one output set (see
+//! `lodbake_io::OutputSet`): replaced together or not at all.
 
 use crate::cli::{BarProgress, CliError, Output};
 use crate::{limits, stages};
 use lodbake_bake::{BakeOptions, BakeReport, Bits, Green, MapSet, Space};
-use lodbake_io::{GlbMesh, HeightRange, LoadReport, SaveReport, SceneLayout, save_glb_scene};
+use lodbake_io::{GlbMesh, HeightRange, LoadReport, SaveReport, SceneLayout};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -103,6 +104,9 @@ impl Args {
         if stages::mesh_output_format(&self.output)? != lodbake_io::Format::Glb {
             return Err(bad(format!("{}: the bake writes a .glb", self.output.display())));
         }
+        for suffix in ["normal", "height"] {
+            stages::check_png_output(&sibling(&self.output, suffix))?;
+        }
         limits::MAP_SIZE.check("--size", self.size).map_err(bad)?;
         out.limits.check_texture_size("--size", self.size)?;
         limits::SAMPLES.check("--samples", self.samples).map_err(bad)?;
@@ -157,6 +161,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             )));
         }
     }
+    // Taken before the bake, so that a second run writing the same outputs fails at once, not after it.
+    let mut set = stages::output_files_beside(&args.output)?;
     let progress = out.progress("bake", 0);
     let names = stages::BakeNames { high: &args.high.to_string_lossy(), low: &args.low.to_string_lossy() };
     let baked = stages::bake(&high.mesh, &low.mesh, &options, &BarProgress(&progress), &names)?;
@@ -177,22 +183,23 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         glb_normal_png.as_deref(),
         height_png.as_deref().map(|png| (png, height_range)),
     );
-    let write_png = |suffix: &str, bytes: &Option<Vec<u8>>| -> Result<Option<PathBuf>, CliError> {
+    // The maps and the .glb are one set: a kill, a full disk or a failure at any point leaves the old
+    // files or the new ones, never a new map beside an old .glb.
+    let mut add_png = |suffix: &str, bytes: &Option<Vec<u8>>| -> Result<Option<PathBuf>, CliError> {
         let Some(bytes) = bytes else { return Ok(None) };
         let path = sibling(&args.output, suffix);
-        lodbake_io::write_file_atomically(&path, bytes).map_err(CliError::internal)?;
+        set.add(&stages::file_name(&path)?, bytes)?;
         Ok(Some(path))
     };
-    // The PNGs first and the .glb last: a run killed in between leaves no .glb, so a build step that
-    // waits for the .glb never pairs it with missing or stale maps.
-    let normal_png_path = write_png("normal", &normal_png)?;
-    let height_png_path = write_png("height", &height_png)?;
-    let save = save_glb_scene(
-        &args.output,
+    let normal_png_path = add_png("normal", &normal_png)?;
+    let height_png_path = add_png("height", &height_png)?;
+    let save = lodbake_io::add_glb_scene(
+        &mut set,
+        &stages::file_name(&args.output)?,
         &[GlbMesh { name: "low", mesh: &low.mesh, material: Some(material) }],
         SceneLayout::OneScene,
-    )
-    .map_err(CliError::internal)?;
+    )?;
+    set.commit()?;
     let report = Report {
         high: &args.high,
         low: &args.low,

@@ -140,6 +140,11 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     stages::check_png_output(&args.output)?;
     args.view.check(out)?;
     limits::check_views("--views", args.views, args.view.size).map_err(CliError::bad_input)?;
+    if args.views > 1 {
+        for k in 0..args.views {
+            stages::check_png_output(&view_path(&args.output, k))?;
+        }
+    }
     let start = Instant::now();
     let asset = stages::load_asset(&args.input, &out.limits.load())?;
     let bounds = framing_bounds(&args.view, &asset, out)?;
@@ -160,15 +165,23 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let upload_seconds = start.elapsed().as_secs_f64();
 
     let views = View::orbits(bounds, args.views, args.view.azimuth, args.view.elevation);
+    // Several views are one output set: all of them are replaced, or none.
+    let mut set = if args.views > 1 { Some(stages::output_files_beside(&args.output)?) } else { None };
     let mut reports = Vec::new();
     for (k, view) in views.into_iter().enumerate() {
         let output = if args.views == 1 { args.output.clone() } else { view_path(&args.output, k) };
         let start = Instant::now();
         let image = renderer.render_with(&scene, &args.view.render_options(view)).map_err(about)?;
         let render_seconds = start.elapsed().as_secs_f64();
-        stages::write_png(&output, &image)?;
+        match &mut set {
+            Some(set) => stages::add_png(set, &stages::file_name(&output)?, &image)?,
+            None => stages::write_png(&output, &image)?,
+        }
         let azimuth_deg = args.view.azimuth + 360.0 * k as f32 / args.views as f32;
         reports.push(ViewReport { output, azimuth_deg, elevation_deg: args.view.elevation, render_seconds });
+    }
+    if let Some(set) = set {
+        set.commit()?;
     }
     let report = Report {
         input: args.input.clone(),

@@ -82,10 +82,9 @@ impl Args {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let Config { targets, sizes, bake, render } = args.config(out)?;
+    // One output set: sweep.csv, sweep.json and the plot appear together when the sweep is done.
+    let mut set = stages::output_folder(&args.output)?;
     let high = stages::load(&args.input, &out.limits.load())?.mesh;
-    std::fs::create_dir_all(&args.output).map_err(|e| {
-        CliError::bad_input(format!("{}: cannot create output folder: {e}", args.output.display()))
-    })?;
     let high = &high;
     let renderer = stages::Renderer::new()?;
     let views = stages::views(high.bounds(), &render);
@@ -143,16 +142,14 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         }
     }
     progress.finish_and_clear();
-    let write = |name: &str, text: &str| {
-        lodbake_io::write_file_atomically(&args.output.join(name), text.as_bytes())
-            .map_err(CliError::internal)
-    };
     let csv = sweep_table::to_csv(&rows);
-    write("sweep.csv", &csv)?;
-    write("sweep.json", &(serde_json::to_string_pretty(&rows).map_err(CliError::internal)? + "\n"))?;
+    set.add("sweep.csv", csv.as_bytes())?;
+    let json = serde_json::to_string_pretty(&rows).map_err(CliError::internal)? + "\n";
+    set.add("sweep.json", json.as_bytes())?;
     match sweep_plot::plot_flip_against_triangles(&rows) {
-        Ok(plot) => stages::write_png(&args.output.join("flip_vs_triangles.png"), &plot)?,
+        Ok(plot) => stages::add_png(&mut set, "flip_vs_triangles.png", &plot)?,
         Err(e) => say(&format!("lodbake: warning: no plot written: {e}")),
     }
+    set.commit()?;
     out.report(&rows, || csv.clone())
 }
