@@ -280,12 +280,6 @@ fn uv_render_compare_and_demo_refuse_every_bad_file_and_take_every_good_one_in_1
         ];
         for (command, run) in runs {
             let what = format!("{command} {} ({})", case.file, case.description);
-            // Known defect, left open: on this fan of 1,998 slivers around one vertex, obvhs 0.4 builds a
-            // CWBVH deeper than its 32-entry traversal stack, which its debug validation asserts against
-            // (exit 101) when the demo bakes. Every other command reads the file.
-            if command == "demo" && case.file == "obj_polygon_2000_corners.obj" {
-                continue;
-            }
             match (case.ok, command) {
                 // A one-triangle mesh seen edge-on leaves a view without a pixel to score: the demo
                 // may refuse that in one line, but must not crash.

@@ -283,3 +283,30 @@ fn render_size_over_the_bound_is_refused_first_and_the_bound_renders() {
     assert_eq!((&png[16..20], &png[20..24]), (&8192u32.to_be_bytes()[..], &8192u32.to_be_bytes()[..]));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Item 3 (stdin): a pipe is read when asked for by name, `-`, its format told by its first bytes: the
+/// same mesh as from the file, in PLY and GLB; an empty one is one line naming `<stdin>`.
+#[test]
+fn standard_input_is_read_when_asked_for_by_dash() {
+    let dir = scratch("stdin");
+    let glb = dir.join("sphere.glb");
+    lodbake_ok(&["generate", "bumpy-sphere", "--triangles", "2000", "-o", path(&glb)]);
+    for input in [test_mesh("nefertiti-10k.ply"), glb] {
+        let from_file = crate::common::json(&lodbake_ok(&["--json", "info", path(&input)]));
+        let piped = command()
+            .args(["--json", "info", "-"])
+            .stdin(std::fs::File::open(&input).unwrap())
+            .output()
+            .unwrap();
+        let from_stdin = crate::common::json(&piped);
+        for key in ["triangles", "vertices"] {
+            assert_eq!(from_stdin[key], from_file[key], "{}: {key}", input.display());
+        }
+        assert!(from_file["triangles"].as_u64().unwrap() >= 2000, "{from_file}");
+    }
+    let empty = command().args(["info", "-"]).stdin(std::process::Stdio::null()).output().unwrap();
+    let stderr = String::from_utf8_lossy(&empty.stderr);
+    assert_eq!(empty.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim_end(), "lodbake: error: <stdin>: empty input");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -2,18 +2,25 @@
 //! its triangles, stored in BVH order so that a leaf's triangles are contiguous and no index indirection
 //! is paid per intersection; a hit returns the distance, the interpolated high vertex normal and where on
 //! which triangle it lies (for material lookups), and occlusion rays stop at the first triangle met.
+//!
+//! obvhs 0.4's CWBVH traversal keeps its stack in 32 entries: on a deeper tree a release build silently
+//! skips subtrees (rays miss what is there) and a debug build's validation panics. Degenerate surfaces
+//! build such trees (a fan of 2,000 slivers around one vertex: every box holds the centre, and the
+//! clustering chains them). Such a mesh is traversed as the binary BVH the CWBVH is made from, whose stack
+//! is sized by its depth.
 
 use crate::BakeError;
 use glam::{Vec3, Vec3A};
 use lodbake_mesh::{Mesh, NormalWeighting};
 use obvhs::{
     BvhBuildParams,
-    cwbvh::{CwBvh, builder::build_cwbvh},
+    bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH},
+    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
+    ploc::PlocBuilder,
     ray::{Ray, RayHit},
     rt_triangle::RtTriangle,
 };
 use std::borrow::Cow;
-use std::time::Duration;
 
 /// A ray hit on the high surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,9 +37,98 @@ pub(crate) struct Hit {
     pub barycentrics: Vec3,
 }
 
+/// The deepest CWBVH (root at depth 0) obvhs 0.4 traverses correctly: its traversal stack holds 32
+/// entries (`TRAVERSAL_STACK_SIZE`, private), and its validation asserts a depth below that.
+const CWBVH_MAX_DEPTH: usize = 31;
+
+/// The BVH over the high triangles: the 8-wide one, or for a degenerate mesh the binary one.
+enum Bvh {
+    Wide(CwBvh),
+    Binary(Bvh2),
+}
+
+impl Bvh {
+    /// Builds what `build_cwbvh` with `BvhBuildParams::fastest_build()` builds (PLOC, minimal search
+    /// radius, one triangle per leaf, no reinsertion), checking the depth before the conversion can be
+    /// trusted. fastest_build: on the 4M bumpy sphere it takes 1.9 CPU s against fast_build's 2.8, and the
+    /// bake's 10.7M rays cost the same CPU time with either (5.1 s; bake_4m bench, single-threaded build).
+    fn build(triangles: &[RtTriangle]) -> Bvh {
+        let params = BvhBuildParams::fastest_build();
+        let mut binary = PlocBuilder::with_capacity(triangles.len()).build(
+            params.ploc_search_distance,
+            triangles,
+            (0..triangles.len() as u32).collect(),
+            params.sort_precision,
+            params.search_depth_threshold,
+        );
+        let wide = bvh2_to_cwbvh(&binary, params.max_prims_per_leaf, true, false);
+        if cwbvh_depth(&wide) <= CWBVH_MAX_DEPTH {
+            return Bvh::Wide(wide);
+        }
+        binary.max_depth = (bvh2_depth(&binary) + 1).max(DEFAULT_MAX_STACK_DEPTH);
+        Bvh::Binary(binary)
+    }
+
+    fn primitive_indices(&self) -> &[u32] {
+        match self {
+            Bvh::Wide(bvh) => &bvh.primitive_indices,
+            Bvh::Binary(bvh) => &bvh.primitive_indices,
+        }
+    }
+
+    /// The nearest hit of `ray`, `intersect` testing primitive `id` (an index into
+    /// [`Bvh::primitive_indices`]) and returning its distance (`f32::INFINITY` for none).
+    fn ray_traverse(&self, ray: Ray, hit: &mut RayHit, intersect: impl FnMut(&Ray, usize) -> f32) -> bool {
+        match self {
+            Bvh::Wide(bvh) => bvh.ray_traverse(ray, hit, intersect),
+            Bvh::Binary(bvh) => bvh.ray_traverse(ray, hit, intersect),
+        }
+    }
+
+    /// Whether `ray` misses every primitive, stopping at the first one met.
+    fn ray_traverse_miss(&self, ray: Ray, intersect: impl FnMut(&Ray, usize) -> f32) -> bool {
+        match self {
+            Bvh::Wide(bvh) => bvh.ray_traverse_miss(ray, intersect),
+            Bvh::Binary(bvh) => bvh.ray_traverse_miss(ray, intersect),
+        }
+    }
+}
+
+/// The depth of the deepest inner node of `bvh` (the root is at 0), as obvhs's validation counts it;
+/// without recursion, so a degenerate tree cannot overflow the thread's stack.
+fn cwbvh_depth(bvh: &CwBvh) -> usize {
+    let mut deepest = 0;
+    let mut pending = if bvh.nodes.is_empty() { Vec::new() } else { vec![(0u32, 0usize)] };
+    while let Some((index, depth)) = pending.pop() {
+        deepest = deepest.max(depth);
+        let node = &bvh.nodes[index as usize];
+        for child in 0..8 {
+            if !node.is_child_empty(child) && !node.is_leaf(child) {
+                pending.push((node.child_node_index(child), depth + 1));
+            }
+        }
+    }
+    deepest
+}
+
+/// The number of nodes on the longest root-to-leaf path of `bvh` (what `Bvh2::depth` gives), without
+/// recursion.
+fn bvh2_depth(bvh: &Bvh2) -> usize {
+    let mut deepest = 0;
+    let mut pending = if bvh.nodes.is_empty() { Vec::new() } else { vec![(0u32, 1usize)] };
+    while let Some((index, depth)) = pending.pop() {
+        deepest = deepest.max(depth);
+        let node = &bvh.nodes[index as usize];
+        if !node.is_leaf() {
+            pending.extend([(node.first_index, depth + 1), (node.first_index + 1, depth + 1)]);
+        }
+    }
+    deepest
+}
+
 pub(crate) struct HighMesh {
-    bvh: CwBvh,
-    /// Triangles in `bvh.primitive_indices` order.
+    bvh: Bvh,
+    /// Triangles in `bvh.primitive_indices()` order.
     triangles: Vec<RtTriangle>,
     /// Vertex indices of `triangles`, same order.
     corners: Vec<[u32; 3]>,
@@ -62,12 +158,9 @@ impl HighMesh {
                 RtTriangle::new(p(a), p(b), p(c))
             })
             .collect();
-        // fastest_build (PLOC, minimal search radius, one triangle per leaf, no reinsertion): on the 4M
-        // bumpy sphere it takes 1.9 CPU s against fast_build's 2.8, and the bake's 10.7M rays cost the same
-        // CPU time with either (5.1 s; bake_4m bench, single-threaded build).
-        let bvh = build_cwbvh(&triangles, BvhBuildParams::fastest_build(), &mut Duration::default());
-        let triangles = bvh.primitive_indices.iter().map(|&i| triangles[i as usize]).collect();
-        let corners = bvh.primitive_indices.iter().map(|&i| high.triangle(i as usize)).collect();
+        let bvh = Bvh::build(&triangles);
+        let triangles = bvh.primitive_indices().iter().map(|&i| triangles[i as usize]).collect();
+        let corners = bvh.primitive_indices().iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
             bvh,
             triangles,
@@ -98,7 +191,7 @@ impl HighMesh {
         let normal = (a * barycentrics.x + b * barycentrics.y + c * barycentrics.z)
             .try_normalize()
             .unwrap_or(face_normal);
-        let triangle = self.bvh.primitive_indices[id];
+        let triangle = self.bvh.primitive_indices()[id];
         Some(Hit { t: hit.t, normal, face_normal, triangle, barycentrics })
     }
 
@@ -138,5 +231,35 @@ mod tests {
         assert!(high.occluded(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 2.0));
         assert!(!high.occluded(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 0.5));
         assert!(!high.occluded(Vec3::new(0.2, 0.2, 1.0), Vec3::Z, 2.0));
+    }
+
+    /// A 2,000-corner disk fan-triangulated from its first corner (the hostile corpus's
+    /// `obj_polygon_2000_corners.obj`): its CWBVH is deeper than obvhs traverses, so the binary BVH is
+    /// used, and every ray straight down onto the disk hits it at the right distance and triangle.
+    #[test]
+    fn a_fan_of_slivers_too_deep_for_the_cwbvh_is_traced_through_the_binary_bvh() {
+        const CORNERS: u32 = 2000;
+        let positions = (0..CORNERS)
+            .map(|i| {
+                let angle = std::f32::consts::TAU * i as f32 / CORNERS as f32;
+                Vec3::new(angle.cos(), angle.sin(), 0.0)
+            })
+            .collect();
+        let indices = (1..CORNERS - 1).flat_map(|i| [0, i, i + 1]).collect();
+        let mesh = Mesh::new(positions, indices);
+        let high = HighMesh::build(&mesh).unwrap();
+        let Bvh::Binary(binary) = &high.bvh else { panic!("the fan's CWBVH was used") };
+        assert!(bvh2_depth(binary) > CWBVH_MAX_DEPTH, "depth {}", bvh2_depth(binary));
+        for i in 0..400 {
+            // Points on a spiral inside the disk, away from its rim (the chords cut it).
+            let (radius, angle) = (0.9 * (i as f32 + 0.5) / 400.0, 2.399_963 * i as f32);
+            let point = Vec3::new(radius * angle.cos(), radius * angle.sin(), 0.0);
+            let hit = high.trace(point + Vec3::Z, -Vec3::Z, 2.0).unwrap_or_else(|| panic!("{point} missed"));
+            assert!((hit.t - 1.0).abs() < 1e-5, "{point}: t = {}", hit.t);
+            let [a, b, c] = mesh.triangle(hit.triangle as usize).map(|v| mesh.positions[v as usize]);
+            let at = a * hit.barycentrics.x + b * hit.barycentrics.y + c * hit.barycentrics.z;
+            assert!(at.distance(point) < 1e-4, "{point}: the hit triangle {} is elsewhere", hit.triangle);
+            assert!(high.occluded(point + Vec3::Z, -Vec3::Z, 2.0));
+        }
     }
 }

@@ -5,7 +5,8 @@
 //! symlink: `z.ply -> /dev/zero`) is refused with one line, without blocking: the file is opened with
 //! `O_NONBLOCK`, so that opening a FIFO that has no writer returns at once, and its type is taken from
 //! the opened handle, so that a path swapped between a check and the open cannot slip through.
-//! Standard input (`-`) is not read: it has no extension to choose the format by; save it to a file.
+//! Standard input is read only when it is asked for by name, `-` ([`is_stdin`]): read to its end in
+//! fallibly grown blocks (it has no length to check first), its format told by its first bytes.
 
 use crate::{FileError, alloc};
 use std::fs::File;
@@ -124,5 +125,54 @@ impl Input<'_> {
     pub fn reader(mut self) -> Result<BufReader<File>, FileError> {
         self.file.rewind().map_err(|e| FileError::new(self.path, format!("cannot read: {e}")))?;
         Ok(BufReader::with_capacity(1 << 16, self.file))
+    }
+}
+
+/// Whether `path` asks for standard input: `-`.
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// What errors about standard input name instead of a file.
+pub(crate) const STDIN_NAME: &str = "<stdin>";
+
+/// Standard input to its end, grown in 1 MiB steps that are each allocated fallibly (an error naming the
+/// size reached instead of an abort); an empty input is an error.
+pub(crate) fn read_stdin() -> Result<Vec<u8>, FileError> {
+    const STEP: usize = 1 << 20;
+    let path = Path::new(STDIN_NAME);
+    let mut bytes = Vec::new();
+    let mut stdin = std::io::stdin().lock();
+    loop {
+        let reached = bytes.len();
+        bytes.try_reserve(STEP).map_err(|_| {
+            let what = format!("cannot allocate {} bytes for standard input", reached + STEP);
+            FileError::of_kind(crate::FileErrorKind::OutOfMemory, path, what)
+        })?;
+        let read = (&mut stdin).take(STEP as u64).read_to_end(&mut bytes);
+        match read {
+            Ok(0) => break,
+            Ok(_) => {}
+            Err(e) => return Err(FileError::new(path, format!("cannot read: {e}"))),
+        }
+    }
+    if bytes.is_empty() {
+        return Err(FileError::new(path, "empty input"));
+    }
+    Ok(bytes)
+}
+
+/// The format of a mesh given without a name, by its first bytes: GLB's magic, PLY's, a JSON object
+/// (glTF), else OBJ text.
+pub(crate) fn sniff_format(bytes: &[u8]) -> crate::Format {
+    let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).map_or(&[][..], |i| &bytes[i..]);
+    if bytes.starts_with(b"glTF") {
+        crate::Format::Glb
+    } else if bytes.starts_with(b"ply") {
+        crate::Format::Ply
+    } else if start.starts_with(b"{") {
+        crate::Format::Gltf
+    } else {
+        crate::Format::Obj
     }
 }

@@ -64,6 +64,7 @@ pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, add_glb_scene, save_glb_s
 pub use gltf_read::GltfOptions;
 pub use gltf_scene_read::SceneOptions;
 pub use height_range::HeightRange;
+pub use input::is_stdin;
 pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
 pub use lodbake_scene::Scene;
 pub use output_set::{MANIFEST_NAME, Manifest, ManifestEntry, OutputSet, verify_folder};
@@ -134,8 +135,13 @@ pub fn load(path: &Path) -> Result<Loaded, FileError> {
     load_with_limits(path, &LoadLimits::default())
 }
 
-/// [`load`], refusing a file that declares more than `limits` allow before reading its data.
+/// [`load`], refusing a file that declares more than `limits` allow before reading its data. `-` reads
+/// standard input ([`is_stdin`]), its format told by its first bytes, errors naming it `<stdin>`.
 pub fn load_with_limits(path: &Path, limits: &LoadLimits) -> Result<Loaded, FileError> {
+    if is_stdin(path) {
+        let bytes = input::read_stdin()?;
+        return load_from_bytes(&bytes, input::sniff_format(&bytes), Path::new(input::STDIN_NAME), limits);
+    }
     let (mesh, report) = match Format::from_path(path)? {
         Format::Glb | Format::Gltf => {
             let asset = gltf_read::load(path, &MESH_ONLY, limits)?;
@@ -173,6 +179,13 @@ pub fn load_from_bytes(
     Ok(Loaded { mesh, report })
 }
 
+impl Asset {
+    /// The asset of a mesh file without materials (OBJ, PLY).
+    fn without_material(Loaded { mesh, report }: Loaded) -> Asset {
+        Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report }
+    }
+}
+
 /// [`load`] plus, for glTF, the first triangle primitive's material: normal map, height map and
 /// `extras`. OBJ and PLY files give an asset without textures.
 pub fn load_asset(path: &Path) -> Result<Asset, FileError> {
@@ -190,12 +203,23 @@ pub fn load_asset_with_limits(
     options: &GltfOptions,
     limits: &LoadLimits,
 ) -> Result<Asset, FileError> {
+    if is_stdin(path) {
+        let bytes = input::read_stdin()?;
+        let (path, format) = (Path::new(input::STDIN_NAME), input::sniff_format(&bytes));
+        return match format {
+            Format::Glb | Format::Gltf => {
+                let asset = gltf_read::parse(path, &bytes, options, limits)?;
+                let (mesh, report) = validated(path, asset.mesh, asset.report)?;
+                Ok(Asset { mesh, report, ..asset })
+            }
+            Format::Obj | Format::Ply => {
+                Ok(Asset::without_material(load_from_bytes(&bytes, format, path, limits)?))
+            }
+        };
+    }
     match Format::from_path(path)? {
         Format::Glb | Format::Gltf => gltf_read::load(path, options, limits),
-        Format::Obj | Format::Ply => {
-            let Loaded { mesh, report } = load_with_limits(path, limits)?;
-            Ok(Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report })
-        }
+        Format::Obj | Format::Ply => Ok(Asset::without_material(load_with_limits(path, limits)?)),
     }
 }
 
@@ -264,9 +288,38 @@ pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, FileError> {
             path,
             &Scene::single_mesh("mesh", vec![lodbake_scene::Primitive::new(mesh.clone())], Vec::new()),
         ),
-        Format::Obj => obj_write::save(path, mesh),
-        Format::Ply => ply_write::save(path, mesh),
+        Format::Obj => {
+            write_atomically(path, |w| obj_write::write(w, mesh))?;
+            SaveReport::of_file(path, obj_write::dropped_attributes(mesh))
+        }
+        Format::Ply => {
+            write_atomically(path, |w| ply_write::write(w, mesh))?;
+            SaveReport::of_file(path, Vec::new())
+        }
     }
+}
+
+/// [`save`] into the output set `set` as its file `name` (format by its extension): `.glb`, `.obj` or
+/// `.ply`; `.gltf` is refused, its `.bin` would be a second file.
+pub fn add_mesh(set: &mut OutputSet, name: &str, mesh: &Mesh) -> Result<SaveReport, FileError> {
+    let staged = set.staged_path(name);
+    let format = Format::from_path(&staged)?;
+    mesh.validate()
+        .map_err(|e| FileError::new(&staged, format!("refusing to write an invalid mesh: {e}")))?;
+    let (bytes_written, dropped_attributes) = match format {
+        Format::Glb => {
+            return add_glb_scene(
+                set,
+                name,
+                &[GlbMesh { name: "mesh", mesh, material: None }],
+                SceneLayout::OneScene,
+            );
+        }
+        Format::Gltf => return Err(FileError::new(&staged, "a .gltf is several files: write a .glb")),
+        Format::Obj => (set.write(name, |w| obj_write::write(w, mesh))?, obj_write::dropped_attributes(mesh)),
+        Format::Ply => (set.write(name, |w| ply_write::write(w, mesh))?, Vec::new()),
+    };
+    Ok(SaveReport { bytes_written, dropped_attributes, ..SaveReport::default() })
 }
 
 /// The whole of the regular file at `path` (see [`input::open`]: FIFOs and devices refused), read into a

@@ -2,10 +2,8 @@
 //! (so that the `v = 1 - v` flip to PLY's bottom-left origin is exact both ways), faces as
 //! `list uchar uint vertex_indices`.
 
-use crate::{FileError, SaveReport, write_atomically};
 use lodbake_mesh::Mesh;
 use std::io::Write;
-use std::path::Path;
 
 /// The header for `mesh`'s attributes; tangents use lodbake's own `tx ty tz tw` properties.
 fn header(mesh: &Mesh) -> String {
@@ -33,37 +31,34 @@ fn header(mesh: &Mesh) -> String {
     h
 }
 
-pub(crate) fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, FileError> {
-    let header = header(mesh);
-    write_atomically(path, |w| {
-        w.write_all(header.as_bytes())?;
-        // One vertex at a time into a small buffer: one write call per vertex, not per value.
-        let mut vertex: Vec<u8> = Vec::with_capacity(64);
-        for v in 0..mesh.vertex_count() {
-            vertex.clear();
-            push_f32s(&mut vertex, &mesh.positions[v].to_array());
-            if let Some(n) = &mesh.normals {
-                push_f32s(&mut vertex, &n[v].to_array());
-            }
-            if let Some(uv) = &mesh.uvs {
-                vertex.extend_from_slice(&(uv[v].x as f64).to_le_bytes());
-                vertex.extend_from_slice(&(1.0 - uv[v].y as f64).to_le_bytes());
-            }
-            if let Some(t) = &mesh.tangents {
-                push_f32s(&mut vertex, &t[v].to_array());
-            }
-            w.write_all(&vertex)?;
+/// Writes `mesh` as binary little-endian PLY to `w`.
+pub(crate) fn write(w: &mut impl Write, mesh: &Mesh) -> std::io::Result<()> {
+    w.write_all(header(mesh).as_bytes())?;
+    // One vertex at a time into a small buffer: one write call per vertex, not per value.
+    let mut vertex: Vec<u8> = Vec::with_capacity(64);
+    for v in 0..mesh.vertex_count() {
+        vertex.clear();
+        push_f32s(&mut vertex, &mesh.positions[v].to_array());
+        if let Some(n) = &mesh.normals {
+            push_f32s(&mut vertex, &n[v].to_array());
         }
-        let mut face = [3u8; 13];
-        for t in mesh.triangles() {
-            for (k, i) in t.iter().enumerate() {
-                face[1 + 4 * k..5 + 4 * k].copy_from_slice(&i.to_le_bytes());
-            }
-            w.write_all(&face)?;
+        if let Some(uv) = &mesh.uvs {
+            vertex.extend_from_slice(&(uv[v].x as f64).to_le_bytes());
+            vertex.extend_from_slice(&(1.0 - uv[v].y as f64).to_le_bytes());
         }
-        Ok(())
-    })?;
-    SaveReport::of_file(path, Vec::new())
+        if let Some(t) = &mesh.tangents {
+            push_f32s(&mut vertex, &t[v].to_array());
+        }
+        w.write_all(&vertex)?;
+    }
+    let mut face = [3u8; 13];
+    for t in mesh.triangles() {
+        for (k, i) in t.iter().enumerate() {
+            face[1 + 4 * k..5 + 4 * k].copy_from_slice(&i.to_le_bytes());
+        }
+        w.write_all(&face)?;
+    }
+    Ok(())
 }
 
 fn push_f32s(out: &mut Vec<u8>, values: &[f32]) {

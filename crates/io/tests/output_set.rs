@@ -276,3 +276,29 @@ fn kill_9_of_a_folder_set_writer_leaves_a_complete_set() {
 fn kill_9_of_a_beside_set_writer_leaves_a_complete_set_after_recovery() {
     kill_at_random_points(true);
 }
+
+/// A mesh staged in a set (`add_mesh`) is, byte for byte, the file `save` writes, in every format the
+/// set takes; `.gltf` (two files) is refused.
+#[test]
+fn meshes_added_to_a_set_are_the_files_save_writes() {
+    let dir = temp_dir("meshes");
+    let mut mesh = lodbake_procedural::BumpySphere::default().mesh(500);
+    mesh.uvs = Some(mesh.positions.iter().map(|p| glam::Vec2::new(p.x, p.y)).collect());
+    let mut set = OutputSet::beside(&dir, "lods").unwrap();
+    for name in ["lod.glb", "lod.obj", "lod.ply"] {
+        let report = lodbake_io::add_mesh(&mut set, name, &mesh).unwrap();
+        let alone = dir.join(format!("alone_{name}"));
+        assert_eq!(lodbake_io::save(&alone, &mesh).unwrap(), report, "{name}");
+    }
+    let refused = lodbake_io::add_mesh(&mut set, "lod.gltf", &mesh).unwrap_err();
+    assert!(refused.problem.contains("several files"), "{refused}");
+    set.commit().unwrap();
+    for name in ["lod.glb", "lod.obj", "lod.ply"] {
+        let (staged, alone) = (
+            std::fs::read(dir.join(name)).unwrap(),
+            std::fs::read(dir.join(format!("alone_{name}"))).unwrap(),
+        );
+        assert!(staged == alone, "{name} differs from what save writes");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
