@@ -130,13 +130,6 @@ impl Mesh {
                 next += 1;
             }
         }
-        fn compact<T: Copy>(values: &mut Vec<T>, keep: &[bool]) {
-            let mut i = 0;
-            values.retain(|_| {
-                i += 1;
-                keep[i - 1]
-            });
-        }
         compact(&mut self.positions, keep);
         if let Some(n) = &mut self.normals {
             compact(n, keep);
@@ -154,16 +147,43 @@ impl Mesh {
 
     /// Drops the vertices no triangle references. Returns how many were dropped.
     pub fn remove_unreferenced_vertices(&mut self) -> usize {
-        let mut used = vec![false; self.positions.len()];
-        for &i in &self.indices {
-            used[i as usize] = true;
-        }
+        let used = self.referenced_vertices();
         let dropped = used.iter().filter(|&&u| !u).count();
         if dropped > 0 {
             self.retain_vertices(&used);
         }
         dropped
     }
+
+    /// [`Mesh::remove_unreferenced_vertices`], dropping the same entries of `origins` (one value per
+    /// vertex, such as the input vertex each came from), so that they still match the vertices.
+    pub fn remove_unreferenced_vertices_traced(&mut self, origins: &mut Vec<u32>) -> usize {
+        let used = self.referenced_vertices();
+        let dropped = used.iter().filter(|&&u| !u).count();
+        if dropped > 0 {
+            self.retain_vertices(&used);
+            compact(origins, &used);
+        }
+        dropped
+    }
+
+    /// Whether each vertex is used by a triangle.
+    fn referenced_vertices(&self) -> Vec<bool> {
+        let mut used = vec![false; self.positions.len()];
+        for &i in &self.indices {
+            used[i as usize] = true;
+        }
+        used
+    }
+}
+
+/// Keeps the values whose `keep` entry is set, in order.
+pub(crate) fn compact<T: Copy>(values: &mut Vec<T>, keep: &[bool]) {
+    let mut i = 0;
+    values.retain(|_| {
+        i += 1;
+        keep[i - 1]
+    });
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! Equality is decided by meshoptimizer's `generateVertexRemapMulti` over a key stream, so the first
 //! occurrence of each group survives and the result does not depend on hash order.
 
-use crate::Mesh;
+use crate::{Mesh, compact};
 use meshopt::VertexStream;
 
 /// How [`Mesh::weld`] decides that two vertices are one.
@@ -42,7 +42,16 @@ pub struct WeldReport {
 impl Mesh {
     /// Merges coincident vertices, removes the triangles that collapse and the vertices left unused.
     pub fn weld(&mut self, options: WeldOptions) -> WeldReport {
+        self.weld_traced(options, None).0
+    }
+
+    /// [`Mesh::weld`] that also keeps apart vertices whose `seam_keys` differ (one per vertex: what a
+    /// caller holds outside the mesh, such as colours or skin weights, reduced to a key, so that its
+    /// seams survive as UV seams do), and returns for each vertex left the index it had before.
+    /// `seam_keys` must have one entry per vertex.
+    pub fn weld_traced(&mut self, options: WeldOptions, seam_keys: Option<&[u32]>) -> (WeldReport, Vec<u32>) {
         let vertices_before = self.positions.len();
+        let mut origins: Vec<u32> = (0..vertices_before as u32).collect();
         let keys: Vec<[u32; 3]> = if options.tolerance > 0.0 {
             let inv = 1.0 / options.tolerance as f64;
             self.positions
@@ -65,17 +74,22 @@ impl Mesh {
                 streams.push(VertexStream::new(t.as_ptr()));
             }
         }
+        if let Some(seams) = seam_keys {
+            assert_eq!(seams.len(), vertices_before, "one seam key per vertex");
+            streams.push(VertexStream::new(seams.as_ptr()));
+        }
         let (unique, remap) = meshopt::generate_vertex_remap_multi(vertices_before, &streams, None);
         if unique == vertices_before {
             // Nothing merges, so no index changes and no triangle can collapse: skip the rewrite, which
             // is most of the cost on a 4M-triangle mesh that is already welded.
-            self.remove_unreferenced_vertices();
-            return WeldReport {
+            self.remove_unreferenced_vertices_traced(&mut origins);
+            let report = WeldReport {
                 tolerance_object_units: options.tolerance,
                 vertices_before,
                 vertices_after: self.positions.len(),
                 ..WeldReport::default()
             };
+            return (report, origins);
         }
 
         let mut first = vec![u32::MAX; unique];
@@ -101,14 +115,16 @@ impl Mesh {
         }
         self.indices = kept;
         self.retain_vertices(&keep);
-        self.remove_unreferenced_vertices();
-        WeldReport {
+        compact(&mut origins, &keep);
+        self.remove_unreferenced_vertices_traced(&mut origins);
+        let report = WeldReport {
             tolerance_object_units: options.tolerance,
             vertices_before,
             vertices_after: self.positions.len(),
             attributes_discarded,
             triangles_collapsed: triangles_before - self.triangle_count(),
-        }
+        };
+        (report, origins)
     }
 
     fn same_attributes(&self, a: usize, b: usize) -> bool {
@@ -158,6 +174,17 @@ mod tests {
         let r = m.weld(WeldOptions { tolerance: 1e-3, keep_attribute_seams: true });
         assert_eq!((r.vertices_after, r.triangles_collapsed), (3, 1));
         assert_eq!(m.indices, vec![0, 1, 2, 0, 1, 2]);
+    }
+
+    #[test]
+    fn seam_keys_keep_vertices_apart_and_origins_name_the_survivors() {
+        let mut m = split_quad();
+        m.uvs = None;
+        // Positions alone merge (0,0,0) and (1,1,0); the key keeps vertex 4 (at (1,1,0)) apart.
+        let (r, origins) = m.weld_traced(WeldOptions::default(), Some(&[0, 0, 0, 0, 1, 0]));
+        assert_eq!(r.vertices_after, 5);
+        assert_eq!(origins, vec![0, 1, 2, 4, 5]);
+        assert_eq!(m.indices, vec![0, 1, 2, 0, 3, 4]);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! LOD chains: each level simplified from the previous one (cheaper than from the input every time, and
 //! the levels nest), with the error accumulated along the chain.
 
-use crate::simplify::{pass_through, position_adapter, simplify_level};
+use crate::simplify::{Traced, pass_through, position_adapter, simplify_level};
 use crate::{Mesh, SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target};
 use std::time::Instant;
 
@@ -49,13 +49,14 @@ pub fn simplify_lod_chain_with(
     for (&target, step_target) in targets.iter().zip(step_targets) {
         let previous = levels.last().map_or(mesh, |(level, _)| level);
         let first = levels.is_empty();
-        let (level, mut report) = match step_target {
+        let Traced { mesh: level, mut report, .. } = match step_target {
             Target::MaxError { value, absolute } => {
                 let bound = if absolute { value } else { value * extent };
                 let budget = bound - accumulated;
                 if budget > 0.0 {
                     simplify_level(
                         previous,
+                        None,
                         Target::MaxError { value: budget, absolute: true },
                         options,
                         extras,
@@ -66,7 +67,7 @@ pub fn simplify_lod_chain_with(
                     pass_through(previous, target, warning, Instant::now())
                 }
             }
-            step_target => simplify_level(previous, step_target, options, extras, first)?,
+            step_target => simplify_level(previous, None, step_target, options, extras, first)?,
         };
         report.target = target;
         accumulated += report.error_object_units;

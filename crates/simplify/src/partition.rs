@@ -49,10 +49,12 @@ pub(crate) struct Presimplified {
 
 /// Simplifies `mesh` (welded, attributes as `layout` reads them) in `partitions` spatial pieces, each
 /// towards its share of `stitched_triangles` (or, with no count, within `error_limit`), in parallel.
-/// On return `mesh` is the stitched result, its unused vertices removed; its surface is the input's
-/// topology with the cuts between partitions exactly where they were.
+/// On return `mesh` is the stitched result, its unused vertices removed (from `sources` too, one per
+/// vertex); its surface is the input's topology with the cuts between partitions exactly where they
+/// were.
 pub(crate) fn presimplify(
     mesh: &mut Mesh,
+    sources: &mut Vec<u32>,
     layout: &AttributeLayout,
     partitions: usize,
     stitched_triangles: Option<usize>,
@@ -118,7 +120,7 @@ pub(crate) fn presimplify(
         indices.extend(piece.indices.iter().map(|&l| globals[l as usize]));
     }
     mesh.indices = indices;
-    mesh.remove_unreferenced_vertices();
+    mesh.remove_unreferenced_vertices_traced(sources);
     Presimplified { error, shared_vertices }
 }
 

@@ -2,7 +2,7 @@
 //! together in world space, so that the triangle budget is shared by error rather than by part, and
 //! small parts can be pruned by their size.
 
-use crate::simplify::simplify_level;
+use crate::simplify::{Traced, simplify_level};
 use crate::{SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target};
 use glam::{Mat3, Mat4};
 use lodbake_mesh::Mesh;
@@ -76,7 +76,7 @@ pub fn simplify_parts(
     extras: &SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
     let merged = merge_parts(parts)?;
-    let (mesh, mut report) = simplify_level(&merged, target, options, extras, true)?;
+    let Traced { mesh, mut report, .. } = simplify_level(&merged, None, target, options, extras, true)?;
     let some_uvs = parts.iter().any(|p| p.mesh.uvs.is_some());
     if some_uvs && merged.uvs.is_none() && !report.dropped_attributes.contains(&"TEXCOORD_0") {
         report.dropped_attributes.push("TEXCOORD_0");

@@ -33,8 +33,8 @@ impl Pruned {
 }
 
 /// Removes every part (triangles connected through shared positions) whose bounding-box diagonal is
-/// under `min_size` object units, and the vertices left unused.
-pub(crate) fn prune_small_parts(mesh: &mut Mesh, min_size: f32) -> Pruned {
+/// under `min_size` object units, and the vertices left unused (from `sources` too, one per vertex).
+pub(crate) fn prune_small_parts(mesh: &mut Mesh, sources: &mut Vec<u32>, min_size: f32) -> Pruned {
     let remap = position_remap(&mesh.positions);
     let welded = Mesh::new(mesh.positions.clone(), mesh.indices.iter().map(|&i| remap[i as usize]).collect());
     let (component, count) = welded.connected_components();
@@ -60,7 +60,7 @@ pub(crate) fn prune_small_parts(mesh: &mut Mesh, min_size: f32) -> Pruned {
     }
     if pruned.parts > 0 {
         mesh.indices = kept;
-        mesh.remove_unreferenced_vertices();
+        mesh.remove_unreferenced_vertices_traced(sources);
     }
     pruned
 }
@@ -173,10 +173,12 @@ mod tests {
             Vec3::new(5.0, 5.1, 5.0),
         ];
         let mut mesh = Mesh::new(positions, vec![0, 1, 2, 0, 2, 3, 4, 5, 6]);
-        let pruned = prune_small_parts(&mut mesh, 0.5);
+        let mut sources: Vec<u32> = (0..7).collect();
+        let pruned = prune_small_parts(&mut mesh, &mut sources, 0.5);
         assert_eq!(pruned.parts, 1);
         assert!((pruned.area - 0.005).abs() < 1e-6, "{}", pruned.area);
         assert!((pruned.fraction() - 0.005 / 1.005).abs() < 1e-6);
         assert_eq!((mesh.indices.len(), mesh.vertex_count()), (6, 4));
+        assert_eq!(sources, vec![0, 1, 2, 3]);
     }
 }

@@ -36,23 +36,56 @@ pub fn simplify_with(
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
-    simplify_level(mesh, target, options, extras, true)
+    let traced = simplify_level(mesh, None, target, options, extras, true)?;
+    Ok((traced.mesh, traced.report))
 }
 
-/// [`simplify_with`]; `given_normals` says whether `mesh`'s normals came from the caller (worth a
+/// A simplified mesh with the input vertex each of its vertices was made from: what a caller holding
+/// per-vertex data outside [`Mesh`] (colours, a second UV set, skin weights) needs to carry it over.
+#[derive(Clone, Debug)]
+pub struct Traced {
+    pub mesh: Mesh,
+    /// For output vertex `i`, the input vertex it is: a vertex that survived the collapses (its
+    /// position and UV moved by meshoptimizer unless `keep_input_positions`).
+    pub sources: Vec<u32>,
+    pub report: SimplifyReport,
+}
+
+/// [`simplify_with`], also telling where each output vertex came from ([`Traced::sources`]).
+/// `seam_keys` (one per input vertex, or `None`) keeps apart vertices that the caller's own data tells
+/// apart, as UV seams are kept: two vertices at one position with different keys are never welded.
+pub fn simplify_traced(
+    mesh: &Mesh,
+    seam_keys: Option<&[u32]>,
+    target: Target,
+    options: &SimplifyOptions,
+    extras: &SimplifyExtras,
+) -> Result<Traced, SimplifyError> {
+    simplify_level(mesh, seam_keys, target, options, extras, true)
+}
+
+/// [`simplify_traced`]; `given_normals` says whether `mesh`'s normals came from the caller (worth a
 /// warning when they are replaced) rather than from the previous level of an LOD chain.
 pub(crate) fn simplify_level(
     mesh: &Mesh,
+    seam_keys: Option<&[u32]>,
     target: Target,
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
     given_normals: bool,
-) -> Result<(Mesh, SimplifyReport), SimplifyError> {
+) -> Result<Traced, SimplifyError> {
     let start = Instant::now();
     target.check()?;
     options.check()?;
     extras.check()?;
     check_mesh(mesh)?;
+    if let Some(keys) = seam_keys.filter(|k| k.len() != mesh.vertex_count()) {
+        return Err(SimplifyError::InvalidMesh(format!(
+            "{} seam keys for {} vertices",
+            keys.len(),
+            mesh.vertex_count()
+        )));
+    }
     let input_triangles = mesh.triangle_count();
     let target_triangles = target.triangles_for(input_triangles)?;
     if let Some(n) = target_triangles.filter(|&n| n >= input_triangles) {
@@ -83,12 +116,15 @@ pub(crate) fn simplify_level(
     }
 
     let diagonal = mesh.bounds().diagonal();
-    let weld = work.weld(WeldOptions {
-        tolerance: options.weld_tolerance_rel * diagonal,
-        keep_attribute_seams: !extras.geometry_only,
-    });
+    let (weld, mut sources) = work.weld_traced(
+        WeldOptions {
+            tolerance: options.weld_tolerance_rel * diagonal,
+            keep_attribute_seams: !extras.geometry_only,
+        },
+        seam_keys,
+    );
     if extras.prune_smaller_than > 0.0 {
-        let pruned = prune_small_parts(&mut work, extras.prune_smaller_than);
+        let pruned = prune_small_parts(&mut work, &mut sources, extras.prune_smaller_than);
         if work.indices.is_empty() {
             return Err(SimplifyError::NothingLeft(format!(
                 "every part is smaller than the prune size of {} object units",
@@ -139,7 +175,8 @@ pub(crate) fn simplify_level(
             error_limit: if target_triangles.is_some() { f32::MAX } else { error_limit / 2.0 },
             ..settings
         };
-        let presimplified = presimplify(&mut work, &layout, partitions, stitched, &partition_settings);
+        let presimplified =
+            presimplify(&mut work, &mut sources, &layout, partitions, stitched, &partition_settings);
         error = presimplified.error;
         if target_triangles.is_none() {
             settings.error_limit = (error_limit - error).max(0.0);
@@ -193,7 +230,7 @@ pub(crate) fn simplify_level(
         report.coincident_pairs_removed = repaired.opposite_pairs;
         report.duplicate_triangles_removed = repaired.duplicates;
     }
-    work.remove_unreferenced_vertices();
+    work.remove_unreferenced_vertices_traced(&mut sources);
     if work.indices.is_empty() {
         return Err(SimplifyError::NothingLeft(format!(
             "simplifying to {target} left no triangle of {input_triangles} (zero-area input, or a target \
@@ -229,16 +266,11 @@ pub(crate) fn simplify_level(
     }
     set_error(&mut report, error, diagonal);
     report.seconds = start.elapsed().as_secs_f64();
-    Ok((work, report))
+    Ok(Traced { mesh: work, sources, report })
 }
 
 /// The input unchanged, with `warning` in its report.
-pub(crate) fn pass_through(
-    mesh: &Mesh,
-    target: Target,
-    warning: String,
-    start: Instant,
-) -> (Mesh, SimplifyReport) {
+pub(crate) fn pass_through(mesh: &Mesh, target: Target, warning: String, start: Instant) -> Traced {
     let target_triangles = target.triangles_for(mesh.triangle_count()).ok().flatten();
     let mut report = empty_report(mesh, target, target_triangles);
     report.output_triangles = mesh.triangle_count();
@@ -247,7 +279,7 @@ pub(crate) fn pass_through(
     report.target_reached = true;
     report.warnings.push(format!("{warning}: mesh passed through unchanged"));
     report.seconds = start.elapsed().as_secs_f64();
-    (mesh.clone(), report)
+    Traced { mesh: mesh.clone(), sources: (0..mesh.vertex_count() as u32).collect(), report }
 }
 
 fn empty_report(mesh: &Mesh, target: Target, target_triangles: Option<usize>) -> SimplifyReport {

@@ -87,6 +87,39 @@ impl Target {
         Ok(targets)
     }
 
+    /// This target shared among parts of `triangle_counts` triangles simplified on their own (the
+    /// primitives of a scene): an error bound applies to each part as it is, a ratio to each part's
+    /// count (at least 1 triangle, so that a 2-triangle part at 0.25 is kept rather than refused), a
+    /// triangle count is split in proportion to the parts' sizes (largest remainders first, ties to
+    /// the earlier part, so the shares add up to the count), each share at least 1.
+    pub fn shares(&self, triangle_counts: &[usize]) -> Vec<Target> {
+        let total = match *self {
+            Target::Triangles(total) => total,
+            Target::Ratio(r) => {
+                let share = |c: usize| Target::Triangles(((r * c as f64).floor() as usize).max(1));
+                return triangle_counts.iter().map(|&c| share(c)).collect();
+            }
+            Target::MaxError { .. } => return vec![*self; triangle_counts.len()],
+        };
+        let sum: u128 = triangle_counts.iter().map(|&c| c as u128).sum();
+        if sum == 0 {
+            return vec![Target::Triangles(1); triangle_counts.len()];
+        }
+        // Integer arithmetic: the split must not depend on float rounding.
+        let exact: Vec<(u128, u128)> = triangle_counts
+            .iter()
+            .map(|&c| ((total as u128 * c as u128) / sum, (total as u128 * c as u128) % sum))
+            .collect();
+        let mut shares: Vec<u128> = exact.iter().map(|&(q, _)| q).collect();
+        let left = total as u128 - shares.iter().sum::<u128>();
+        let mut order: Vec<usize> = (0..exact.len()).collect();
+        order.sort_by(|&a, &b| exact[b].1.cmp(&exact[a].1).then(a.cmp(&b)));
+        for &i in order.iter().take(left as usize) {
+            shares[i] += 1;
+        }
+        shares.into_iter().map(|n| Target::Triangles((n as usize).max(1))).collect()
+    }
+
     /// The triangle count this target asks of a mesh of `input_triangles`; `None` for error bounds.
     /// Errors when a ratio leaves less than one triangle.
     pub(crate) fn triangles_for(&self, input_triangles: usize) -> Result<Option<usize>, SimplifyError> {
@@ -148,6 +181,21 @@ mod tests {
         }
         assert!(Target::Ratio(f64::NAN).check().is_err());
         assert!(Target::MaxError { value: f32::INFINITY, absolute: false }.check().is_err());
+    }
+
+    #[test]
+    fn a_count_is_shared_in_proportion_and_adds_up() {
+        let shares = Target::Triangles(100).shares(&[1000, 500, 500, 1]);
+        assert_eq!(
+            shares,
+            [50, 25, 25, 1].map(Target::Triangles).to_vec(),
+            "the 1-triangle part gets at least 1"
+        );
+        let shares = Target::Triangles(10).shares(&[1, 1, 1]);
+        assert_eq!(shares, [4, 3, 3].map(Target::Triangles).to_vec(), "remainder to the earliest");
+        assert_eq!(Target::Ratio(0.25).shares(&[8, 4, 2]), [2, 1, 1].map(Target::Triangles).to_vec());
+        let bound = Target::MaxError { value: 0.01, absolute: false };
+        assert_eq!(bound.shares(&[8, 4]), vec![bound; 2]);
     }
 
     #[test]

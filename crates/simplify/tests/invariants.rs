@@ -5,7 +5,7 @@ use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4, WeldOptions};
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use lodbake_simplify::{
     NormalMode, SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target, simplify,
-    simplify_lod_chain, simplify_with,
+    simplify_lod_chain, simplify_traced, simplify_with,
 };
 
 fn run(mesh: &Mesh, target: Target, options: &SimplifyOptions) -> (Mesh, SimplifyReport) {
@@ -449,4 +449,60 @@ fn distance_to_triangle(p: Vec3, [a, b, c]: [Vec3; 3]) -> f64 {
         to_segment(a, b).min(to_segment(b, c)).min(to_segment(c, a))
     };
     d as f64
+}
+
+/// `simplify_traced` names the input vertex of every output vertex, through the weld, the parallel
+/// partitions and the final compaction: with the input positions kept, each output vertex is its
+/// source's position and UV, bit for bit.
+#[test]
+fn traced_sources_name_the_input_vertex_of_every_output_vertex() {
+    let high = ReliefPlane::default().mesh(20_000);
+    let options = SimplifyOptions { keep_input_positions: true, ..Default::default() };
+    for partitions in [1, 4] {
+        let extras = SimplifyExtras { partitions, ..Default::default() };
+        let traced = simplify_traced(&high, None, Target::Triangles(400), &options, &extras).unwrap();
+        let low = &traced.mesh;
+        assert_eq!(traced.sources.len(), low.vertex_count());
+        for (v, &s) in traced.sources.iter().enumerate() {
+            let (uv, source_uv) = (low.uvs.as_ref().unwrap()[v], high.uvs.as_ref().unwrap()[s as usize]);
+            assert_eq!(
+                vertex_bits(low.positions[v], uv),
+                vertex_bits(high.positions[s as usize], source_uv),
+                "{partitions} partitions: vertex {v}"
+            );
+        }
+    }
+}
+
+/// Seam keys keep apart two vertices that the mesh alone would weld: a colour seam survives as a UV
+/// seam does.
+#[test]
+fn seam_keys_keep_a_seam_the_mesh_does_not_show() {
+    let mut high = ReliefPlane::default().mesh(2_000);
+    (high.uvs, high.normals) = (None, None);
+    // Every vertex gets a copy of key 1 that the triangles right of x = 0 use: along x = 0, two vertices
+    // of different keys share each position.
+    let n = high.vertex_count() as u32;
+    high.positions.extend_from_within(..);
+    let mut keys = vec![0u32; n as usize];
+    keys.extend(std::iter::repeat_n(1, n as usize));
+    let positions = high.positions.clone();
+    for t in high.indices.chunks_exact_mut(3) {
+        let centroid = (positions[t[0] as usize] + positions[t[1] as usize] + positions[t[2] as usize]) / 3.0;
+        if centroid.x > 0.0 {
+            t.iter_mut().for_each(|i| *i += n);
+        }
+    }
+    let extras = SimplifyExtras::default();
+    let options = SimplifyOptions::default();
+    let plain = simplify_traced(&high, None, Target::Triangles(200), &options, &extras).unwrap();
+    let keyed = simplify_traced(&high, Some(&keys), Target::Triangles(200), &options, &extras).unwrap();
+    let welded = plain.report.weld.as_ref().unwrap().vertices_after;
+    let kept_apart = keyed.report.weld.as_ref().unwrap().vertices_after;
+    assert!(kept_apart > welded, "{kept_apart} vs {welded}");
+    // Both sides of the seam are still there, each output vertex from its own side.
+    let sides: std::collections::BTreeSet<u32> = keyed.sources.iter().map(|&s| keys[s as usize]).collect();
+    assert_eq!(sides.len(), 2);
+    let short = simplify_traced(&high, Some(&keys[1..]), Target::Triangles(200), &options, &extras);
+    assert!(short.unwrap_err().to_string().contains("seam keys"));
 }
