@@ -2,11 +2,10 @@
 //! the file and the problem (exit status 2, no panic), generated meshes round-trip through every format,
 //! and a saved GLB with normal map, height map and tangents passes the Khronos glTF validator.
 
-use crate::common::{run, scratch, test_mesh};
+use crate::common::{run, scratch, test_mesh, validate_gltf};
 use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, load, load_asset, save, save_glb_scene};
 use lodbake_mesh::{Mesh, Vec3, Vec4};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn generate(shape: &str, triangles: u32, path: &Path) {
     let (code, _, stderr) =
@@ -159,30 +158,6 @@ fn plane_with_tangents() -> Mesh {
         normals.iter().map(|n| (Vec3::X - *n * n.x).normalize().extend(1.0)).collect::<Vec<Vec4>>();
     mesh.tangents = Some(tangents);
     mesh
-}
-
-/// Runs tests/gltf-validator/validate.mjs on `files`. Returns None (after saying why) when the validator
-/// is not installed and this is not CI; in CI a missing validator fails the test.
-fn validate_gltf(files: &[&Path]) -> Option<String> {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/gltf-validator");
-    if !folder.join("node_modules/gltf-validator").is_dir() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but the glTF validator is not installed: run `npm ci` in {}",
-            folder.display()
-        );
-        eprintln!("skipped: the glTF validator is not installed (run `npm ci` in {})", folder.display());
-        return None;
-    }
-    let output = Command::new("node")
-        .arg(folder.join("validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node runs (install nodejs)");
-    let text =
-        String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "the glTF validator reports errors:\n{text}");
-    Some(text)
 }
 
 #[test]

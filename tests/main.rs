@@ -12,6 +12,7 @@ mod io;
 mod metrics;
 mod pipeline;
 mod render;
+mod scene;
 mod simplify;
 mod tangent;
 mod uv;

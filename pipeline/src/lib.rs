@@ -5,6 +5,9 @@
 //! - [`stages`]: one function per stage, calling its crate with typed options and turning its errors
 //!   into [`CliError`]s (bad input: exit 2; the machine's fault: exit 1). Every subcommand and the
 //!   orchestrator call these, so `lodbake bake` and the bake inside `lodbake demo` are one code path.
+//! - [`scene_stages`]: the stages run primitive by primitive over a whole glTF asset (`simplify`,
+//!   `tangents`), keeping what they do not change, and the warnings (or `--strict` errors) for what
+//!   cannot be carried.
 //! - [`limits`]: the one table of accepted parameter ranges, checked before any work by the subcommands
 //!   and by [`recipe`].
 //! - [`recipe`]: recipes (TOML) parsed strictly into a [`recipe::Plan`]; `demo` builds a plan directly.
@@ -25,6 +28,7 @@ pub mod orchestrate;
 pub mod recipe;
 pub mod report;
 pub mod report_html;
+pub mod scene_stages;
 pub mod stages;
 pub mod sweep_plot;
 pub mod sweep_table;

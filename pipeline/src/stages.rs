@@ -40,6 +40,19 @@ pub fn load_asset(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Asset,
         .map_err(CliError::bad_input)
 }
 
+/// Reads a whole asset (every scene, node, mesh, material, texture, skin, animation) under the user's
+/// limits, images left encoded (written back byte for byte; their headers give their sizes). A file
+/// that does not load is bad input.
+pub fn load_scene(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Scene, CliError> {
+    let options = lodbake_io::SceneOptions { decode_images: false, limits: *limits };
+    lodbake_io::load_scene_with(path, &options).map_err(CliError::bad_input)
+}
+
+/// Writes a whole asset, format by extension (checked beforehand with [`mesh_output_format`]).
+pub fn save_scene(path: &Path, scene: &lodbake_io::Scene) -> Result<SaveReport, CliError> {
+    lodbake_io::save_scene(path, scene).map_err(CliError::internal)
+}
+
 /// Writes a mesh, format by extension (checked beforehand with [`mesh_output_format`]).
 pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, CliError> {
     lodbake_io::save(path, mesh).map_err(CliError::internal)
@@ -117,6 +130,35 @@ pub fn simplify(
     options: &SimplifyOptions,
 ) -> Result<(Mesh, SimplifyReport), CliError> {
     lodbake_simplify::simplify(high, target, options).map_err(simplify_error)
+}
+
+/// Simplifies one part of an asset (a primitive) to `target`, telling the input vertex of each output
+/// vertex, with the vertices whose `seam_keys` differ kept apart
+/// ([`lodbake_simplify::simplify_traced`]). A part the target would leave with no triangle (a
+/// 12-triangle box asked for 3) is kept as it is, with a warning: one small piece must not stop the
+/// rest of the asset.
+pub fn simplify_part(
+    part: &Mesh,
+    seam_keys: Option<&[u32]>,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<lodbake_simplify::Traced, CliError> {
+    let extras = lodbake_simplify::SimplifyExtras::default();
+    let run = |target| lodbake_simplify::simplify_traced(part, seam_keys, target, options, &extras);
+    match run(target) {
+        Err(lodbake_simplify::SimplifyError::NothingLeft(why)) => {
+            let mut kept = run(Target::Triangles(part.triangle_count())).map_err(simplify_error)?;
+            kept.report.target = target;
+            kept.report.target_triangles = match target {
+                Target::Triangles(n) => Some(n),
+                _ => None,
+            };
+            kept.report.target_reached = false;
+            kept.report.warnings = vec![format!("{why}: kept unchanged")];
+            Ok(kept)
+        }
+        result => result.map_err(simplify_error),
+    }
 }
 
 /// An LOD chain, each level from the previous one.

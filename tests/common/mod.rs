@@ -83,3 +83,35 @@ pub fn test_mesh(name: &str) -> PathBuf {
     let found = ["tests/data", "assets"].iter().map(|d| root.join(d).join(name)).find(|p| p.is_file());
     found.unwrap_or_else(|| panic!("test mesh {name} is in neither tests/data/ nor assets/"))
 }
+
+/// Runs tests/gltf-validator/validate.mjs on `files`. Returns None (after saying why) when the validator
+/// is not installed and this is not CI; in CI a missing validator fails the test.
+pub fn validate_gltf(files: &[&Path]) -> Option<String> {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/gltf-validator");
+    if !folder.join("node_modules/gltf-validator").is_dir() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but the glTF validator is not installed: run `npm ci` in {}",
+            folder.display()
+        );
+        eprintln!("skipped: the glTF validator is not installed (run `npm ci` in {})", folder.display());
+        return None;
+    }
+    let output = Command::new("node")
+        .arg(folder.join("validate.mjs"))
+        .args(files)
+        .output()
+        .expect("node runs (install nodejs)");
+    let text =
+        String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "the glTF validator reports errors:\n{text}");
+    Some(text)
+}
+
+/// The `.gltf` file of the bundled Khronos sample `name` (`assets/gltf-samples`, see its README).
+pub fn gltf_sample(name: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/gltf-samples");
+    let path = root.join(name).join("glTF").join(format!("{name}.gltf"));
+    assert!(path.is_file(), "{} is missing from the repository", path.display());
+    path
+}

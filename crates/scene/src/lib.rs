@@ -205,6 +205,30 @@ impl Primitive {
             extras: self.extras.clone(),
         }
     }
+
+    /// One key per vertex telling apart the vertices whose attributes outside [`Primitive::mesh`]
+    /// differ (TEXCOORD_1, COLOR_0, JOINTS_0, WEIGHTS_0, compared bit for bit): equal keys, equal
+    /// values. What a welder or simplifier that only sees the mesh needs to keep those seams (a colour
+    /// change along an edge) as it keeps UV seams. `None` when the primitive has none of them. Keys are
+    /// numbered in order of first appearance, so they do not depend on hashing.
+    pub fn extra_attribute_keys(&self) -> Option<Vec<u32>> {
+        if self.uvs1.is_none() && self.colors.is_none() && self.joints.is_none() && self.weights.is_none() {
+            return None;
+        }
+        let mut ids = std::collections::HashMap::new();
+        let keys = (0..self.mesh.vertex_count())
+            .map(|v| {
+                let mut bits = Vec::with_capacity(14);
+                bits.extend(self.uvs1.iter().flat_map(|uvs| uvs[v].to_array().map(f32::to_bits)));
+                bits.extend(self.colors.iter().flat_map(|c| c[v].to_array().map(f32::to_bits)));
+                bits.extend(self.joints.iter().flat_map(|j| j[v].map(u32::from)));
+                bits.extend(self.weights.iter().flat_map(|w| w[v].to_array().map(f32::to_bits)));
+                let next = ids.len() as u32;
+                *ids.entry(bits).or_insert(next)
+            })
+            .collect();
+        Some(keys)
+    }
 }
 
 /// How a material's alpha is used (glTF `alphaMode`).
@@ -409,6 +433,16 @@ impl Image {
     /// Width and height of the decoded pixels, if decoded.
     pub fn size(&self) -> Option<(u32, u32)> {
         self.pixels.as_ref().map(|p| (p.width(), p.height()))
+    }
+
+    /// Width and height as the encoded file's header gives them (no decoding: what a reader that
+    /// left the pixels undecoded can still tell); `None` when the header cannot be read.
+    pub fn encoded_size(&self) -> Option<(u32, u32)> {
+        image::ImageReader::new(std::io::Cursor::new(&self.encoded))
+            .with_guessed_format()
+            .ok()?
+            .into_dimensions()
+            .ok()
     }
 }
 
@@ -654,5 +688,14 @@ mod tests {
         assert_eq!(g.joints.unwrap(), vec![[8, 9, 10, 11], [0, 1, 2, 3]]);
         assert_eq!(g.targets[0].positions.as_ref().unwrap(), &vec![Vec3::Z, Vec3::X]);
         assert!(g.uvs1.is_none() && g.weights.is_none());
+    }
+
+    #[test]
+    fn extra_attribute_keys_are_equal_exactly_where_the_values_are() {
+        let mut p = Primitive::new(Mesh::new(vec![Vec3::ZERO; 4], Vec::new()));
+        assert_eq!(p.extra_attribute_keys(), None);
+        p.colors = Some(vec![Vec4::X, Vec4::Y, Vec4::X, Vec4::X]);
+        p.joints = Some(vec![[0; 4], [0; 4], [0; 4], [1, 0, 0, 0]]);
+        assert_eq!(p.extra_attribute_keys().unwrap(), vec![0, 1, 0, 2]);
     }
 }

@@ -2,6 +2,11 @@
 //! convert or drop, and what is wrong with it (degenerate and duplicate triangles, unused vertices,
 //! non-manifold or inconsistently oriented edges). A file that cannot be loaded is a one-line error
 //! naming it, exit status 2.
+//!
+//! For glTF, also the whole asset as the scene model reads it (`scene`): scenes, nodes, meshes with
+//! their primitives (triangles, vertices, attributes), materials, textures (format and size), skins,
+//! animations, cameras, and what the reader could not carry. The mesh figures are of the default
+//! scene merged into one mesh, as the other commands saw it before they kept scenes.
 
 use crate::cli::{CliError, Output};
 use crate::stages;
@@ -39,8 +44,119 @@ struct Report {
     /// What the loader converted or dropped (skipped primitives, triangulated polygons, ignored data).
     load: LoadReport,
     load_seconds: f64,
+    /// glTF only: the whole asset.
+    scene: Option<SceneSummary>,
     /// Everything above that a later stage may trip over, one sentence each; empty for a clean mesh.
     problems: Vec<String>,
+}
+
+/// What a glTF file holds, list by list, in the file's order (indices are positions in these lists).
+#[derive(serde::Serialize)]
+struct SceneSummary {
+    counts: SceneCounts,
+    default_scene: Option<usize>,
+    scenes: Vec<SceneEntry>,
+    nodes: Vec<NodeEntry>,
+    meshes: Vec<MeshEntry>,
+    materials: Vec<MaterialEntry>,
+    textures: Vec<TextureEntry>,
+    skins: Vec<SkinEntry>,
+    animations: Vec<AnimationEntry>,
+    cameras: Vec<CameraEntry>,
+    extensions_used: Vec<String>,
+    /// What the reader found but could not carry, one line each.
+    dropped: Vec<String>,
+}
+
+#[derive(serde::Serialize)]
+struct SceneCounts {
+    scenes: usize,
+    nodes: usize,
+    meshes: usize,
+    primitives: usize,
+    materials: usize,
+    textures: usize,
+    images: usize,
+    skins: usize,
+    animations: usize,
+    cameras: usize,
+    /// Triangles of every primitive, each mesh counted once however many nodes place it.
+    triangles: usize,
+}
+
+#[derive(serde::Serialize)]
+struct SceneEntry {
+    name: Option<String>,
+    root_nodes: Vec<usize>,
+}
+
+#[derive(serde::Serialize)]
+struct NodeEntry {
+    name: Option<String>,
+    children: Vec<usize>,
+    mesh: Option<usize>,
+    skin: Option<usize>,
+    camera: Option<usize>,
+}
+
+#[derive(serde::Serialize)]
+struct MeshEntry {
+    name: Option<String>,
+    /// Nodes placing the mesh (above 1: instancing).
+    instances: usize,
+    primitives: Vec<PrimitiveEntry>,
+}
+
+#[derive(serde::Serialize)]
+struct PrimitiveEntry {
+    triangles: usize,
+    vertices: usize,
+    /// glTF attribute names: POSITION, NORMAL, TEXCOORD_0/1, TANGENT, COLOR_0, JOINTS_0, WEIGHTS_0.
+    attributes: Vec<&'static str>,
+    material: Option<usize>,
+    morph_targets: usize,
+}
+
+#[derive(serde::Serialize)]
+struct MaterialEntry {
+    name: Option<String>,
+    /// The texture slots used, glTF names (`baseColorTexture`, `normalTexture`, ...), with the texture.
+    textures: Vec<(&'static str, usize)>,
+    alpha_mode: &'static str,
+    double_sided: bool,
+}
+
+#[derive(serde::Serialize)]
+struct TextureEntry {
+    name: Option<String>,
+    image: usize,
+    /// `image/png` or `image/jpeg`.
+    mime: String,
+    /// From the image file's header; `None` when it cannot be read.
+    width_texels: Option<u32>,
+    height_texels: Option<u32>,
+    encoded_bytes: usize,
+}
+
+#[derive(serde::Serialize)]
+struct SkinEntry {
+    name: Option<String>,
+    joints: usize,
+}
+
+#[derive(serde::Serialize)]
+struct AnimationEntry {
+    name: Option<String>,
+    channels: usize,
+    /// The last keyframe time of any sampler.
+    duration_seconds: f32,
+}
+
+#[derive(serde::Serialize)]
+struct CameraEntry {
+    name: Option<String>,
+    /// `perspective` or `orthographic`.
+    projection: &'static str,
 }
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
@@ -55,6 +171,12 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let topology_position_welded =
         if weld.vertices_after == weld.vertices_before { topology.clone() } else { welded.topology() };
     drop(welded);
+    let scene = match lodbake_io::Format::from_path(&args.file) {
+        Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf) => {
+            Some(scene_summary(&stages::load_scene(&args.file, &out.limits.load())?))
+        }
+        _ => None,
+    };
     let mut report = Report {
         file: args.file.clone(),
         format: loaded.report.format.clone(),
@@ -71,10 +193,108 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         topology_position_welded,
         load: loaded.report,
         load_seconds,
+        scene,
         problems: Vec::new(),
     };
     report.problems = problems(&report);
     out.report(&report, || human(&report))
+}
+
+fn scene_summary(scene: &lodbake_io::Scene) -> SceneSummary {
+    use lodbake_scene::{AlphaMode, Projection};
+    let instances = |m: usize| scene.nodes.iter().filter(|n| n.mesh == Some(m)).count();
+    SceneSummary {
+        counts: SceneCounts {
+            scenes: scene.scenes.len(),
+            nodes: scene.nodes.len(),
+            meshes: scene.meshes.len(),
+            primitives: scene.primitive_count(),
+            materials: scene.materials.len(),
+            textures: scene.textures.len(),
+            images: scene.images.len(),
+            skins: scene.skins.len(),
+            animations: scene.animations.len(),
+            cameras: scene.cameras.len(),
+            triangles: scene.triangle_count(),
+        },
+        default_scene: scene.default_scene,
+        scenes: (scene.scenes.iter())
+            .map(|s| SceneEntry { name: s.name.clone(), root_nodes: s.nodes.clone() })
+            .collect(),
+        nodes: (scene.nodes.iter())
+            .map(|n| NodeEntry {
+                name: n.name.clone(),
+                children: n.children.clone(),
+                mesh: n.mesh,
+                skin: n.skin,
+                camera: n.camera,
+            })
+            .collect(),
+        meshes: (scene.meshes.iter().enumerate())
+            .map(|(m, mesh)| MeshEntry {
+                name: mesh.name.clone(),
+                instances: instances(m),
+                primitives: (mesh.primitives.iter())
+                    .map(|p| PrimitiveEntry {
+                        triangles: p.mesh.triangle_count(),
+                        vertices: p.mesh.vertex_count(),
+                        attributes: p.attribute_names(),
+                        material: p.material,
+                        morph_targets: p.targets.len(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+        materials: (scene.materials.iter())
+            .map(|m| MaterialEntry {
+                name: m.name.clone(),
+                textures: m.texture_refs().map(|(slot, r)| (slot, r.texture)).collect(),
+                alpha_mode: match m.alpha_mode {
+                    AlphaMode::Opaque => "OPAQUE",
+                    AlphaMode::Mask => "MASK",
+                    AlphaMode::Blend => "BLEND",
+                },
+                double_sided: m.double_sided,
+            })
+            .collect(),
+        textures: (scene.textures.iter())
+            .map(|t| {
+                let image = scene.images.get(t.image);
+                let size = image.and_then(|i| i.encoded_size());
+                TextureEntry {
+                    name: t.name.clone(),
+                    image: t.image,
+                    mime: image.map(|i| i.mime.clone()).unwrap_or_default(),
+                    width_texels: size.map(|(w, _)| w),
+                    height_texels: size.map(|(_, h)| h),
+                    encoded_bytes: image.map_or(0, |i| i.encoded.len()),
+                }
+            })
+            .collect(),
+        skins: (scene.skins.iter())
+            .map(|s| SkinEntry { name: s.name.clone(), joints: s.joints.len() })
+            .collect(),
+        animations: (scene.animations.iter())
+            .map(|a| AnimationEntry {
+                name: a.name.clone(),
+                channels: a.channels.len(),
+                duration_seconds: (a.samplers.iter())
+                    .filter_map(|s| s.input.last().copied())
+                    .fold(0.0, f32::max),
+            })
+            .collect(),
+        cameras: (scene.cameras.iter())
+            .map(|c| CameraEntry {
+                name: c.name.clone(),
+                projection: match c.projection {
+                    Projection::Perspective { .. } => "perspective",
+                    Projection::Orthographic { .. } => "orthographic",
+                },
+            })
+            .collect(),
+        extensions_used: scene.extensions_used.clone(),
+        dropped: scene.dropped.clone(),
+    }
 }
 
 fn problems(r: &Report) -> Vec<String> {
@@ -99,6 +319,9 @@ fn problems(r: &Report) -> Vec<String> {
     say(l.degenerate_faces_dropped, "faces with fewer than 3 corners dropped");
     for ignored in &l.ignored {
         problems.push(format!("ignored: {ignored}"));
+    }
+    for dropped in r.scene.iter().flat_map(|s| &s.dropped) {
+        problems.push(format!("not carried by the scene reader: {dropped}"));
     }
     problems
 }
@@ -138,10 +361,58 @@ fn human(r: &Report) -> String {
     if r.load.polygons_triangulated > 0 {
         text += &format!("  {} polygons triangulated\n", r.load.polygons_triangulated);
     }
+    if let Some(s) = &r.scene {
+        text += &scene_lines(s);
+    }
     if r.problems.is_empty() {
         text += "  no problems found";
     } else {
         text += &format!("  problems:\n    {}", r.problems.join("\n    "));
+    }
+    text
+}
+
+/// The scene part of the human summary: the counts, then one line per mesh and per texture.
+fn scene_lines(s: &SceneSummary) -> String {
+    let c = &s.counts;
+    let mut text = format!(
+        "  scene: {} scenes, {} nodes, {} meshes ({} primitives, {} triangles), {} materials, {} textures, \
+         {} images, {} skins, {} animations, {} cameras\n",
+        c.scenes,
+        c.nodes,
+        c.meshes,
+        c.primitives,
+        c.triangles,
+        c.materials,
+        c.textures,
+        c.images,
+        c.skins,
+        c.animations,
+        c.cameras
+    );
+    for (m, mesh) in s.meshes.iter().enumerate() {
+        let name = mesh.name.as_deref().unwrap_or("");
+        text += &format!("    mesh {m} {name:?}, {} instances:\n", mesh.instances);
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            text += &format!(
+                "      primitive {p}: {} triangles, {} vertices, {}, material {}{}\n",
+                primitive.triangles,
+                primitive.vertices,
+                primitive.attributes.join(" "),
+                primitive.material.map_or("default".into(), |m| m.to_string()),
+                match primitive.morph_targets {
+                    0 => String::new(),
+                    n => format!(", {n} morph targets"),
+                }
+            );
+        }
+    }
+    for (t, texture) in s.textures.iter().enumerate() {
+        let size = match (texture.width_texels, texture.height_texels) {
+            (Some(w), Some(h)) => format!("{w}x{h}"),
+            _ => "unknown size".into(),
+        };
+        text += &format!("    texture {t}: image {} {} {size}\n", texture.image, texture.mime);
     }
     text
 }

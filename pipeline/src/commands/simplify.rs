@@ -1,6 +1,15 @@
 //! `lodbake simplify IN -o OUT (--target N | --ratio R | --max-error E [--absolute] | --lods LIST)`:
 //! simplifies a mesh with meshoptimizer after welding it, and writes the result (format by extension).
 //!
+//! A glTF input written as `.glb` is simplified as the whole asset: each primitive of each mesh on its
+//! own ([`scene_stages::simplify_scene`]), a mesh placed by several nodes once, with its material,
+//! UV seams (the textures stay valid), colours, second UV set and skin weights; nodes, skins,
+//! animations, cameras, textures and images are written back as they were. A count target is shared
+//! among the primitives in proportion to their triangles; a ratio or an error bound applies to each.
+//! What cannot be carried (a morph target of a simplified primitive, what the reader could not read)
+//! is a warning on stderr and an entry in the report's `dropped`; `--strict` refuses the run instead.
+//! Other inputs and outputs are one merged mesh, as `--lods` chains are.
+//!
 //! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
 //! triangle count) each level is simplified from the previous one; a `.glb` output holds every level as
 //! its own mesh and scene (`LOD0`, `LOD1`, ...; scene 0, the default, is LOD0, the finest: named as
@@ -8,6 +17,7 @@
 //! `OUT_lod1.obj`, ...
 
 use crate::cli::{CliError, Output};
+use crate::scene_stages::{self, SimplifiedPrimitive};
 use crate::{limits, stages};
 use lodbake_io::{Format, GlbMesh, LoadReport, SaveReport, SceneLayout};
 use lodbake_mesh::Mesh;
@@ -70,6 +80,10 @@ pub struct Args {
     /// Keep the input's vertex positions instead of letting meshoptimizer move them to lower the error.
     #[arg(long)]
     pub keep_positions: bool,
+    /// Refuse (exit 2, nothing written) instead of warning when something of the input cannot be
+    /// carried to the output: a morph target of a simplified primitive, data the reader could not read.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -86,6 +100,21 @@ struct Report<'a> {
     options: SimplifyOptions,
     /// One entry per LOD level; one entry without --lods.
     levels: Vec<LevelReport>,
+    load_seconds: f64,
+    save_seconds: f64,
+}
+
+/// The report of a whole glTF asset simplified primitive by primitive.
+#[derive(serde::Serialize)]
+struct SceneReport<'a> {
+    input: &'a Path,
+    options: SimplifyOptions,
+    /// One level: the figures of every primitive together ([`scene_stages::simplify_totals`]).
+    levels: Vec<LevelReport>,
+    primitives: Vec<SimplifiedPrimitive>,
+    /// What the input had and the output does not, one line each (also warned on stderr).
+    dropped: Vec<String>,
+    save: SaveReport,
     load_seconds: f64,
     save_seconds: f64,
 }
@@ -119,9 +148,15 @@ impl Args {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let Config { targets, chain, options, format } = args.config()?;
+    if !chain && scene_stages::whole_scene(&args.input, format) {
+        return run_on_scene(args, targets[0], options, out);
+    }
     let start = Instant::now();
     let loaded = stages::load(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
+    if args.strict {
+        scene_stages::check_dropped(&args.input, &loaded.report.ignored, true)?;
+    }
     let about_input = |e: CliError| e.about(args.input.display());
     let levels = if chain {
         stages::simplify_lod_chain(&loaded.mesh, &targets, &options).map_err(about_input)?
@@ -143,7 +178,49 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         load_seconds,
         save_seconds: start.elapsed().as_secs_f64(),
     };
-    out.report(&report, || human_summary(&report))
+    out.report(&report, || human_summary(&report.levels))
+}
+
+/// `simplify` of a glTF asset written as `.glb`: every primitive, everything else kept.
+fn run_on_scene(args: &Args, target: Target, options: SimplifyOptions, out: &Output) -> Result<(), CliError> {
+    let about_input = |e: CliError| e.about(args.input.display());
+    let start = Instant::now();
+    let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    if scene.primitive_count() == 0 {
+        return Err(about_input(CliError::bad_input("no mesh primitive to simplify")));
+    }
+    let (primitives, lost) =
+        scene_stages::simplify_scene(&mut scene, target, &options).map_err(about_input)?;
+    let mut dropped = std::mem::take(&mut scene.dropped);
+    dropped.extend(lost);
+    scene_stages::check_dropped(&args.input, &dropped, args.strict)?;
+
+    let start = Instant::now();
+    let save = stages::save_scene(&args.output, &scene)?;
+    let simplify = scene_stages::simplify_totals(target, &primitives);
+    let report = SceneReport {
+        input: &args.input,
+        options,
+        levels: vec![LevelReport { output: args.output.clone(), simplify }],
+        primitives,
+        dropped,
+        save,
+        load_seconds,
+        save_seconds: start.elapsed().as_secs_f64(),
+    };
+    out.report(&report, || {
+        format!(
+            "{} meshes, {} primitives, {} materials, {} textures, {} skins, {} animations kept\n{}",
+            scene.meshes.len(),
+            report.primitives.len(),
+            scene.materials.len(),
+            scene.textures.len(),
+            scene.skins.len(),
+            scene.animations.len(),
+            human_summary(&report.levels)
+        )
+    })
 }
 
 /// Exactly one of the target options, parsed and checked against the limits.
@@ -242,12 +319,11 @@ fn level_path(output: &Path, level: usize) -> PathBuf {
     output.with_file_name(name)
 }
 
-fn human_summary(report: &Report) -> String {
+fn human_summary(levels: &[LevelReport]) -> String {
     let mut lines = Vec::new();
-    for (k, level) in report.levels.iter().enumerate() {
+    for (k, level) in levels.iter().enumerate() {
         let s = &level.simplify;
-        let prefix =
-            if report.levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
+        let prefix = if levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
         lines.push(format!(
             "{prefix}{} -> {} triangles ({} vertices), error {:.3}% of extent = {:.4e} units = {:.3}% of \
              diagonal (accumulated {:.3}%), {:.2} s{} -> {}",

@@ -1,8 +1,14 @@
 //! `lodbake tangents IN -o OUT [--mode mikktspace|per-vertex]`: gives a mesh with UVs tangent frames
 //! (TANGENT: xyz along +u, w = handedness), splitting vertices where frames differ, and reports what was
 //! split, mirrored, degenerate or given a fallback frame. Normals are computed when the input has none.
+//!
+//! A glTF input written as `.glb` keeps the whole asset ([`scene_stages::tangents_scene`]): every
+//! primitive with UVs gets its tangents, and materials (their normal maps still referenced), textures,
+//! nodes, skins, animations and per-vertex colours and weights are written back. What the reader could
+//! not carry is a warning (with `--strict`, an error).
 
 use crate::cli::{CliError, Output};
+use crate::scene_stages::{self, PrimitiveIndex, PrimitiveTangents};
 use crate::stages;
 use lodbake_io::{Format, LoadReport, SaveReport};
 use lodbake_tangent::{TangentMode, TangentReport};
@@ -19,6 +25,10 @@ pub struct Args {
     /// output). `per-vertex`: averaged per-vertex frames (the classic per-triangle TBN, parallel, faster).
     #[arg(long, value_enum, default_value_t = Mode::Mikktspace)]
     pub mode: Mode,
+    /// Refuse (exit 2, nothing written) instead of warning when something of a glTF input cannot be
+    /// carried to the output.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// [`TangentMode`] as typed on the command line.
@@ -46,31 +56,79 @@ struct Report<'a> {
     save: SaveReport,
 }
 
+/// The report of a whole glTF asset.
+#[derive(serde::Serialize)]
+struct SceneReport<'a> {
+    input: &'a Path,
+    output: &'a Path,
+    primitives: Vec<PrimitiveTangents>,
+    /// Primitives left without tangents: they have no UVs.
+    primitives_without_uvs: Vec<PrimitiveIndex>,
+    /// What the input had and the output does not, one line each (also warned on stderr).
+    dropped: Vec<String>,
+    save: SaveReport,
+}
+
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     // Refuse before any work an output that would silently lose what this command computes.
-    if stages::mesh_output_format(&args.output)? == Format::Obj {
+    let format = stages::mesh_output_format(&args.output)?;
+    if format == Format::Obj {
         return Err(CliError::bad_input(format!(
             "{}: OBJ cannot store tangents: write .glb or .ply",
             args.output.display()
         )));
+    }
+    if scene_stages::whole_scene(&args.input, format) {
+        return run_on_scene(args, out);
     }
     let loaded = stages::load(&args.input, &out.limits.load())?;
     let (mesh, tangents) =
         stages::tangents(&loaded.mesh, args.mode.into()).map_err(|e| e.about(args.input.display()))?;
     let save = stages::save(&args.output, &mesh)?;
     let report = Report { input: &args.input, output: &args.output, load: loaded.report, tangents, save };
-    out.report(&report, || human_summary(&report))
+    out.report(&report, || human_summary(&report.tangents, report.output, &report.save))
 }
 
-fn human_summary(r: &Report) -> String {
-    let t = &r.tangents;
+/// `tangents` of a glTF asset written as `.glb`: every primitive with UVs, everything else kept.
+fn run_on_scene(args: &Args, out: &Output) -> Result<(), CliError> {
+    let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
+    let (primitives, primitives_without_uvs) = scene_stages::tangents_scene(&mut scene, args.mode.into())
+        .map_err(|e| e.about(args.input.display()))?;
+    let dropped = std::mem::take(&mut scene.dropped);
+    scene_stages::check_dropped(&args.input, &dropped, args.strict)?;
+    let save = stages::save_scene(&args.output, &scene)?;
+    let report = SceneReport {
+        input: &args.input,
+        output: &args.output,
+        primitives,
+        primitives_without_uvs,
+        dropped,
+        save,
+    };
+    out.report(&report, || {
+        let mut lines: Vec<String> = report
+            .primitives
+            .iter()
+            .map(|p| format!("{}: {}", p.at, human_summary(&p.tangents, report.output, &report.save)))
+            .collect();
+        if !report.primitives_without_uvs.is_empty() {
+            lines.push(format!(
+                "{} primitives without UVs left without tangents",
+                report.primitives_without_uvs.len()
+            ));
+        }
+        lines.join("\n")
+    })
+}
+
+fn human_summary(t: &TangentReport, output: &Path, save: &SaveReport) -> String {
     let mode = match t.mode {
         TangentMode::MikkTSpace => "MikkTSpace",
         TangentMode::PerVertex => "per-vertex",
     };
     let mut text = format!(
         "{}: {mode} tangents, {} triangles ({} mirrored), {} -> {} vertices ({} split), {:.3} s",
-        r.output.display(),
+        output.display(),
         t.triangles,
         t.mirrored_triangles,
         t.vertices_before,
@@ -93,8 +151,8 @@ fn human_summary(r: &Report) -> String {
             t.zero_uv_area_triangles, t.zero_position_area_triangles, t.fallback_frame_vertices
         ));
     }
-    if !r.save.dropped_attributes.is_empty() {
-        text.push_str(&format!("\nnot stored by this format: {}", r.save.dropped_attributes.join(", ")));
+    if !save.dropped_attributes.is_empty() {
+        text.push_str(&format!("\nnot stored by this format: {}", save.dropped_attributes.join(", ")));
     }
     text
 }

@@ -1,0 +1,329 @@
+//! The stages run over a whole asset, primitive by primitive: what `simplify` and `tangents` do to a
+//! glTF file so that everything they do not change (materials, textures, the node hierarchy, skins,
+//! animations, cameras, COLOR_0, TEXCOORD_1, JOINTS_0/WEIGHTS_0) comes out as it went in. Each mesh
+//! is processed once however many nodes place it, so instancing is kept; per-vertex data the stage
+//! crates do not see follows the vertex it belonged to ([`Primitive::gather_extra_attributes`]).
+//! What cannot be carried is a line in the command's `dropped` list: a warning on stderr, or with
+//! `--strict` an error before anything is written ([`check_dropped`]).
+
+use crate::cli::{self, CliError};
+use crate::stages;
+use lodbake_io::Format;
+use lodbake_scene::{AnimationPath, Primitive, Scene};
+use lodbake_simplify::{SimplifyOptions, SimplifyReport, Target, Traced};
+use lodbake_tangent::{TangentMode, TangentReport};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// Whether a command reading `input` and writing `output_format` works on the whole asset: both are
+/// glTF. Other formats hold one mesh, and the commands keep working on the merged mesh for them.
+pub fn whole_scene(input: &Path, output_format: Format) -> bool {
+    matches!(Format::from_path(input), Ok(Format::Glb | Format::Gltf)) && output_format == Format::Glb
+}
+
+/// Says each line of `dropped` (what `input` lost on the way) as one warning on stderr; with `strict`,
+/// refuses the run instead (bad input, exit 2), naming the first loss and counting the others.
+pub fn check_dropped(input: &Path, dropped: &[String], strict: bool) -> Result<(), CliError> {
+    if let (true, Some(first)) = (strict, dropped.first()) {
+        let more = match dropped.len() - 1 {
+            0 => String::new(),
+            n => format!(" (and {n} more)"),
+        };
+        return Err(CliError::bad_input(format!(
+            "{}: --strict: cannot carry {first}{more}",
+            input.display()
+        )));
+    }
+    for line in dropped {
+        cli::say(&format!("lodbake: warning: {}: cannot carry {line}", input.display()));
+    }
+    Ok(())
+}
+
+/// Where a primitive is: `meshes[mesh].primitives[primitive]`.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct PrimitiveIndex {
+    pub mesh: usize,
+    pub primitive: usize,
+}
+
+impl std::fmt::Display for PrimitiveIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "mesh {} primitive {}", self.mesh, self.primitive)
+    }
+}
+
+/// Every primitive of `scene`, mesh by mesh.
+fn primitive_indices(scene: &Scene) -> Vec<PrimitiveIndex> {
+    (scene.meshes.iter().enumerate())
+        .flat_map(|(mesh, m)| {
+            (0..m.primitives.len()).map(move |primitive| PrimitiveIndex { mesh, primitive })
+        })
+        .collect()
+}
+
+fn primitive(scene: &Scene, at: PrimitiveIndex) -> &Primitive {
+    &scene.meshes[at.mesh].primitives[at.primitive]
+}
+
+// --- simplify ----------------------------------------------------------------------------------------
+
+/// One primitive's simplification.
+#[derive(serde::Serialize)]
+pub struct SimplifiedPrimitive {
+    #[serde(flatten)]
+    pub at: PrimitiveIndex,
+    pub simplify: SimplifyReport,
+    /// MikkTSpace tangents recomputed on the result, for a primitive that had TANGENT (the simplifier
+    /// cannot carry them: they follow the surface it changes).
+    pub tangents: Option<TangentReport>,
+}
+
+/// Simplifies every primitive of `scene` in place, `target` shared among them ([`Target::shares`]: a
+/// ratio or an error bound for each, a count split in proportion to their triangles). Skinned
+/// primitives keep their vertices where they are (`keep_input_positions`): a moved vertex would be
+/// deformed by the weights of another point. Returns each primitive's report and what was dropped.
+pub fn simplify_scene(
+    scene: &mut Scene,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<(Vec<SimplifiedPrimitive>, Vec<String>), CliError> {
+    let at = primitive_indices(scene);
+    let triangles: Vec<usize> = at.iter().map(|&a| primitive(scene, a).mesh.triangle_count()).collect();
+    let shares = target.shares(&triangles);
+    let source: &Scene = scene;
+    // In parallel, collected in order: the same result whatever the thread count.
+    let results: Vec<Result<(Primitive, SimplifiedPrimitive), CliError>> = (at.par_iter().zip(&shares))
+        .map(|(&a, &share)| {
+            simplify_primitive(primitive(source, a), a, share, options).map_err(|e| e.about(a))
+        })
+        .collect();
+    let mut reports = Vec::with_capacity(results.len());
+    let mut lost_targets = Vec::new();
+    for (&a, result) in at.iter().zip(results) {
+        let (simplified, report) = result?;
+        let slot = &mut scene.meshes[a.mesh].primitives[a.primitive];
+        if !report.simplify.passed_through && !slot.targets.is_empty() && !lost_targets.contains(&a.mesh) {
+            lost_targets.push(a.mesh);
+        }
+        *slot = simplified;
+        reports.push(report);
+    }
+    let dropped = lost_targets.into_iter().flat_map(|m| drop_morph_targets(scene, m)).collect();
+    Ok((reports, dropped))
+}
+
+fn simplify_primitive(
+    input: &Primitive,
+    at: PrimitiveIndex,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<(Primitive, SimplifiedPrimitive), CliError> {
+    let options = SimplifyOptions {
+        keep_input_positions: options.keep_input_positions || input.joints.is_some(),
+        ..options.clone()
+    };
+    let seam_keys = input.extra_attribute_keys();
+    let Traced { mesh, sources, report } =
+        stages::simplify_part(&input.mesh, seam_keys.as_deref(), target, &options)?;
+    let mut output = Primitive { mesh, ..input.gather_extra_attributes(&sources) };
+    let mut tangents = None;
+    if !report.passed_through {
+        if input.mesh.normals.is_none() {
+            // The simplifier computes smooth normals; a primitive without stays flat-shaded, as it was.
+            output.mesh.normals = None;
+        }
+        if input.mesh.tangents.is_some() && output.mesh.uvs.is_some() {
+            let (with_tangents, report) = stages::tangents(&output.mesh, TangentMode::MikkTSpace)?;
+            output = with_split_vertices(&output, with_tangents);
+            tangents = Some(report);
+        }
+    }
+    Ok((output, SimplifiedPrimitive { at, simplify: report, tangents }))
+}
+
+/// `primitive` with its mesh replaced by `split`, the same triangles over vertices the tangent stage
+/// split (kept vertices first, copies appended), the other attributes following their vertex.
+fn with_split_vertices(primitive: &Primitive, split: lodbake_scene::Mesh) -> Primitive {
+    let mut sources: Vec<u32> = (0..split.vertex_count() as u32).collect();
+    for (&before, &after) in primitive.mesh.indices.iter().zip(&split.indices) {
+        sources[after as usize] = before;
+    }
+    Primitive { mesh: split, ..primitive.gather_extra_attributes(&sources) }
+}
+
+/// Removes the morph targets of mesh `m` (of every primitive: glTF wants the same number in each), its
+/// weights and those of the nodes placing it, and the animation channels driving them (an animation
+/// left without channels goes too); one line for each thing lost.
+fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
+    let mesh = &mut scene.meshes[m];
+    let count = mesh.primitives.iter().map(|p| p.targets.len()).max().unwrap_or(0);
+    mesh.primitives.iter_mut().for_each(|p| p.targets.clear());
+    mesh.weights.clear();
+    let mut lines = vec![format!("{count} morph targets of mesh {m} (its primitives were simplified)")];
+    let nodes: Vec<usize> = (0..scene.nodes.len()).filter(|&n| scene.nodes[n].mesh == Some(m)).collect();
+    for &n in &nodes {
+        scene.nodes[n].weights.clear();
+    }
+    let drives_weights = |c: &lodbake_scene::Channel| {
+        c.path == AnimationPath::Weights && c.node.is_some_and(|n| nodes.contains(&n))
+    };
+    for (a, animation) in scene.animations.iter_mut().enumerate() {
+        let removed = animation.channels.iter().filter(|c| drives_weights(c)).count();
+        if removed == 0 {
+            continue;
+        }
+        animation.channels.retain(|c| !drives_weights(c));
+        lines.push(format!("{removed} morph weight channels of animation {a}, driving mesh {m}"));
+        // Samplers no channel uses any more go, the others keep their order.
+        let mut used = vec![false; animation.samplers.len()];
+        for c in &animation.channels {
+            used[c.sampler] = true;
+        }
+        let renumbered: Vec<usize> = used
+            .iter()
+            .scan(0, |next, &u| {
+                let n = *next;
+                *next += usize::from(u);
+                Some(n)
+            })
+            .collect();
+        let mut s = 0;
+        animation.samplers.retain(|_| {
+            s += 1;
+            used[s - 1]
+        });
+        for c in &mut animation.channels {
+            c.sampler = renumbered[c.sampler];
+        }
+    }
+    let before = scene.animations.len();
+    scene.animations.retain(|a| !a.channels.is_empty());
+    if scene.animations.len() < before {
+        lines.push(format!(
+            "{} animations that only drove mesh {m}'s morph weights",
+            before - scene.animations.len()
+        ));
+    }
+    lines
+}
+
+/// The figures of every primitive's simplification as one report, for the command's summary and for
+/// the `levels` of its JSON: counts, removals and seconds added up, errors the largest of any
+/// primitive, the target reached when every primitive reached its share, warnings once each with the
+/// primitives they are about.
+pub fn simplify_totals(target: Target, parts: &[SimplifiedPrimitive]) -> SimplifyReport {
+    let reports: Vec<&SimplifyReport> = parts.iter().map(|p| &p.simplify).collect();
+    let sum = |f: fn(&SimplifyReport) -> usize| reports.iter().map(|r| f(r)).sum::<usize>();
+    let max = |f: fn(&SimplifyReport) -> f32| reports.iter().map(|r| f(r)).fold(0.0f32, f32::max);
+    let seconds = |f: fn(&SimplifyReport) -> f64| reports.iter().map(|r| f(r)).sum::<f64>();
+    let welds: Vec<&lodbake_mesh::WeldReport> = reports.iter().filter_map(|r| r.weld.as_ref()).collect();
+    let weld = (!welds.is_empty()).then(|| lodbake_mesh::WeldReport {
+        tolerance_object_units: welds.iter().map(|w| w.tolerance_object_units).fold(0.0, f32::max),
+        vertices_before: welds.iter().map(|w| w.vertices_before).sum(),
+        vertices_after: welds.iter().map(|w| w.vertices_after).sum(),
+        attributes_discarded: welds.iter().map(|w| w.attributes_discarded).sum(),
+        triangles_collapsed: welds.iter().map(|w| w.triangles_collapsed).sum(),
+    });
+    let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
+    for part in parts {
+        for warning in &part.simplify.warnings {
+            match warnings.iter_mut().find(|(w, _)| w == warning) {
+                Some((_, at)) => at.push(part.at.to_string()),
+                None => warnings.push((warning.clone(), vec![part.at.to_string()])),
+            }
+        }
+    }
+    let about = |at: &[String]| match at {
+        [one] => one.clone(),
+        many => format!("{} primitives", many.len()),
+    };
+    let mut dropped_attributes: Vec<&'static str> = Vec::new();
+    for name in reports.iter().flat_map(|r| &r.dropped_attributes) {
+        if !dropped_attributes.contains(name) {
+            dropped_attributes.push(name);
+        }
+    }
+    SimplifyReport {
+        target,
+        target_triangles: reports.iter().map(|r| r.target_triangles).sum(),
+        input_triangles: sum(|r| r.input_triangles),
+        input_vertices: sum(|r| r.input_vertices),
+        output_triangles: sum(|r| r.output_triangles),
+        output_vertices: sum(|r| r.output_vertices),
+        target_reached: reports.iter().all(|r| r.target_reached),
+        stop_reason: parts
+            .iter()
+            .find_map(|p| p.simplify.stop_reason.as_ref().map(|reason| format!("{}: {reason}", p.at))),
+        passed_through: reports.iter().all(|r| r.passed_through),
+        sloppy_used: reports.iter().any(|r| r.sloppy_used),
+        weld,
+        meshopt_extent_object_units: max(|r| r.meshopt_extent_object_units),
+        error_rel_meshopt: max(|r| r.error_rel_meshopt),
+        error_object_units: max(|r| r.error_object_units),
+        error_rel: max(|r| r.error_rel),
+        accumulated_error_object_units: max(|r| r.accumulated_error_object_units),
+        accumulated_error_rel: max(|r| r.accumulated_error_rel),
+        normals: reports.iter().find_map(|r| r.normals),
+        dropped_attributes,
+        pruned_components: reports.iter().filter_map(|r| r.pruned_components).reduce(|a, b| a + b),
+        degenerate_triangles_removed: sum(|r| r.degenerate_triangles_removed),
+        pruned_small_parts: sum(|r| r.pruned_small_parts),
+        pruned_area: reports.iter().map(|r| r.pruned_area).sum(),
+        pruned_area_fraction: max(|r| r.pruned_area_fraction),
+        coincident_pairs_removed: sum(|r| r.coincident_pairs_removed),
+        duplicate_triangles_removed: sum(|r| r.duplicate_triangles_removed),
+        partitions: reports.iter().map(|r| r.partitions).max().unwrap_or(1),
+        partition_shared_vertices: sum(|r| r.partition_shared_vertices),
+        partition_seconds: seconds(|r| r.partition_seconds),
+        fit_rms_before_rel: max(|r| r.fit_rms_before_rel),
+        fit_rms_after_rel: max(|r| r.fit_rms_after_rel),
+        fit_seconds: seconds(|r| r.fit_seconds),
+        warnings: warnings.iter().map(|(w, at)| format!("{}: {w}", about(at))).collect(),
+        seconds: seconds(|r| r.seconds),
+        meshopt_seconds: seconds(|r| r.meshopt_seconds),
+    }
+}
+
+// --- tangents ----------------------------------------------------------------------------------------
+
+/// One primitive's tangents.
+#[derive(serde::Serialize)]
+pub struct PrimitiveTangents {
+    #[serde(flatten)]
+    pub at: PrimitiveIndex,
+    pub tangents: TangentReport,
+}
+
+/// Computes tangents with `mode` for every primitive of `scene` that has UVs, in place; those without
+/// are left as they are and listed. Refused (the tangent stage's "no UVs" error) when no primitive has
+/// UVs: there would be nothing to do.
+pub fn tangents_scene(
+    scene: &mut Scene,
+    mode: TangentMode,
+) -> Result<(Vec<PrimitiveTangents>, Vec<PrimitiveIndex>), CliError> {
+    let (with_uvs, without_uvs): (Vec<PrimitiveIndex>, Vec<PrimitiveIndex>) =
+        primitive_indices(scene).into_iter().partition(|&a| primitive(scene, a).mesh.uvs.is_some());
+    if with_uvs.is_empty()
+        && let Some(&first) = without_uvs.first()
+    {
+        // The stage's own error, so every command says "no UVs" alike.
+        stages::tangents(&primitive(scene, first).mesh, mode)?;
+    }
+    let source: &Scene = scene;
+    let results: Vec<Result<(Primitive, TangentReport), CliError>> = with_uvs
+        .par_iter()
+        .map(|&a| {
+            let input = primitive(source, a);
+            let (mesh, report) = stages::tangents(&input.mesh, mode).map_err(|e| e.about(a))?;
+            Ok((with_split_vertices(input, mesh), report))
+        })
+        .collect();
+    let mut reports = Vec::with_capacity(results.len());
+    for (&a, result) in with_uvs.iter().zip(results) {
+        let (with_tangents, tangents) = result?;
+        scene.meshes[a.mesh].primitives[a.primitive] = with_tangents;
+        reports.push(PrimitiveTangents { at: a, tangents });
+    }
+    Ok((reports, without_uvs))
+}

@@ -1,0 +1,267 @@
+//! End-to-end tests of the commands on whole glTF assets (the bundled Khronos samples,
+//! `assets/gltf-samples`): `simplify` and `tangents` keep every list they do not change, `info` counts
+//! them, the outputs pass the Khronos validator, and what cannot be carried is a warning or, with
+//! `--strict`, a refusal.
+
+use crate::common::{
+    gltf_sample, json, lodbake, lodbake_ok, lodbake_threads, outcome, path, scratch, validate_gltf,
+};
+use serde_json::Value;
+use std::path::Path;
+
+/// Each sample with its counts of nodes, meshes, primitives, materials, textures, skins, animations
+/// (from the files themselves).
+const SAMPLES: [(&str, [u64; 7]); 13] = [
+    ("2CylinderEngine", [82, 29, 34, 34, 0, 0, 0]),
+    ("BoxVertexColors", [4, 1, 1, 1, 0, 0, 0]),
+    ("BrainStem", [22, 1, 59, 59, 0, 1, 1]),
+    ("CesiumMilkTruck", [5, 2, 4, 4, 2, 0, 1]),
+    ("Duck", [3, 1, 1, 1, 1, 0, 0]),
+    ("Monster", [35, 1, 1, 1, 1, 1, 1]),
+    ("MultiUVTest", [3, 1, 1, 1, 2, 0, 0]),
+    ("OrientationTest", [13, 13, 13, 7, 0, 0, 0]),
+    ("SimpleSparseAccessor", [1, 1, 1, 0, 0, 0, 0]),
+    ("TextureCoordinateTest", [5, 5, 5, 5, 1, 0, 0]),
+    ("TextureTransformTest", [12, 9, 9, 9, 5, 0, 0]),
+    ("TwoSidedPlane", [1, 1, 1, 1, 3, 0, 0]),
+    ("VertexColorTest", [2, 2, 2, 2, 2, 0, 0]),
+];
+
+/// The `scene` part of `lodbake info --json FILE`.
+fn scene_info(file: &Path) -> Value {
+    let report = json(&lodbake_ok(&["info", path(file), "--json"]));
+    report["scene"].clone()
+}
+
+fn counts(scene: &Value) -> [u64; 7] {
+    let c = &scene["counts"];
+    ["nodes", "meshes", "primitives", "materials", "textures", "skins", "animations"]
+        .map(|k| c[k].as_u64().unwrap_or_else(|| panic!("no count {k} in {c}")))
+}
+
+/// Each primitive's attribute names, mesh by mesh.
+fn attributes(scene: &Value) -> Vec<Vec<Value>> {
+    let meshes = scene["meshes"].as_array().unwrap();
+    meshes
+        .iter()
+        .flat_map(|m| m["primitives"].as_array().unwrap())
+        .map(|p| p["attributes"].as_array().unwrap().clone())
+        .collect()
+}
+
+/// Each mesh's instance count and each material (its texture slots): instancing and materials.
+fn instances_and_materials(scene: &Value) -> (Vec<Value>, Value, Value) {
+    let instances = scene["meshes"].as_array().unwrap().iter().map(|m| m["instances"].clone()).collect();
+    (instances, scene["materials"].clone(), scene["textures"].clone())
+}
+
+#[test]
+fn every_sample_keeps_its_lists_through_simplify_and_passes_the_validator() {
+    let dir = scratch("scene-simplify");
+    let mut outputs = Vec::new();
+    for (name, expected) in SAMPLES {
+        let input = gltf_sample(name);
+        let before = scene_info(&input);
+        assert_eq!(counts(&before), expected, "{name}: info on the input");
+        for ratio in ["1", "0.25"] {
+            let output = dir.join(format!("{name}-{ratio}.glb"));
+            let report = json(&lodbake_ok(&[
+                "--json",
+                "simplify",
+                path(&input),
+                "-o",
+                path(&output),
+                "--ratio",
+                ratio,
+            ]));
+            let after = scene_info(&output);
+            let what = format!("{name} at ratio {ratio}");
+            assert_eq!(counts(&after), expected, "{what}: counts");
+            assert_eq!(instances_and_materials(&after), instances_and_materials(&before), "{what}");
+            // Every attribute kept: UVs, COLOR_0, TEXCOORD_1, JOINTS/WEIGHTS, TANGENT (recomputed).
+            assert_eq!(attributes(&after), attributes(&before), "{what}: attributes");
+            assert_eq!(report["dropped"], Value::Array(Vec::new()), "{what}");
+            let level = &report["levels"][0]["simplify"];
+            let (reached, target) =
+                (level["output_triangles"].as_u64().unwrap(), level["target_triangles"].as_u64().unwrap());
+            if ratio == "1" {
+                assert_eq!(level["passed_through"], true, "{what}: {level}");
+                assert_eq!(reached, after["counts"]["triangles"].as_u64().unwrap());
+            }
+            outputs.push((what, reached, target));
+            validate_output(&output);
+        }
+    }
+    // Where the meshes allow it (more than a few triangles a primitive), a quarter within 10%.
+    for (what, reached, target) in &outputs {
+        let allows = ["2CylinderEngine", "CesiumMilkTruck", "Duck", "Monster", "BrainStem"];
+        if what.ends_with("0.25") && allows.iter().any(|m| what.starts_with(m)) {
+            let off = (*reached as f64 - *target as f64).abs() / *target as f64;
+            assert!(off <= 0.10, "{what}: {reached} triangles for a target of {target}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// 0 errors from the Khronos validator (when installed; always in CI).
+fn validate_output(file: &Path) {
+    if let Some(text) = validate_gltf(&[file]) {
+        let name = file.file_name().unwrap().to_string_lossy();
+        assert!(text.contains(&format!("{name}: 0 errors")), "{text}");
+    }
+}
+
+#[test]
+fn a_quarter_of_the_engine_and_the_truck_reach_their_counts() {
+    let dir = scratch("scene-counts");
+    for (name, input_triangles, reached) in
+        [("2CylinderEngine", 75_730, 18_921), ("CesiumMilkTruck", 2_856, 714)]
+    {
+        let output = dir.join(format!("{name}.glb"));
+        let input = gltf_sample(name);
+        let report =
+            json(&lodbake_ok(&["--json", "simplify", path(&input), "-o", path(&output), "--ratio", "0.25"]));
+        let level = &report["levels"][0]["simplify"];
+        assert_eq!(level["input_triangles"], input_triangles, "{name}");
+        let out = level["output_triangles"].as_u64().unwrap();
+        assert!(out.abs_diff(reached) * 10 <= reached, "{name}: {out}");
+        assert_eq!(
+            report["primitives"].as_array().unwrap().len() as u64,
+            SAMPLES.iter().find(|s| s.0 == name).unwrap().1[2]
+        );
+    }
+    // A count is shared among the primitives in proportion: the total stays at the count.
+    let output = dir.join("engine-target.glb");
+    let report = json(&lodbake_ok(&[
+        "--json",
+        "simplify",
+        path(&gltf_sample("2CylinderEngine")),
+        "-o",
+        path(&output),
+        "--target",
+        "15000",
+    ]));
+    let level = &report["levels"][0]["simplify"];
+    assert_eq!(level["target_triangles"], 15_000);
+    let out = level["output_triangles"].as_u64().unwrap();
+    assert!((13_500..=15_000).contains(&out), "{level}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn skinned_samples_keep_joints_weights_skin_and_animation() {
+    let dir = scratch("scene-skins");
+    for name in ["Monster", "BrainStem"] {
+        let output = dir.join(format!("{name}.glb"));
+        lodbake_ok(&["simplify", path(&gltf_sample(name)), "-o", path(&output), "--ratio", "0.25"]);
+        let after = scene_info(&output);
+        for attributes in attributes(&after) {
+            for needed in ["JOINTS_0", "WEIGHTS_0"] {
+                assert!(attributes.contains(&Value::from(needed)), "{name}: {attributes:?}");
+            }
+        }
+        assert_eq!(
+            (after["counts"]["skins"].as_u64(), after["counts"]["animations"].as_u64()),
+            (Some(1), Some(1))
+        );
+        assert_eq!(after["skins"], scene_info(&gltf_sample(name))["skins"], "{name}: the same joints");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn tangents_keep_the_scene_and_the_normal_map() {
+    let dir = scratch("scene-tangents");
+    for name in ["TwoSidedPlane", "Duck"] {
+        let input = gltf_sample(name);
+        let output = dir.join(format!("{name}.glb"));
+        let report = json(&lodbake_ok(&["--json", "tangents", path(&input), "-o", path(&output)]));
+        assert_eq!(report["primitives"].as_array().unwrap().len(), 1);
+        let (before, after) = (scene_info(&input), scene_info(&output));
+        assert_eq!(counts(&after), counts(&before), "{name}");
+        assert_eq!(after["materials"], before["materials"], "{name}: materials and their texture slots");
+        assert!(attributes(&after)[0].contains(&Value::from("TANGENT")), "{name}");
+        validate_output(&output);
+    }
+    let plane = scene_info(&dir.join("TwoSidedPlane.glb"));
+    let slots = plane["materials"][0]["textures"].as_array().unwrap();
+    assert!(slots.iter().any(|s| s[0] == "normalTexture"), "{slots:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn info_lists_texture_formats_and_sizes() {
+    let duck = scene_info(&gltf_sample("Duck"));
+    let texture = &duck["textures"][0];
+    assert_eq!((texture["mime"].as_str(), texture["width_texels"].as_u64()), (Some("image/png"), Some(512)));
+    assert_eq!(texture["height_texels"], 512);
+    let monster = scene_info(&gltf_sample("Monster"));
+    assert_eq!(monster["textures"][0]["mime"], "image/jpeg");
+    assert_eq!(monster["skins"][0]["joints"], 32);
+    let human = outcome(lodbake(&["info", path(&gltf_sample("CesiumMilkTruck"))]));
+    assert_eq!(human.0, 0);
+    assert!(human.2.contains("scene: 1 scenes, 5 nodes, 2 meshes (4 primitives"), "{}", human.2);
+}
+
+/// Duck with a morph target on its primitive: what `simplify` cannot carry.
+fn duck_with_a_morph_target(dir: &Path) -> std::path::PathBuf {
+    let mut scene = lodbake_io::load_scene(&gltf_sample("Duck")).unwrap();
+    let mesh = &mut scene.meshes[0];
+    let vertices = mesh.primitives[0].mesh.vertex_count();
+    mesh.primitives[0].targets = vec![lodbake_scene::MorphTarget {
+        positions: Some(vec![lodbake_scene::Vec3::Y; vertices]),
+        ..Default::default()
+    }];
+    mesh.weights = vec![0.5];
+    let file = dir.join("morph.glb");
+    lodbake_io::save_scene(&file, &scene).unwrap();
+    file
+}
+
+#[test]
+fn a_dropped_morph_target_is_a_warning_and_with_strict_a_refusal() {
+    let dir = scratch("scene-strict");
+    let input = duck_with_a_morph_target(&dir);
+    let output = dir.join("out.glb");
+    let args = ["simplify", path(&input), "-o", path(&output), "--ratio", "0.25"];
+    let (code, _, stderr) = outcome(lodbake(&[&args[..], &["--strict"]].concat()));
+    assert_eq!(code, 2, "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("lodbake: error: ")
+            && stderr.contains("morph.glb: --strict")
+            && stderr.contains("morph targets"),
+        "{stderr}"
+    );
+    assert!(!output.exists(), "nothing written");
+
+    let run = lodbake_ok(&[&["--json"], &args[..]].concat());
+    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
+    let warnings: Vec<&str> = stderr.lines().filter(|l| l.starts_with("lodbake: warning: ")).collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    assert!(warnings[0].contains("1 morph targets of mesh 0"), "{stderr}");
+    assert_eq!(json(&run)["dropped"].as_array().unwrap().len(), 1);
+    assert_eq!(scene_info(&output)["meshes"][0]["primitives"][0]["morph_targets"], 0);
+    validate_output(&output);
+    // At a ratio of 1 nothing is simplified, so the morph target is kept even with --strict.
+    lodbake_ok(&["simplify", path(&input), "-o", path(&output), "--ratio", "1", "--strict"]);
+    assert_eq!(scene_info(&output)["meshes"][0]["primitives"][0]["morph_targets"], 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn scene_output_is_byte_identical_on_one_and_two_threads() {
+    let dir = scratch("scene-threads");
+    let outputs = ["1", "2"].map(|threads| {
+        let output = dir.join(format!("brainstem-{threads}.glb"));
+        let run = lodbake_threads(
+            &["simplify", path(&gltf_sample("BrainStem")), "-o", path(&output), "--ratio", "0.25"],
+            threads,
+        );
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        std::fs::read(&output).unwrap()
+    });
+    assert!(outputs[0].len() > 100_000);
+    assert!(outputs[0] == outputs[1], "the outputs differ");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
