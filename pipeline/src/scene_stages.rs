@@ -40,6 +40,22 @@ pub fn check_dropped(input: &Path, dropped: &[String], strict: bool) -> Result<(
     Ok(())
 }
 
+/// Refuses (bad input) an asset the stages cannot work on, as the merged-mesh loader would: no
+/// triangle primitive at all, or a primitive that does not validate (non-finite values, no usable
+/// triangle).
+pub fn check_primitives(input: &Path, scene: &Scene) -> Result<(), CliError> {
+    let bad = |problem: String| CliError::bad_input(format!("{}: {problem}", input.display()));
+    if scene.primitive_count() == 0 {
+        return Err(bad(
+            "no triangle primitive (points and lines are not simplified or given tangents)".into()
+        ));
+    }
+    for at in primitive_indices(scene) {
+        primitive(scene, at).mesh.validate().map_err(|e| bad(format!("{at}: {e}")))?;
+    }
+    Ok(())
+}
+
 /// Where a primitive is: `meshes[mesh].primitives[primitive]`.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct PrimitiveIndex {

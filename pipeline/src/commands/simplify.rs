@@ -187,9 +187,7 @@ fn run_on_scene(args: &Args, target: Target, options: SimplifyOptions, out: &Out
     let start = Instant::now();
     let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
-    if scene.primitive_count() == 0 {
-        return Err(about_input(CliError::bad_input("no mesh primitive to simplify")));
-    }
+    scene_stages::check_primitives(&args.input, &scene)?;
     let (primitives, lost) =
         scene_stages::simplify_scene(&mut scene, target, &options).map_err(about_input)?;
     let mut dropped = std::mem::take(&mut scene.dropped);

@@ -92,6 +92,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
 /// `tangents` of a glTF asset written as `.glb`: every primitive with UVs, everything else kept.
 fn run_on_scene(args: &Args, out: &Output) -> Result<(), CliError> {
     let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
+    scene_stages::check_primitives(&args.input, &scene)?;
     let (primitives, primitives_without_uvs) = scene_stages::tangents_scene(&mut scene, args.mode.into())
         .map_err(|e| e.about(args.input.display()))?;
     let dropped = std::mem::take(&mut scene.dropped);
