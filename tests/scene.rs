@@ -265,3 +265,57 @@ fn scene_output_is_byte_identical_on_one_and_two_threads() {
     assert!(outputs[0] == outputs[1], "the outputs differ");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A 20x20-quad grid in OBJ, its left half in material `red` and its right half in `blue` (from an
+/// `.mtl` beside it), every vertex coloured (`v x y z r g b`).
+fn two_material_obj(dir: &Path) -> std::path::PathBuf {
+    let n = 20;
+    let mut obj = String::from("mtllib grid.mtl\n");
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+            obj += &format!("v {x} {y} {} {x} {y} 0.5\n", 0.05 * (7.0 * x).sin() * (5.0 * y).cos());
+        }
+    }
+    let vertex = |i: usize, j: usize| j * (n + 1) + i + 1;
+    for (material, columns) in [("red", 0..n / 2), ("blue", n / 2..n)] {
+        obj += &format!("usemtl {material}\n");
+        for j in 0..n {
+            for i in columns.clone() {
+                let (a, b, c, d) = (vertex(i, j), vertex(i + 1, j), vertex(i + 1, j + 1), vertex(i, j + 1));
+                obj += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
+            }
+        }
+    }
+    std::fs::write(dir.join("grid.mtl"), "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n").unwrap();
+    let file = dir.join("grid.obj");
+    std::fs::write(&file, obj).unwrap();
+    file
+}
+
+#[test]
+fn an_obj_written_as_glb_keeps_its_materials_and_colours() {
+    let dir = scratch("scene-obj");
+    let input = two_material_obj(&dir);
+    let output = dir.join("grid.glb");
+    let report =
+        json(&lodbake_ok(&["--json", "simplify", path(&input), "-o", path(&output), "--target", "200"]));
+    let level = &report["levels"][0]["simplify"];
+    assert_eq!(
+        (level["input_triangles"].as_u64(), level["target_triangles"].as_u64()),
+        (Some(800), Some(200))
+    );
+    assert!((180..=200).contains(&level["output_triangles"].as_u64().unwrap()), "{level}");
+    let after = scene_info(&output);
+    assert_eq!(after["counts"]["materials"], 2);
+    assert_eq!(after["counts"]["primitives"], 2);
+    for attributes in attributes(&after) {
+        assert!(attributes.contains(&Value::from("COLOR_0")), "{attributes:?}");
+    }
+    validate_output(&output);
+    // An OBJ output is the merged mesh, as before.
+    let flat = dir.join("flat.obj");
+    lodbake_ok(&["simplify", path(&input), "-o", path(&flat), "--target", "200"]);
+    assert!(flat.is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

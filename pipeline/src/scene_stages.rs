@@ -15,10 +15,11 @@ use lodbake_tangent::{TangentMode, TangentReport};
 use rayon::prelude::*;
 use std::path::Path;
 
-/// Whether a command reading `input` and writing `output_format` works on the whole asset: both are
-/// glTF. Other formats hold one mesh, and the commands keep working on the merged mesh for them.
-pub fn whole_scene(input: &Path, output_format: Format) -> bool {
-    matches!(Format::from_path(input), Ok(Format::Glb | Format::Gltf)) && output_format == Format::Glb
+/// Whether a command writing `output_format` works on the whole asset: a `.glb` holds all of it, from
+/// any input (a glTF's lists, an OBJ's `usemtl` materials and primitives, OBJ and PLY vertex colours).
+/// OBJ and PLY outputs hold one mesh, and the commands work on the merged mesh for them.
+pub fn whole_scene(output_format: Format) -> bool {
+    output_format == Format::Glb
 }
 
 /// Says each line of `dropped` (what `input` lost on the way) as one warning on stderr; with `strict`,
@@ -342,4 +343,24 @@ pub fn tangents_scene(
         reports.push(PrimitiveTangents { at: a, tangents });
     }
     Ok((reports, without_uvs))
+}
+
+/// Every primitive's tangent figures as one report: counts and seconds added up, normals computed
+/// when they were for any primitive.
+pub fn tangent_totals(mode: TangentMode, parts: &[PrimitiveTangents]) -> TangentReport {
+    let sum = |f: fn(&TangentReport) -> usize| parts.iter().map(|p| f(&p.tangents)).sum::<usize>();
+    TangentReport {
+        mode,
+        triangles: sum(|t| t.triangles),
+        vertices_before: sum(|t| t.vertices_before),
+        vertices_after: sum(|t| t.vertices_after),
+        vertices_split: sum(|t| t.vertices_split),
+        normals_computed: parts.iter().any(|p| p.tangents.normals_computed),
+        normal_fallback_vertices: sum(|t| t.normal_fallback_vertices),
+        mirrored_triangles: sum(|t| t.mirrored_triangles),
+        zero_uv_area_triangles: sum(|t| t.zero_uv_area_triangles),
+        zero_position_area_triangles: sum(|t| t.zero_position_area_triangles),
+        fallback_frame_vertices: sum(|t| t.fallback_frame_vertices),
+        seconds: parts.iter().map(|p| p.tangents.seconds).sum(),
+    }
 }

@@ -135,8 +135,9 @@ pub fn simplify(
 /// Simplifies one part of an asset (a primitive) to `target`, telling the input vertex of each output
 /// vertex, with the vertices whose `seam_keys` differ kept apart
 /// ([`lodbake_simplify::simplify_traced`]). A part the target would leave with no triangle (a
-/// 12-triangle box asked for 3) is kept as it is, with a warning: one small piece must not stop the
-/// rest of the asset.
+/// 12-triangle box asked for 3: its last collapses leave zero-area slivers) gets the smallest count
+/// that leaves some, doubling from 4 (the least a closed piece needs), with a warning: one small piece
+/// must not stop the rest of the asset.
 pub fn simplify_part(
     part: &Mesh,
     seam_keys: Option<&[u32]>,
@@ -145,20 +146,23 @@ pub fn simplify_part(
 ) -> Result<lodbake_simplify::Traced, CliError> {
     let extras = lodbake_simplify::SimplifyExtras::default();
     let run = |target| lodbake_simplify::simplify_traced(part, seam_keys, target, options, &extras);
-    match run(target) {
-        Err(lodbake_simplify::SimplifyError::NothingLeft(why)) => {
-            let mut kept = run(Target::Triangles(part.triangle_count())).map_err(simplify_error)?;
-            kept.report.target = target;
-            kept.report.target_triangles = match target {
-                Target::Triangles(n) => Some(n),
-                _ => None,
-            };
-            kept.report.target_reached = false;
-            kept.report.warnings = vec![format!("{why}: kept unchanged")];
-            Ok(kept)
-        }
-        result => result.map_err(simplify_error),
+    let mut result = run(target);
+    let mut fallback = match target {
+        Target::Triangles(n) => n.max(2) * 2,
+        _ => 4,
+    };
+    while let Err(lodbake_simplify::SimplifyError::NothingLeft(why)) = &result {
+        // At the input's own count the part passes through unchanged, so this ends.
+        let count = fallback.min(part.triangle_count());
+        let warning = format!("{why}: simplified to {count} triangles instead");
+        result = run(Target::Triangles(count)).map(|mut traced| {
+            traced.report.target = target;
+            traced.report.warnings.push(warning);
+            traced
+        });
+        fallback *= 2;
     }
+    result.map_err(simplify_error)
 }
 
 /// An LOD chain, each level from the previous one.

@@ -3,7 +3,7 @@
 //! non-manifold or inconsistently oriented edges). A file that cannot be loaded is a one-line error
 //! naming it, exit status 2.
 //!
-//! For glTF, also the whole asset as the scene model reads it (`scene`): scenes, nodes, meshes with
+//! Also the whole asset as the scene model reads it (`scene`): scenes, nodes, meshes with
 //! their primitives (triangles, vertices, attributes), materials, textures (format and size), skins,
 //! animations, cameras, and what the reader could not carry. The mesh figures are of the default
 //! scene merged into one mesh, as the other commands saw it before they kept scenes.
@@ -44,8 +44,8 @@ struct Report {
     /// What the loader converted or dropped (skipped primitives, triangulated polygons, ignored data).
     load: LoadReport,
     load_seconds: f64,
-    /// glTF only: the whole asset.
-    scene: Option<SceneSummary>,
+    /// The whole asset as the scene model reads it (an OBJ or PLY file is one node placing one mesh).
+    scene: SceneSummary,
     /// Everything above that a later stage may trip over, one sentence each; empty for a clean mesh.
     problems: Vec<String>,
 }
@@ -171,12 +171,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let topology_position_welded =
         if weld.vertices_after == weld.vertices_before { topology.clone() } else { welded.topology() };
     drop(welded);
-    let scene = match lodbake_io::Format::from_path(&args.file) {
-        Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf) => {
-            Some(scene_summary(&stages::load_scene(&args.file, &out.limits.load())?))
-        }
-        _ => None,
-    };
+    let scene = scene_summary(&stages::load_scene(&args.file, &out.limits.load())?);
     let mut report = Report {
         file: args.file.clone(),
         format: loaded.report.format.clone(),
@@ -320,7 +315,8 @@ fn problems(r: &Report) -> Vec<String> {
     for ignored in &l.ignored {
         problems.push(format!("ignored: {ignored}"));
     }
-    for dropped in r.scene.iter().flat_map(|s| &s.dropped) {
+    // The OBJ and PLY scene readers repeat the mesh reader's ignored lines.
+    for dropped in r.scene.dropped.iter().filter(|d| !l.ignored.contains(d)) {
         problems.push(format!("not carried by the scene reader: {dropped}"));
     }
     problems
@@ -361,9 +357,7 @@ fn human(r: &Report) -> String {
     if r.load.polygons_triangulated > 0 {
         text += &format!("  {} polygons triangulated\n", r.load.polygons_triangulated);
     }
-    if let Some(s) = &r.scene {
-        text += &scene_lines(s);
-    }
+    text += &scene_lines(&r.scene);
     if r.problems.is_empty() {
         text += "  no problems found";
     } else {

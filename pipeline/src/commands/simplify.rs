@@ -1,14 +1,15 @@
 //! `lodbake simplify IN -o OUT (--target N | --ratio R | --max-error E [--absolute] | --lods LIST)`:
 //! simplifies a mesh with meshoptimizer after welding it, and writes the result (format by extension).
 //!
-//! A glTF input written as `.glb` is simplified as the whole asset: each primitive of each mesh on its
+//! A `.glb` output is simplified as the whole asset (a glTF's lists, an OBJ's materials, OBJ and PLY
+//! vertex colours): each primitive of each mesh on its
 //! own ([`scene_stages::simplify_scene`]), a mesh placed by several nodes once, with its material,
 //! UV seams (the textures stay valid), colours, second UV set and skin weights; nodes, skins,
 //! animations, cameras, textures and images are written back as they were. A count target is shared
 //! among the primitives in proportion to their triangles; a ratio or an error bound applies to each.
 //! What cannot be carried (a morph target of a simplified primitive, what the reader could not read)
 //! is a warning on stderr and an entry in the report's `dropped`; `--strict` refuses the run instead.
-//! Other inputs and outputs are one merged mesh, as `--lods` chains are.
+//! OBJ and PLY outputs are one merged mesh, as `--lods` chains are.
 //!
 //! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
 //! triangle count) each level is simplified from the previous one; a `.glb` output holds every level as
@@ -148,7 +149,7 @@ impl Args {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let Config { targets, chain, options, format } = args.config()?;
-    if !chain && scene_stages::whole_scene(&args.input, format) {
+    if !chain && scene_stages::whole_scene(format) {
         return run_on_scene(args, targets[0], options, out);
     }
     let start = Instant::now();
@@ -181,7 +182,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     out.report(&report, || human_summary(&report.levels))
 }
 
-/// `simplify` of a glTF asset written as `.glb`: every primitive, everything else kept.
+/// `simplify` of a whole asset written as `.glb`: every primitive, everything else kept.
 fn run_on_scene(args: &Args, target: Target, options: SimplifyOptions, out: &Output) -> Result<(), CliError> {
     let about_input = |e: CliError| e.about(args.input.display());
     let start = Instant::now();

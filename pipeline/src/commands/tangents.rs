@@ -2,10 +2,10 @@
 //! (TANGENT: xyz along +u, w = handedness), splitting vertices where frames differ, and reports what was
 //! split, mirrored, degenerate or given a fallback frame. Normals are computed when the input has none.
 //!
-//! A glTF input written as `.glb` keeps the whole asset ([`scene_stages::tangents_scene`]): every
-//! primitive with UVs gets its tangents, and materials (their normal maps still referenced), textures,
-//! nodes, skins, animations and per-vertex colours and weights are written back. What the reader could
-//! not carry is a warning (with `--strict`, an error).
+//! A `.glb` output keeps the whole asset ([`scene_stages::tangents_scene`]): every primitive with UVs
+//! gets its tangents, and materials (their normal maps still referenced), textures, nodes, skins,
+//! animations and per-vertex colours and weights are written back. What the reader could not carry
+//! is a warning (with `--strict`, an error).
 
 use crate::cli::{CliError, Output};
 use crate::scene_stages::{self, PrimitiveIndex, PrimitiveTangents};
@@ -61,6 +61,8 @@ struct Report<'a> {
 struct SceneReport<'a> {
     input: &'a Path,
     output: &'a Path,
+    /// Every primitive's figures together ([`scene_stages::tangent_totals`]).
+    tangents: TangentReport,
     primitives: Vec<PrimitiveTangents>,
     /// Primitives left without tangents: they have no UVs.
     primitives_without_uvs: Vec<PrimitiveIndex>,
@@ -78,7 +80,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             args.output.display()
         )));
     }
-    if scene_stages::whole_scene(&args.input, format) {
+    if scene_stages::whole_scene(format) {
         return run_on_scene(args, out);
     }
     let loaded = stages::load(&args.input, &out.limits.load())?;
@@ -89,36 +91,38 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     out.report(&report, || human_summary(&report.tangents, report.output, &report.save))
 }
 
-/// `tangents` of a glTF asset written as `.glb`: every primitive with UVs, everything else kept.
+/// `tangents` of a whole asset written as `.glb`: every primitive with UVs, everything else kept.
 fn run_on_scene(args: &Args, out: &Output) -> Result<(), CliError> {
     let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
     scene_stages::check_primitives(&args.input, &scene)?;
-    let (primitives, primitives_without_uvs) = scene_stages::tangents_scene(&mut scene, args.mode.into())
-        .map_err(|e| e.about(args.input.display()))?;
+    let mode = args.mode.into();
+    let (primitives, primitives_without_uvs) =
+        scene_stages::tangents_scene(&mut scene, mode).map_err(|e| e.about(args.input.display()))?;
     let dropped = std::mem::take(&mut scene.dropped);
     scene_stages::check_dropped(&args.input, &dropped, args.strict)?;
     let save = stages::save_scene(&args.output, &scene)?;
     let report = SceneReport {
         input: &args.input,
         output: &args.output,
+        tangents: scene_stages::tangent_totals(mode, &primitives),
         primitives,
         primitives_without_uvs,
         dropped,
         save,
     };
     out.report(&report, || {
-        let mut lines: Vec<String> = report
-            .primitives
-            .iter()
-            .map(|p| format!("{}: {}", p.at, human_summary(&p.tangents, report.output, &report.save)))
-            .collect();
+        let mut text = format!(
+            "{} primitives: {}",
+            report.primitives.len(),
+            human_summary(&report.tangents, report.output, &report.save)
+        );
         if !report.primitives_without_uvs.is_empty() {
-            lines.push(format!(
-                "{} primitives without UVs left without tangents",
+            text += &format!(
+                "\n{} primitives without UVs left without tangents",
                 report.primitives_without_uvs.len()
-            ));
+            );
         }
-        lines.join("\n")
+        text
     })
 }
 
