@@ -126,7 +126,7 @@ fn a_quarter_of_the_engine_and_the_truck_reach_their_counts() {
         let out = level["output_triangles"].as_u64().unwrap();
         assert!(out.abs_diff(reached) * 10 <= reached, "{name}: {out}");
         assert_eq!(
-            report["primitives"].as_array().unwrap().len() as u64,
+            report["levels"][0]["primitives"].as_array().unwrap().len() as u64,
             SAMPLES.iter().find(|s| s.0 == name).unwrap().1[2]
         );
     }
@@ -317,5 +317,32 @@ fn an_obj_written_as_glb_keeps_its_materials_and_colours() {
     let flat = dir.join("flat.obj");
     lodbake_ok(&["simplify", path(&input), "-o", path(&flat), "--target", "200"]);
     assert!(flat.is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn lods_are_an_msft_lod_chain_with_instancing_kept_at_every_level() {
+    let dir = scratch("scene-lods");
+    let output = dir.join("truck-lods.glb");
+    let input = gltf_sample("CesiumMilkTruck");
+    let args = ["--json", "simplify", path(&input), "-o", path(&output), "--lods", "0.5,0.25"];
+    let report = json(&lodbake_ok(&args));
+    let levels = report["levels"].as_array().unwrap();
+    let reached: Vec<u64> =
+        levels.iter().map(|l| l["simplify"]["output_triangles"].as_u64().unwrap()).collect();
+    assert_eq!(levels.len(), 2);
+    assert!(reached[0].abs_diff(1428) * 10 <= 1428 && reached[1].abs_diff(714) * 10 <= 714, "{reached:?}");
+    let after = scene_info(&output);
+    // 2 meshes a level (the wheels placed by two nodes at each), a level node for each of the 3 nodes
+    // placing a mesh.
+    assert_eq!((after["counts"]["meshes"].as_u64(), after["counts"]["nodes"].as_u64()), (Some(4), Some(8)));
+    let instances: Vec<u64> =
+        after["meshes"].as_array().unwrap().iter().map(|m| m["instances"].as_u64().unwrap()).collect();
+    assert_eq!(instances, vec![1, 2, 1, 2]);
+    assert_eq!(after["meshes"][3]["name"], "Wheels_LOD1");
+    assert_eq!(after["extensions_used"], serde_json::json!(["MSFT_lod"]));
+    let base = scene_info(&input);
+    assert_eq!(after["materials"], base["materials"]);
+    validate_output(&output);
     std::fs::remove_dir_all(&dir).unwrap();
 }

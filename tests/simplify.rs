@@ -133,7 +133,7 @@ fn lod_chains_write_one_file_per_level_or_one_glb() {
     let glb = dir.join("chain.glb");
     let report = simplify_json(&[input.to_str().unwrap(), "-o", glb.to_str().unwrap(), "--lods", "0.1,200"]);
     assert_eq!(report["levels"].as_array().unwrap().len(), 2);
-    // Scene 0, the one a viewer opens, is LOD0 (the finest), named as `lodbake run` names it.
+    // The nodes of the scene a viewer opens place LOD0 (the finest); the others are MSFT_lod levels.
     assert_eq!(
         load(&glb).triangle_count() as u64,
         report["levels"][0]["simplify"]["output_triangles"].as_u64().unwrap()

@@ -85,6 +85,79 @@ fn primitive(scene: &Scene, at: PrimitiveIndex) -> &Primitive {
 
 // --- simplify ----------------------------------------------------------------------------------------
 
+/// What [`simplify_scene_lods`] made.
+pub struct SimplifiedScene {
+    /// The asset with level 0's meshes and, with several levels, their `MSFT_lod` chains.
+    pub scene: Scene,
+    /// Each level's primitive reports.
+    pub levels: Vec<Vec<SimplifiedPrimitive>>,
+    /// What could not be carried, one line each.
+    pub dropped: Vec<String>,
+}
+
+/// An LOD chain of `scene` in glTF's convention (`MSFT_lod`): level 0 simplified to `targets[0]`
+/// replaces the meshes, and each node placing a mesh lists the nodes of the lower levels, each level
+/// simplified from the previous one (a ratio or a count is of the input's triangles, shared as
+/// [`Target::shares`] does; an error bound applies to each step, so errors add up). A mesh placed by
+/// several nodes has one mesh per level, placed by each node's level node. Screen coverage: level `i`
+/// is shown down to 2^-(i+1) of the screen height.
+pub fn simplify_scene_lods(
+    scene: &Scene,
+    targets: &[Target],
+    options: &SimplifyOptions,
+) -> Result<SimplifiedScene, CliError> {
+    let triangles = primitive_triangles(scene);
+    let mut levels: Vec<Scene> = Vec::with_capacity(targets.len());
+    let mut reports = Vec::with_capacity(targets.len());
+    let mut dropped = Vec::new();
+    for target in targets {
+        let mut level = levels.last().unwrap_or(scene).clone();
+        let (primitives, lost) = simplify_scene(&mut level, &target.shares(&triangles), options)?;
+        levels.push(level);
+        reports.push(primitives);
+        dropped.extend(lost);
+    }
+    let lower = levels.split_off(1);
+    let mut chain = levels.pop().expect("at least one level: the LOD list is checked non-empty");
+    if lower.is_empty() {
+        return Ok(SimplifiedScene { scene: chain, levels: reports, dropped });
+    }
+    let base_meshes = chain.meshes.len();
+    let coverage: Vec<f32> = (0..=lower.len()).map(|i| 0.5f32.powi(i as i32 + 1)).collect();
+    let placed: Vec<(usize, usize)> =
+        (chain.nodes.iter().enumerate()).filter_map(|(n, node)| Some((n, node.mesh?))).collect();
+    // The level meshes of each mesh, from its first node; later nodes placing it share them.
+    let mut level_meshes: Vec<Option<Vec<usize>>> = vec![None; base_meshes];
+    for (node, mesh) in placed {
+        if chain.nodes[node].lod.is_some() {
+            dropped.push(format!("the MSFT_lod chain of node {node} (replaced by the new levels)"));
+        }
+        let meshes = (lower.iter().enumerate())
+            .map(|(i, level)| {
+                let mut lod = level.meshes[mesh].clone();
+                lod.name = Some(format!("{}_LOD{}", lod.name.as_deref().unwrap_or("mesh"), i + 1));
+                lod
+            })
+            .collect();
+        let ids = chain.add_lod_chain(node, meshes, coverage.clone()).map_err(CliError::internal)?;
+        let shared = level_meshes[mesh]
+            .get_or_insert_with(|| ids.iter().filter_map(|&id| chain.nodes[id].mesh).collect());
+        for (&id, &m) in ids.iter().zip(shared.iter()) {
+            chain.nodes[id].mesh = Some(m);
+        }
+    }
+    // The copies made for the later instances are placed by no node: drop them, renumbering the rest.
+    let mut used: Vec<bool> = (0..chain.meshes.len()).map(|m| m < base_meshes).collect();
+    for m in chain.nodes.iter().filter_map(|n| n.mesh) {
+        used[m] = true;
+    }
+    let renumbered = retain_renumbered(&mut chain.meshes, &used);
+    for node in &mut chain.nodes {
+        node.mesh = node.mesh.map(|m| renumbered[m]);
+    }
+    Ok(SimplifiedScene { scene: chain, levels: reports, dropped })
+}
+
 /// One primitive's simplification.
 #[derive(serde::Serialize)]
 pub struct SimplifiedPrimitive {
@@ -96,21 +169,26 @@ pub struct SimplifiedPrimitive {
     pub tangents: Option<TangentReport>,
 }
 
-/// Simplifies every primitive of `scene` in place, `target` shared among them ([`Target::shares`]: a
-/// ratio or an error bound for each, a count split in proportion to their triangles). Skinned
-/// primitives keep their vertices where they are (`keep_input_positions`): a moved vertex would be
-/// deformed by the weights of another point. Returns each primitive's report and what was dropped.
+/// The triangles of every primitive of `scene`, mesh by mesh: what [`Target::shares`] shares a target
+/// over.
+pub fn primitive_triangles(scene: &Scene) -> Vec<usize> {
+    primitive_indices(scene).into_iter().map(|a| primitive(scene, a).mesh.triangle_count()).collect()
+}
+
+/// Simplifies every primitive of `scene` in place, primitive `i` (mesh by mesh) to `shares[i]` (from
+/// [`Target::shares`]: a ratio or an error bound for each, a count split in proportion to their
+/// triangles). Skinned primitives keep their vertices where they are (`keep_input_positions`): a
+/// moved vertex would be deformed by the weights of another point. Returns each primitive's report
+/// and what was dropped.
 pub fn simplify_scene(
     scene: &mut Scene,
-    target: Target,
+    shares: &[Target],
     options: &SimplifyOptions,
 ) -> Result<(Vec<SimplifiedPrimitive>, Vec<String>), CliError> {
     let at = primitive_indices(scene);
-    let triangles: Vec<usize> = at.iter().map(|&a| primitive(scene, a).mesh.triangle_count()).collect();
-    let shares = target.shares(&triangles);
     let source: &Scene = scene;
     // In parallel, collected in order: the same result whatever the thread count.
-    let results: Vec<Result<(Primitive, SimplifiedPrimitive), CliError>> = (at.par_iter().zip(&shares))
+    let results: Vec<Result<(Primitive, SimplifiedPrimitive), CliError>> = (at.par_iter().zip(shares))
         .map(|(&a, &share)| {
             simplify_primitive(primitive(source, a), a, share, options).map_err(|e| e.about(a))
         })
@@ -197,19 +275,7 @@ fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
         for c in &animation.channels {
             used[c.sampler] = true;
         }
-        let renumbered: Vec<usize> = used
-            .iter()
-            .scan(0, |next, &u| {
-                let n = *next;
-                *next += usize::from(u);
-                Some(n)
-            })
-            .collect();
-        let mut s = 0;
-        animation.samplers.retain(|_| {
-            s += 1;
-            used[s - 1]
-        });
+        let renumbered = retain_renumbered(&mut animation.samplers, &used);
         for c in &mut animation.channels {
             c.sampler = renumbered[c.sampler];
         }
@@ -223,6 +289,24 @@ fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
         ));
     }
     lines
+}
+
+/// Keeps the items whose `keep` entry is set, in order; returns each old index's new one (meaningful
+/// for the kept items only).
+fn retain_renumbered<T>(items: &mut Vec<T>, keep: &[bool]) -> Vec<usize> {
+    let renumbered = (keep.iter())
+        .scan(0, |next, &k| {
+            let n = *next;
+            *next += usize::from(k);
+            Some(n)
+        })
+        .collect();
+    let mut i = 0;
+    items.retain(|_| {
+        i += 1;
+        keep[i - 1]
+    });
+    renumbered
 }
 
 /// The figures of every primitive's simplification as one report, for the command's summary and for

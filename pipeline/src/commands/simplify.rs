@@ -2,25 +2,25 @@
 //! simplifies a mesh with meshoptimizer after welding it, and writes the result (format by extension).
 //!
 //! A `.glb` output is simplified as the whole asset (a glTF's lists, an OBJ's materials, OBJ and PLY
-//! vertex colours): each primitive of each mesh on its
-//! own ([`scene_stages::simplify_scene`]), a mesh placed by several nodes once, with its material,
+//! vertex colours): each primitive of each mesh on its own ([`scene_stages::simplify_scene`]), a mesh
+//! placed by several nodes once, with its material,
 //! UV seams (the textures stay valid), colours, second UV set and skin weights; nodes, skins,
 //! animations, cameras, textures and images are written back as they were. A count target is shared
 //! among the primitives in proportion to their triangles; a ratio or an error bound applies to each.
 //! What cannot be carried (a morph target of a simplified primitive, what the reader could not read)
 //! is a warning on stderr and an entry in the report's `dropped`; `--strict` refuses the run instead.
-//! OBJ and PLY outputs are one merged mesh, as `--lods` chains are.
+//! With `--lods`, the levels are an `MSFT_lod` chain ([`scene_stages::simplify_scene_lods`]): level 0
+//! replaces the meshes, each node lists its lower levels. OBJ and PLY outputs are one merged mesh.
 //!
 //! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
-//! triangle count) each level is simplified from the previous one; a `.glb` output holds every level as
-//! its own mesh and scene (`LOD0`, `LOD1`, ...; scene 0, the default, is LOD0, the finest: named as
-//! `lodbake run` names its levels), other formats get one file per level, `OUT_lod0.obj`,
-//! `OUT_lod1.obj`, ...
+//! triangle count) each level is simplified from the previous one; a `.glb` output holds the chain as
+//! `MSFT_lod` levels (a viewer without the extension shows level 0), other formats get one file per
+//! level, `OUT_lod0.obj`, `OUT_lod1.obj`, ...
 
 use crate::cli::{CliError, Output};
 use crate::scene_stages::{self, SimplifiedPrimitive};
 use crate::{limits, stages};
-use lodbake_io::{Format, GlbMesh, LoadReport, SaveReport, SceneLayout};
+use lodbake_io::{Format, LoadReport, SaveReport};
 use lodbake_mesh::Mesh;
 use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, SimplifyReport, Target};
 use std::path::{Path, PathBuf};
@@ -105,14 +105,14 @@ struct Report<'a> {
     save_seconds: f64,
 }
 
-/// The report of a whole glTF asset simplified primitive by primitive.
+/// The report of a whole asset simplified primitive by primitive.
 #[derive(serde::Serialize)]
 struct SceneReport<'a> {
     input: &'a Path,
     options: SimplifyOptions,
-    /// One level: the figures of every primitive together ([`scene_stages::simplify_totals`]).
+    /// One entry per LOD level (one without `--lods`): the figures of every primitive together
+    /// ([`scene_stages::simplify_totals`]) and each primitive's.
     levels: Vec<LevelReport>,
-    primitives: Vec<SimplifiedPrimitive>,
     /// What the input had and the output does not, one line each (also warned on stderr).
     dropped: Vec<String>,
     save: SaveReport,
@@ -124,6 +124,10 @@ struct SceneReport<'a> {
 struct LevelReport {
     output: PathBuf,
     simplify: SimplifyReport,
+    /// Each primitive's simplification, for a whole asset (`simplify` is their total); empty for a
+    /// merged mesh.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    primitives: Vec<SimplifiedPrimitive>,
 }
 
 /// A simplification's checked configuration.
@@ -149,8 +153,8 @@ impl Args {
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let Config { targets, chain, options, format } = args.config()?;
-    if !chain && scene_stages::whole_scene(format) {
-        return run_on_scene(args, targets[0], options, out);
+    if scene_stages::whole_scene(format) {
+        return run_on_scene(args, &targets, options, out);
     }
     let start = Instant::now();
     let loaded = stages::load(&args.input, &out.limits.load())?;
@@ -166,7 +170,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     };
 
     let start = Instant::now();
-    let outputs = write_levels(&args.output, format, chain, &levels)?;
+    let outputs = write_levels(&args.output, chain, &levels)?;
     let report = Report {
         input: &args.input,
         load: loaded.report,
@@ -174,7 +178,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         levels: levels
             .into_iter()
             .zip(outputs)
-            .map(|((_, simplify), output)| LevelReport { output, simplify })
+            .map(|((_, simplify), output)| LevelReport { output, simplify, primitives: Vec::new() })
             .collect(),
         load_seconds,
         save_seconds: start.elapsed().as_secs_f64(),
@@ -182,27 +186,37 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     out.report(&report, || human_summary(&report.levels))
 }
 
-/// `simplify` of a whole asset written as `.glb`: every primitive, everything else kept.
-fn run_on_scene(args: &Args, target: Target, options: SimplifyOptions, out: &Output) -> Result<(), CliError> {
+/// `simplify` of a whole asset written as `.glb`: every primitive, everything else kept; a chain as
+/// `MSFT_lod` levels.
+fn run_on_scene(
+    args: &Args,
+    targets: &[Target],
+    options: SimplifyOptions,
+    out: &Output,
+) -> Result<(), CliError> {
     let about_input = |e: CliError| e.about(args.input.display());
     let start = Instant::now();
     let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
     scene_stages::check_primitives(&args.input, &scene)?;
-    let (primitives, lost) =
-        scene_stages::simplify_scene(&mut scene, target, &options).map_err(about_input)?;
     let mut dropped = std::mem::take(&mut scene.dropped);
-    dropped.extend(lost);
+    let simplified = scene_stages::simplify_scene_lods(&scene, targets, &options).map_err(about_input)?;
+    dropped.extend(simplified.dropped);
     scene_stages::check_dropped(&args.input, &dropped, args.strict)?;
 
     let start = Instant::now();
-    let save = stages::save_scene(&args.output, &scene)?;
-    let simplify = scene_stages::simplify_totals(target, &primitives);
+    let save = stages::save_scene(&args.output, &simplified.scene)?;
+    let levels = (targets.iter().zip(simplified.levels))
+        .map(|(&target, primitives)| LevelReport {
+            output: args.output.clone(),
+            simplify: scene_stages::simplify_totals(target, &primitives),
+            primitives,
+        })
+        .collect();
     let report = SceneReport {
         input: &args.input,
         options,
-        levels: vec![LevelReport { output: args.output.clone(), simplify }],
-        primitives,
+        levels,
         dropped,
         save,
         load_seconds,
@@ -212,7 +226,7 @@ fn run_on_scene(args: &Args, target: Target, options: SimplifyOptions, out: &Out
         format!(
             "{} meshes, {} primitives, {} materials, {} textures, {} skins, {} animations kept\n{}",
             scene.meshes.len(),
-            report.primitives.len(),
+            scene.primitive_count(),
             scene.materials.len(),
             scene.textures.len(),
             scene.skins.len(),
@@ -276,27 +290,16 @@ fn options(args: &Args) -> SimplifyOptions {
     }
 }
 
-/// Writes the levels and returns the file each went to: one `.glb` with a scene per level for a chain
-/// in glTF, `OUT_lodK.EXT` files for a chain in another format, `OUT` for a single result.
+/// Writes the levels (OBJ or PLY: `.glb` chains are whole assets) and returns the file each went to:
+/// `OUT_lodK.EXT` files for a chain, `OUT` for a single result.
 fn write_levels(
     output: &Path,
-    format: Format,
     chain: bool,
     levels: &[(Mesh, SimplifyReport)],
 ) -> Result<Vec<PathBuf>, CliError> {
     if !chain {
         stages::save(output, &levels[0].0)?;
         return Ok(vec![output.to_path_buf()]);
-    }
-    if format == Format::Glb {
-        let names: Vec<String> = (0..levels.len()).map(stages::level_name).collect();
-        let meshes: Vec<GlbMesh> = levels
-            .iter()
-            .zip(&names)
-            .map(|((mesh, _), name)| GlbMesh { name, mesh, material: None })
-            .collect();
-        lodbake_io::save_glb_scene(output, &meshes, SceneLayout::ScenePerMesh).map_err(CliError::internal)?;
-        return Ok(vec![output.to_path_buf(); levels.len()]);
     }
     let mut paths = Vec::with_capacity(levels.len());
     for (k, (mesh, _)) in levels.iter().enumerate() {
