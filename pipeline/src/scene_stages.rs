@@ -117,8 +117,11 @@ pub fn simplify_scene_lods(
         reports.push(primitives);
         dropped.extend(lost);
     }
+    if levels.is_empty() {
+        return Err(CliError::bad_input("simplify: no LOD level asked for"));
+    }
     let lower = levels.split_off(1);
-    let mut chain = levels.pop().expect("at least one level: the LOD list is checked non-empty");
+    let mut chain = levels.remove(0);
     if lower.is_empty() {
         return Ok(SimplifiedScene { scene: chain, levels: reports, dropped });
     }
