@@ -451,3 +451,86 @@ pub fn tangent_totals(mode: TangentMode, parts: &[PrimitiveTangents]) -> Tangent
         seconds: parts.iter().map(|p| p.tangents.seconds).sum(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lodbake_scene::{Animation, AnimationSampler, Channel, MorphTarget, Node, SceneMesh, Vec3};
+
+    /// Mesh 0 with a morph target, placed by node 0; animation 0 drives node 0's weights and node 1's
+    /// translation, animation 1 only node 0's weights.
+    fn morphing_scene() -> Scene {
+        let mut primitive =
+            Primitive::new(lodbake_scene::Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]));
+        primitive.targets = vec![MorphTarget { positions: Some(vec![Vec3::Z; 3]), ..MorphTarget::default() }];
+        let channel = |sampler, node, path| Channel { sampler, node: Some(node), path };
+        let sampler =
+            |value: f32| AnimationSampler { input: vec![0.0], output: vec![value; 3], ..Default::default() };
+        Scene {
+            nodes: vec![Node { mesh: Some(0), weights: vec![1.0], ..Node::default() }, Node::default()],
+            meshes: vec![SceneMesh {
+                primitives: vec![primitive],
+                weights: vec![0.5],
+                ..SceneMesh::default()
+            }],
+            animations: vec![
+                Animation {
+                    channels: vec![
+                        channel(0, 0, AnimationPath::Weights),
+                        channel(1, 1, AnimationPath::Translation),
+                    ],
+                    samplers: vec![sampler(1.0), sampler(2.0)],
+                    ..Animation::default()
+                },
+                Animation {
+                    channels: vec![channel(0, 0, AnimationPath::Weights)],
+                    samplers: vec![sampler(3.0)],
+                    ..Animation::default()
+                },
+            ],
+            ..Scene::default()
+        }
+    }
+
+    #[test]
+    fn dropping_morph_targets_takes_their_weights_and_channels_along() {
+        let mut scene = morphing_scene();
+        let lines = drop_morph_targets(&mut scene, 0);
+        assert_eq!(lines.len(), 4, "{lines:?}");
+        assert!(lines[0].starts_with("1 morph targets of mesh 0"), "{lines:?}");
+        assert!(scene.meshes[0].primitives[0].targets.is_empty() && scene.meshes[0].weights.is_empty());
+        assert!(scene.nodes[0].weights.is_empty());
+        // Animation 0 keeps its translation channel, now on sampler 0; animation 1 is gone.
+        assert_eq!(scene.animations.len(), 1);
+        let kept = &scene.animations[0];
+        assert_eq!(
+            kept.channels,
+            vec![Channel { sampler: 0, node: Some(1), path: AnimationPath::Translation }]
+        );
+        assert_eq!(kept.samplers.len(), 1);
+        assert_eq!(kept.samplers[0].output[0], 2.0);
+    }
+
+    #[test]
+    fn a_simplified_primitive_loses_its_morph_targets_and_one_passed_through_keeps_them() {
+        let mut sphere = Primitive::new(lodbake_procedural::BumpySphere::default().mesh(2_000));
+        let vertices = sphere.mesh.vertex_count();
+        sphere.targets =
+            vec![MorphTarget { positions: Some(vec![Vec3::Z; vertices]), ..MorphTarget::default() }];
+        sphere.colors = Some(vec![lodbake_scene::Vec4::ONE; vertices]);
+        let scene = Scene::single_mesh("sphere", vec![sphere], Vec::new());
+        let options = SimplifyOptions::default();
+        let mut kept = scene.clone();
+        let (_, dropped) = simplify_scene(&mut kept, &[Target::Ratio(1.0)], &options).unwrap();
+        assert!(dropped.is_empty());
+        assert_eq!(kept.meshes[0].primitives[0].targets.len(), 1);
+        let mut simplified = scene.clone();
+        let (reports, dropped) =
+            simplify_scene(&mut simplified, &[Target::Triangles(200)], &options).unwrap();
+        assert_eq!(dropped.len(), 1, "{dropped:?}");
+        let primitive = &simplified.meshes[0].primitives[0];
+        assert!(primitive.targets.is_empty());
+        assert_eq!(primitive.colors.as_ref().unwrap().len(), primitive.mesh.vertex_count());
+        assert!(reports[0].simplify.output_triangles <= 200);
+    }
+}
