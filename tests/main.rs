@@ -13,6 +13,7 @@ mod metrics;
 mod pipeline;
 mod reliability;
 mod render;
+mod scene;
 mod simplify;
 mod tangent;
 mod uv;

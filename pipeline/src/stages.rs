@@ -41,6 +41,42 @@ pub fn load_asset(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Asset,
         .map_err(CliError::from)
 }
 
+/// Reads a whole asset (every scene, node, mesh, material, texture, skin, animation) under the user's
+/// limits, images left encoded (written back byte for byte; their headers give their sizes). A file
+/// that does not load is bad input.
+pub fn load_scene(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Scene, CliError> {
+    lodbake_io::load_scene_with(path, &scene_options(limits)).map_err(CliError::from)
+}
+
+/// [`load`] of standard input's bytes (`lodbake_io::read_stdin`), named `<stdin>` in errors.
+pub fn load_bytes(
+    bytes: &[u8],
+    format: lodbake_io::Format,
+    limits: &LoadLimits,
+) -> Result<lodbake_io::Loaded, CliError> {
+    Ok(lodbake_io::load_from_bytes(bytes, format, Path::new(lodbake_io::STDIN_NAME), limits)?)
+}
+
+/// [`load_scene`] of standard input's bytes, named `<stdin>` in errors.
+pub fn load_scene_bytes(
+    bytes: &[u8],
+    format: lodbake_io::Format,
+    limits: &LoadLimits,
+) -> Result<lodbake_io::Scene, CliError> {
+    let path = Path::new(lodbake_io::STDIN_NAME);
+    Ok(lodbake_io::load_scene_from_bytes(bytes, format, path, &scene_options(limits))?)
+}
+
+/// How the commands read a scene: images kept encoded (they are written back as they came).
+fn scene_options(limits: &LoadLimits) -> lodbake_io::SceneOptions {
+    lodbake_io::SceneOptions { decode_images: false, limits: *limits }
+}
+
+/// Writes a whole asset, format by extension (checked beforehand with [`mesh_output_format`]).
+pub fn save_scene(path: &Path, scene: &lodbake_io::Scene) -> Result<SaveReport, CliError> {
+    lodbake_io::save_scene(path, scene).map_err(CliError::from)
+}
+
 /// Writes a mesh, format by extension (checked beforehand with [`mesh_output_format`]).
 pub fn save(path: &Path, mesh: &Mesh) -> Result<SaveReport, CliError> {
     lodbake_io::save(path, mesh).map_err(CliError::from)
@@ -151,6 +187,39 @@ pub fn simplify(
     options: &SimplifyOptions,
 ) -> Result<(Mesh, SimplifyReport), CliError> {
     lodbake_simplify::simplify(high, target, options).map_err(simplify_error)
+}
+
+/// Simplifies one part of an asset (a primitive) to `target`, telling the input vertex of each output
+/// vertex, with the vertices whose `seam_keys` differ kept apart
+/// ([`lodbake_simplify::simplify_traced`]). A part the target would leave with no triangle (a
+/// 12-triangle box asked for 3: its last collapses leave zero-area slivers) gets the smallest count
+/// that leaves some, doubling from 4 (the least a closed piece needs), with a warning: one small piece
+/// must not stop the rest of the asset.
+pub fn simplify_part(
+    part: &Mesh,
+    seam_keys: Option<&[u32]>,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<lodbake_simplify::Traced, CliError> {
+    let extras = lodbake_simplify::SimplifyExtras::default();
+    let run = |target| lodbake_simplify::simplify_traced(part, seam_keys, target, options, &extras);
+    let mut result = run(target);
+    let mut fallback = match target {
+        Target::Triangles(n) => n.max(2) * 2,
+        _ => 4,
+    };
+    while let Err(lodbake_simplify::SimplifyError::NothingLeft(why)) = &result {
+        // At the input's own count the part passes through unchanged, so this ends.
+        let count = fallback.min(part.triangle_count());
+        let warning = format!("{why}: simplified to {count} triangles instead");
+        result = run(Target::Triangles(count)).map(|mut traced| {
+            traced.report.target = target;
+            traced.report.warnings.push(warning);
+            traced
+        });
+        fallback *= 2;
+    }
+    result.map_err(simplify_error)
 }
 
 /// An LOD chain, each level from the previous one.

@@ -134,11 +134,12 @@ pub fn is_stdin(path: &Path) -> bool {
 }
 
 /// What errors about standard input name instead of a file.
-pub(crate) const STDIN_NAME: &str = "<stdin>";
+pub const STDIN_NAME: &str = "<stdin>";
 
-/// Standard input to its end, grown in 1 MiB steps that are each allocated fallibly (an error naming the
-/// size reached instead of an abort); an empty input is an error.
-pub(crate) fn read_stdin() -> Result<Vec<u8>, FileError> {
+/// Standard input to its end, with its format told by its first bytes: for a command that parses it more
+/// than once (the loaders take `-` themselves). Grown in 1 MiB steps that are each allocated fallibly (an
+/// error naming the size reached instead of an abort); an empty input is an error.
+pub fn read_stdin() -> Result<(Vec<u8>, crate::Format), FileError> {
     const STEP: usize = 1 << 20;
     let path = Path::new(STDIN_NAME);
     let mut bytes = Vec::new();
@@ -159,12 +160,13 @@ pub(crate) fn read_stdin() -> Result<Vec<u8>, FileError> {
     if bytes.is_empty() {
         return Err(FileError::new(path, "empty input"));
     }
-    Ok(bytes)
+    let format = sniff_format(&bytes);
+    Ok((bytes, format))
 }
 
 /// The format of a mesh given without a name, by its first bytes: GLB's magic, PLY's, a JSON object
 /// (glTF), else OBJ text.
-pub(crate) fn sniff_format(bytes: &[u8]) -> crate::Format {
+fn sniff_format(bytes: &[u8]) -> crate::Format {
     let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).map_or(&[][..], |i| &bytes[i..]);
     if bytes.starts_with(b"glTF") {
         crate::Format::Glb

@@ -64,7 +64,7 @@ pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, add_glb_scene, save_glb_s
 pub use gltf_read::GltfOptions;
 pub use gltf_scene_read::SceneOptions;
 pub use height_range::HeightRange;
-pub use input::is_stdin;
+pub use input::{STDIN_NAME, is_stdin, read_stdin};
 pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
 pub use lodbake_scene::Scene;
 pub use output_set::{MANIFEST_NAME, Manifest, ManifestEntry, OutputSet, verify_folder};
@@ -139,8 +139,8 @@ pub fn load(path: &Path) -> Result<Loaded, FileError> {
 /// standard input ([`is_stdin`]), its format told by its first bytes, errors naming it `<stdin>`.
 pub fn load_with_limits(path: &Path, limits: &LoadLimits) -> Result<Loaded, FileError> {
     if is_stdin(path) {
-        let bytes = input::read_stdin()?;
-        return load_from_bytes(&bytes, input::sniff_format(&bytes), Path::new(input::STDIN_NAME), limits);
+        let (bytes, format) = read_stdin()?;
+        return load_from_bytes(&bytes, format, Path::new(STDIN_NAME), limits);
     }
     let (mesh, report) = match Format::from_path(path)? {
         Format::Glb | Format::Gltf => {
@@ -204,8 +204,8 @@ pub fn load_asset_with_limits(
     limits: &LoadLimits,
 ) -> Result<Asset, FileError> {
     if is_stdin(path) {
-        let bytes = input::read_stdin()?;
-        let (path, format) = (Path::new(input::STDIN_NAME), input::sniff_format(&bytes));
+        let (bytes, format) = read_stdin()?;
+        let path = Path::new(STDIN_NAME);
         return match format {
             Format::Glb | Format::Gltf => {
                 let asset = gltf_read::parse(path, &bytes, options, limits)?;
@@ -232,6 +232,10 @@ pub fn load_scene(path: &Path) -> Result<Scene, FileError> {
 
 /// [`load_scene`] with options (whether to decode images, limits).
 pub fn load_scene_with(path: &Path, options: &SceneOptions) -> Result<Scene, FileError> {
+    if is_stdin(path) {
+        let (bytes, format) = read_stdin()?;
+        return load_scene_from_bytes(&bytes, format, Path::new(STDIN_NAME), options);
+    }
     match Format::from_path(path)? {
         Format::Glb | Format::Gltf => gltf_scene_read::load(path, options),
         Format::Obj => obj_read::load_scene(path, options),

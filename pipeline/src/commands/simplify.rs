@@ -1,15 +1,26 @@
 //! `lodbake simplify IN -o OUT (--target N | --ratio R | --max-error E [--absolute] | --lods LIST)`:
 //! simplifies a mesh with meshoptimizer after welding it, and writes the result (format by extension).
 //!
+//! A `.glb` output is simplified as the whole asset (a glTF's lists, an OBJ's materials, OBJ and PLY
+//! vertex colours): each primitive of each mesh on its own ([`scene_stages::simplify_scene`]), a mesh
+//! placed by several nodes once, with its material,
+//! UV seams (the textures stay valid), colours, second UV set and skin weights; nodes, skins,
+//! animations, cameras, textures and images are written back as they were. A count target is shared
+//! among the primitives in proportion to their triangles; a ratio or an error bound applies to each.
+//! What cannot be carried (a morph target of a simplified primitive, what the reader could not read)
+//! is a warning on stderr and an entry in the report's `dropped`; `--strict` refuses the run instead.
+//! With `--lods`, the levels are an `MSFT_lod` chain ([`scene_stages::simplify_scene_lods`]): level 0
+//! replaces the meshes, each node lists its lower levels. OBJ and PLY outputs are one merged mesh.
+//!
 //! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
-//! triangle count) each level is simplified from the previous one; a `.glb` output holds every level as
-//! its own mesh and scene (`LOD0`, `LOD1`, ...; scene 0, the default, is LOD0, the finest: named as
-//! `lodbake run` names its levels), other formats get one file per level, `OUT_lod0.obj`,
-//! `OUT_lod1.obj`, ...
+//! triangle count) each level is simplified from the previous one; a `.glb` output holds the chain as
+//! `MSFT_lod` levels (a viewer without the extension shows level 0), other formats get one file per
+//! level, `OUT_lod0.obj`, `OUT_lod1.obj`, ...
 
 use crate::cli::{CliError, Output};
+use crate::scene_stages::{self, SimplifiedPrimitive};
 use crate::{limits, stages};
-use lodbake_io::{Format, GlbMesh, LoadReport, SaveReport, SceneLayout};
+use lodbake_io::{Format, LoadReport, SaveReport};
 use lodbake_mesh::Mesh;
 use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, SimplifyReport, Target};
 use std::path::{Path, PathBuf};
@@ -70,6 +81,10 @@ pub struct Args {
     /// Keep the input's vertex positions instead of letting meshoptimizer move them to lower the error.
     #[arg(long)]
     pub keep_positions: bool,
+    /// Refuse (exit 2, nothing written) instead of warning when something of the input cannot be
+    /// carried to the output: a morph target of a simplified primitive, data the reader could not read.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -90,10 +105,29 @@ struct Report<'a> {
     save_seconds: f64,
 }
 
+/// The report of a whole asset simplified primitive by primitive.
+#[derive(serde::Serialize)]
+struct SceneReport<'a> {
+    input: &'a Path,
+    options: SimplifyOptions,
+    /// One entry per LOD level (one without `--lods`): the figures of every primitive together
+    /// ([`scene_stages::simplify_totals`]) and each primitive's.
+    levels: Vec<LevelReport>,
+    /// What the input had and the output does not, one line each (also warned on stderr).
+    dropped: Vec<String>,
+    save: SaveReport,
+    load_seconds: f64,
+    save_seconds: f64,
+}
+
 #[derive(serde::Serialize)]
 struct LevelReport {
     output: PathBuf,
     simplify: SimplifyReport,
+    /// Each primitive's simplification, for a whole asset (`simplify` is their total); empty for a
+    /// merged mesh.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    primitives: Vec<SimplifiedPrimitive>,
 }
 
 /// A simplification's checked configuration.
@@ -113,15 +147,27 @@ impl Args {
         let options = options(self);
         options.check().map_err(CliError::bad_input)?;
         let format = stages::mesh_output_format(&self.output)?;
-        Ok(Config { targets, chain: self.lods.is_some(), options, format })
+        let chain = self.lods.is_some();
+        if chain && !scene_stages::whole_scene(format) {
+            for level in 0..targets.len() {
+                stages::mesh_output_format(&level_path(&self.output, level))?;
+            }
+        }
+        Ok(Config { targets, chain, options, format })
     }
 }
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let Config { targets, chain, options, format } = args.config()?;
+    if scene_stages::whole_scene(format) {
+        return run_on_scene(args, &targets, options, out);
+    }
     let start = Instant::now();
     let loaded = stages::load(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
+    if args.strict {
+        scene_stages::check_dropped(&args.input, &loaded.report.ignored, true)?;
+    }
     let about_input = |e: CliError| e.about(args.input.display());
     let levels = if chain {
         stages::simplify_lod_chain(&loaded.mesh, &targets, &options).map_err(about_input)?
@@ -130,7 +176,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     };
 
     let start = Instant::now();
-    let outputs = write_levels(&args.output, format, chain, &levels)?;
+    let outputs = write_levels(&args.output, chain, &levels)?;
     let report = Report {
         input: &args.input,
         load: loaded.report,
@@ -138,12 +184,62 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         levels: levels
             .into_iter()
             .zip(outputs)
-            .map(|((_, simplify), output)| LevelReport { output, simplify })
+            .map(|((_, simplify), output)| LevelReport { output, simplify, primitives: Vec::new() })
             .collect(),
         load_seconds,
         save_seconds: start.elapsed().as_secs_f64(),
     };
-    out.report(&report, || human_summary(&report))
+    out.report(&report, || human_summary(&report.levels))
+}
+
+/// `simplify` of a whole asset written as `.glb`: every primitive, everything else kept; a chain as
+/// `MSFT_lod` levels.
+fn run_on_scene(
+    args: &Args,
+    targets: &[Target],
+    options: SimplifyOptions,
+    out: &Output,
+) -> Result<(), CliError> {
+    let about_input = |e: CliError| e.about(args.input.display());
+    let start = Instant::now();
+    let mut scene = stages::load_scene(&args.input, &out.limits.load())?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    scene_stages::check_primitives(&args.input, &scene)?;
+    let mut dropped = std::mem::take(&mut scene.dropped);
+    let simplified = scene_stages::simplify_scene_lods(&scene, targets, &options).map_err(about_input)?;
+    dropped.extend(simplified.dropped);
+    scene_stages::check_dropped(&args.input, &dropped, args.strict)?;
+
+    let start = Instant::now();
+    let save = stages::save_scene(&args.output, &simplified.scene)?;
+    let levels = (targets.iter().zip(simplified.levels))
+        .map(|(&target, primitives)| LevelReport {
+            output: args.output.clone(),
+            simplify: scene_stages::simplify_totals(target, &primitives),
+            primitives,
+        })
+        .collect();
+    let report = SceneReport {
+        input: &args.input,
+        options,
+        levels,
+        dropped,
+        save,
+        load_seconds,
+        save_seconds: start.elapsed().as_secs_f64(),
+    };
+    out.report(&report, || {
+        format!(
+            "{} meshes, {} primitives, {} materials, {} textures, {} skins, {} animations kept\n{}",
+            scene.meshes.len(),
+            scene.primitive_count(),
+            scene.materials.len(),
+            scene.textures.len(),
+            scene.skins.len(),
+            scene.animations.len(),
+            human_summary(&report.levels)
+        )
+    })
 }
 
 /// Exactly one of the target options, parsed and checked against the limits.
@@ -200,11 +296,10 @@ fn options(args: &Args) -> SimplifyOptions {
     }
 }
 
-/// Writes the levels and returns the file each went to: one `.glb` with a scene per level for a chain
-/// in glTF, `OUT_lodK.EXT` files for a chain in another format, `OUT` for a single result.
+/// Writes the levels (OBJ or PLY: `.glb` chains are whole assets) and returns the file each went to:
+/// `OUT_lodK.EXT` files for a chain, `OUT` for a single result.
 fn write_levels(
     output: &Path,
-    format: Format,
     chain: bool,
     levels: &[(Mesh, SimplifyReport)],
 ) -> Result<Vec<PathBuf>, CliError> {
@@ -212,22 +307,15 @@ fn write_levels(
         stages::save(output, &levels[0].0)?;
         return Ok(vec![output.to_path_buf()]);
     }
-    if format == Format::Glb {
-        let names: Vec<String> = (0..levels.len()).map(stages::level_name).collect();
-        let meshes: Vec<GlbMesh> = levels
-            .iter()
-            .zip(&names)
-            .map(|((mesh, _), name)| GlbMesh { name, mesh, material: None })
-            .collect();
-        lodbake_io::save_glb_scene(output, &meshes, SceneLayout::ScenePerMesh).map_err(CliError::internal)?;
-        return Ok(vec![output.to_path_buf(); levels.len()]);
-    }
+    // The levels are one output set: all of them are replaced, or none.
+    let mut set = stages::output_files_beside(output)?;
     let mut paths = Vec::with_capacity(levels.len());
     for (k, (mesh, _)) in levels.iter().enumerate() {
         let path = level_path(output, k);
-        let _: SaveReport = stages::save(&path, mesh)?;
+        let _: SaveReport = lodbake_io::add_mesh(&mut set, &stages::file_name(&path)?, mesh)?;
         paths.push(path);
     }
+    set.commit()?;
     Ok(paths)
 }
 
@@ -242,12 +330,11 @@ fn level_path(output: &Path, level: usize) -> PathBuf {
     output.with_file_name(name)
 }
 
-fn human_summary(report: &Report) -> String {
+fn human_summary(levels: &[LevelReport]) -> String {
     let mut lines = Vec::new();
-    for (k, level) in report.levels.iter().enumerate() {
+    for (k, level) in levels.iter().enumerate() {
         let s = &level.simplify;
-        let prefix =
-            if report.levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
+        let prefix = if levels.len() > 1 { format!("{}: ", stages::level_name(k)) } else { String::new() };
         lines.push(format!(
             "{prefix}{} -> {} triangles ({} vertices), error {:.3}% of extent = {:.4e} units = {:.3}% of \
              diagonal (accumulated {:.3}%), {:.2} s{} -> {}",

@@ -1,0 +1,536 @@
+//! The stages run over a whole asset, primitive by primitive: what `simplify` and `tangents` do to a
+//! glTF file so that everything they do not change (materials, textures, the node hierarchy, skins,
+//! animations, cameras, COLOR_0, TEXCOORD_1, JOINTS_0/WEIGHTS_0) comes out as it went in. Each mesh
+//! is processed once however many nodes place it, so instancing is kept; per-vertex data the stage
+//! crates do not see follows the vertex it belonged to ([`Primitive::gather_extra_attributes`]).
+//! What cannot be carried is a line in the command's `dropped` list: a warning on stderr, or with
+//! `--strict` an error before anything is written ([`check_dropped`]).
+
+use crate::cli::{self, CliError};
+use crate::stages;
+use lodbake_io::Format;
+use lodbake_scene::{AnimationPath, Primitive, Scene};
+use lodbake_simplify::{SimplifyOptions, SimplifyReport, Target, Traced};
+use lodbake_tangent::{TangentMode, TangentReport};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// Whether a command writing `output_format` works on the whole asset: a `.glb` holds all of it, from
+/// any input (a glTF's lists, an OBJ's `usemtl` materials and primitives, OBJ and PLY vertex colours).
+/// OBJ and PLY outputs hold one mesh, and the commands work on the merged mesh for them.
+pub fn whole_scene(output_format: Format) -> bool {
+    output_format == Format::Glb
+}
+
+/// Says each line of `dropped` (what `input` lost on the way) as one warning on stderr; with `strict`,
+/// refuses the run instead (bad input, exit 2), naming the first loss and counting the others.
+pub fn check_dropped(input: &Path, dropped: &[String], strict: bool) -> Result<(), CliError> {
+    if let (true, Some(first)) = (strict, dropped.first()) {
+        let more = match dropped.len() - 1 {
+            0 => String::new(),
+            n => format!(" (and {n} more)"),
+        };
+        return Err(CliError::bad_input(format!(
+            "{}: --strict: cannot carry {first}{more}",
+            input.display()
+        )));
+    }
+    for line in dropped {
+        cli::say(&format!("lodbake: warning: {}: cannot carry {line}", input.display()));
+    }
+    Ok(())
+}
+
+/// Refuses (bad input) an asset the stages cannot work on, as the merged-mesh loader would: no
+/// triangle primitive at all, or a primitive that does not validate (non-finite values, no usable
+/// triangle).
+pub fn check_primitives(input: &Path, scene: &Scene) -> Result<(), CliError> {
+    let bad = |problem: String| CliError::bad_input(format!("{}: {problem}", input.display()));
+    if scene.primitive_count() == 0 {
+        return Err(bad(
+            "no triangle primitive (points and lines are not simplified or given tangents)".into()
+        ));
+    }
+    for at in primitive_indices(scene) {
+        primitive(scene, at).mesh.validate().map_err(|e| bad(format!("{at}: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Where a primitive is: `meshes[mesh].primitives[primitive]`.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct PrimitiveIndex {
+    pub mesh: usize,
+    pub primitive: usize,
+}
+
+impl std::fmt::Display for PrimitiveIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "mesh {} primitive {}", self.mesh, self.primitive)
+    }
+}
+
+/// Every primitive of `scene`, mesh by mesh.
+fn primitive_indices(scene: &Scene) -> Vec<PrimitiveIndex> {
+    (scene.meshes.iter().enumerate())
+        .flat_map(|(mesh, m)| {
+            (0..m.primitives.len()).map(move |primitive| PrimitiveIndex { mesh, primitive })
+        })
+        .collect()
+}
+
+fn primitive(scene: &Scene, at: PrimitiveIndex) -> &Primitive {
+    &scene.meshes[at.mesh].primitives[at.primitive]
+}
+
+// --- simplify ----------------------------------------------------------------------------------------
+
+/// What [`simplify_scene_lods`] made.
+pub struct SimplifiedScene {
+    /// The asset with level 0's meshes and, with several levels, their `MSFT_lod` chains.
+    pub scene: Scene,
+    /// Each level's primitive reports.
+    pub levels: Vec<Vec<SimplifiedPrimitive>>,
+    /// What could not be carried, one line each.
+    pub dropped: Vec<String>,
+}
+
+/// An LOD chain of `scene` in glTF's convention (`MSFT_lod`): level 0 simplified to `targets[0]`
+/// replaces the meshes, and each node placing a mesh lists the nodes of the lower levels, each level
+/// simplified from the previous one (a ratio or a count is of the input's triangles, shared as
+/// [`Target::shares`] does; an error bound applies to each step, so errors add up). A mesh placed by
+/// several nodes has one mesh per level, placed by each node's level node. Screen coverage: level `i`
+/// is shown down to 2^-(i+1) of the screen height.
+pub fn simplify_scene_lods(
+    scene: &Scene,
+    targets: &[Target],
+    options: &SimplifyOptions,
+) -> Result<SimplifiedScene, CliError> {
+    let triangles = primitive_triangles(scene);
+    let mut levels: Vec<Scene> = Vec::with_capacity(targets.len());
+    let mut reports = Vec::with_capacity(targets.len());
+    let mut dropped = Vec::new();
+    for target in targets {
+        let mut level = levels.last().unwrap_or(scene).clone();
+        let (primitives, lost) = simplify_scene(&mut level, &target.shares(&triangles), options)?;
+        levels.push(level);
+        reports.push(primitives);
+        dropped.extend(lost);
+    }
+    if levels.is_empty() {
+        return Err(CliError::bad_input("simplify: no LOD level asked for"));
+    }
+    let lower = levels.split_off(1);
+    let mut chain = levels.remove(0);
+    if lower.is_empty() {
+        return Ok(SimplifiedScene { scene: chain, levels: reports, dropped });
+    }
+    let base_meshes = chain.meshes.len();
+    let coverage: Vec<f32> = (0..=lower.len()).map(|i| 0.5f32.powi(i as i32 + 1)).collect();
+    let placed: Vec<(usize, usize)> =
+        (chain.nodes.iter().enumerate()).filter_map(|(n, node)| Some((n, node.mesh?))).collect();
+    // The level meshes of each mesh, from its first node; later nodes placing it share them.
+    let mut level_meshes: Vec<Option<Vec<usize>>> = vec![None; base_meshes];
+    for (node, mesh) in placed {
+        if chain.nodes[node].lod.is_some() {
+            dropped.push(format!("the MSFT_lod chain of node {node} (replaced by the new levels)"));
+        }
+        let meshes = (lower.iter().enumerate())
+            .map(|(i, level)| {
+                let mut lod = level.meshes[mesh].clone();
+                lod.name = Some(format!("{}_LOD{}", lod.name.as_deref().unwrap_or("mesh"), i + 1));
+                lod
+            })
+            .collect();
+        let ids = chain.add_lod_chain(node, meshes, coverage.clone()).map_err(CliError::internal)?;
+        let shared = level_meshes[mesh]
+            .get_or_insert_with(|| ids.iter().filter_map(|&id| chain.nodes[id].mesh).collect());
+        for (&id, &m) in ids.iter().zip(shared.iter()) {
+            chain.nodes[id].mesh = Some(m);
+        }
+    }
+    // The copies made for the later instances are placed by no node: drop them, renumbering the rest.
+    let mut used: Vec<bool> = (0..chain.meshes.len()).map(|m| m < base_meshes).collect();
+    for m in chain.nodes.iter().filter_map(|n| n.mesh) {
+        used[m] = true;
+    }
+    let renumbered = retain_renumbered(&mut chain.meshes, &used);
+    for node in &mut chain.nodes {
+        node.mesh = node.mesh.map(|m| renumbered[m]);
+    }
+    Ok(SimplifiedScene { scene: chain, levels: reports, dropped })
+}
+
+/// One primitive's simplification.
+#[derive(serde::Serialize)]
+pub struct SimplifiedPrimitive {
+    #[serde(flatten)]
+    pub at: PrimitiveIndex,
+    pub simplify: SimplifyReport,
+    /// MikkTSpace tangents recomputed on the result, for a primitive that had TANGENT (the simplifier
+    /// cannot carry them: they follow the surface it changes).
+    pub tangents: Option<TangentReport>,
+}
+
+/// The triangles of every primitive of `scene`, mesh by mesh: what [`Target::shares`] shares a target
+/// over.
+pub fn primitive_triangles(scene: &Scene) -> Vec<usize> {
+    primitive_indices(scene).into_iter().map(|a| primitive(scene, a).mesh.triangle_count()).collect()
+}
+
+/// Simplifies every primitive of `scene` in place, primitive `i` (mesh by mesh) to `shares[i]` (from
+/// [`Target::shares`]: a ratio or an error bound for each, a count split in proportion to their
+/// triangles). Skinned primitives keep their vertices where they are (`keep_input_positions`): a
+/// moved vertex would be deformed by the weights of another point. Returns each primitive's report
+/// and what was dropped.
+pub fn simplify_scene(
+    scene: &mut Scene,
+    shares: &[Target],
+    options: &SimplifyOptions,
+) -> Result<(Vec<SimplifiedPrimitive>, Vec<String>), CliError> {
+    let at = primitive_indices(scene);
+    let source: &Scene = scene;
+    // In parallel, collected in order: the same result whatever the thread count.
+    let results: Vec<Result<(Primitive, SimplifiedPrimitive), CliError>> = (at.par_iter().zip(shares))
+        .map(|(&a, &share)| {
+            simplify_primitive(primitive(source, a), a, share, options).map_err(|e| e.about(a))
+        })
+        .collect();
+    let mut reports = Vec::with_capacity(results.len());
+    let mut lost_targets = Vec::new();
+    for (&a, result) in at.iter().zip(results) {
+        let (simplified, report) = result?;
+        let slot = &mut scene.meshes[a.mesh].primitives[a.primitive];
+        if !report.simplify.passed_through && !slot.targets.is_empty() && !lost_targets.contains(&a.mesh) {
+            lost_targets.push(a.mesh);
+        }
+        *slot = simplified;
+        reports.push(report);
+    }
+    let dropped = lost_targets.into_iter().flat_map(|m| drop_morph_targets(scene, m)).collect();
+    Ok((reports, dropped))
+}
+
+fn simplify_primitive(
+    input: &Primitive,
+    at: PrimitiveIndex,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<(Primitive, SimplifiedPrimitive), CliError> {
+    let options = SimplifyOptions {
+        keep_input_positions: options.keep_input_positions || input.joints.is_some(),
+        ..options.clone()
+    };
+    let seam_keys = input.extra_attribute_keys();
+    let Traced { mesh, sources, report } =
+        stages::simplify_part(&input.mesh, seam_keys.as_deref(), target, &options)?;
+    let mut output = Primitive { mesh, ..input.gather_extra_attributes(&sources) };
+    let mut tangents = None;
+    if !report.passed_through {
+        if input.mesh.normals.is_none() {
+            // The simplifier computes smooth normals; a primitive without stays flat-shaded, as it was.
+            output.mesh.normals = None;
+        }
+        if input.mesh.tangents.is_some() && output.mesh.uvs.is_some() {
+            let (with_tangents, report) = stages::tangents(&output.mesh, TangentMode::MikkTSpace)?;
+            output = with_split_vertices(&output, with_tangents);
+            tangents = Some(report);
+        }
+    }
+    Ok((output, SimplifiedPrimitive { at, simplify: report, tangents }))
+}
+
+/// `primitive` with its mesh replaced by `split`, the same triangles over vertices the tangent stage
+/// split (kept vertices first, copies appended), the other attributes following their vertex.
+fn with_split_vertices(primitive: &Primitive, split: lodbake_scene::Mesh) -> Primitive {
+    let mut sources: Vec<u32> = (0..split.vertex_count() as u32).collect();
+    for (&before, &after) in primitive.mesh.indices.iter().zip(&split.indices) {
+        sources[after as usize] = before;
+    }
+    Primitive { mesh: split, ..primitive.gather_extra_attributes(&sources) }
+}
+
+/// Removes the morph targets of mesh `m` (of every primitive: glTF wants the same number in each), its
+/// weights and those of the nodes placing it, and the animation channels driving them (an animation
+/// left without channels goes too); one line for each thing lost.
+fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
+    let mesh = &mut scene.meshes[m];
+    let count = mesh.primitives.iter().map(|p| p.targets.len()).max().unwrap_or(0);
+    mesh.primitives.iter_mut().for_each(|p| p.targets.clear());
+    mesh.weights.clear();
+    let mut lines = vec![format!("{count} morph targets of mesh {m} (its primitives were simplified)")];
+    let nodes: Vec<usize> = (0..scene.nodes.len()).filter(|&n| scene.nodes[n].mesh == Some(m)).collect();
+    for &n in &nodes {
+        scene.nodes[n].weights.clear();
+    }
+    let drives_weights = |c: &lodbake_scene::Channel| {
+        c.path == AnimationPath::Weights && c.node.is_some_and(|n| nodes.contains(&n))
+    };
+    for (a, animation) in scene.animations.iter_mut().enumerate() {
+        let removed = animation.channels.iter().filter(|c| drives_weights(c)).count();
+        if removed == 0 {
+            continue;
+        }
+        animation.channels.retain(|c| !drives_weights(c));
+        lines.push(format!("{removed} morph weight channels of animation {a}, driving mesh {m}"));
+        // Samplers no channel uses any more go, the others keep their order.
+        let mut used = vec![false; animation.samplers.len()];
+        for c in &animation.channels {
+            used[c.sampler] = true;
+        }
+        let renumbered = retain_renumbered(&mut animation.samplers, &used);
+        for c in &mut animation.channels {
+            c.sampler = renumbered[c.sampler];
+        }
+    }
+    let before = scene.animations.len();
+    scene.animations.retain(|a| !a.channels.is_empty());
+    if scene.animations.len() < before {
+        lines.push(format!(
+            "{} animations that only drove mesh {m}'s morph weights",
+            before - scene.animations.len()
+        ));
+    }
+    lines
+}
+
+/// Keeps the items whose `keep` entry is set, in order; returns each old index's new one (meaningful
+/// for the kept items only).
+fn retain_renumbered<T>(items: &mut Vec<T>, keep: &[bool]) -> Vec<usize> {
+    let renumbered = (keep.iter())
+        .scan(0, |next, &k| {
+            let n = *next;
+            *next += usize::from(k);
+            Some(n)
+        })
+        .collect();
+    let mut i = 0;
+    items.retain(|_| {
+        i += 1;
+        keep[i - 1]
+    });
+    renumbered
+}
+
+/// The figures of every primitive's simplification as one report, for the command's summary and for
+/// the `levels` of its JSON: counts, removals and seconds added up, errors the largest of any
+/// primitive, the target reached when every primitive reached its share, warnings once each with the
+/// primitives they are about.
+pub fn simplify_totals(target: Target, parts: &[SimplifiedPrimitive]) -> SimplifyReport {
+    let reports: Vec<&SimplifyReport> = parts.iter().map(|p| &p.simplify).collect();
+    let sum = |f: fn(&SimplifyReport) -> usize| reports.iter().map(|r| f(r)).sum::<usize>();
+    let max = |f: fn(&SimplifyReport) -> f32| reports.iter().map(|r| f(r)).fold(0.0f32, f32::max);
+    let seconds = |f: fn(&SimplifyReport) -> f64| reports.iter().map(|r| f(r)).sum::<f64>();
+    let welds: Vec<&lodbake_mesh::WeldReport> = reports.iter().filter_map(|r| r.weld.as_ref()).collect();
+    let weld = (!welds.is_empty()).then(|| lodbake_mesh::WeldReport {
+        tolerance_object_units: welds.iter().map(|w| w.tolerance_object_units).fold(0.0, f32::max),
+        vertices_before: welds.iter().map(|w| w.vertices_before).sum(),
+        vertices_after: welds.iter().map(|w| w.vertices_after).sum(),
+        attributes_discarded: welds.iter().map(|w| w.attributes_discarded).sum(),
+        triangles_collapsed: welds.iter().map(|w| w.triangles_collapsed).sum(),
+    });
+    let mut warnings: Vec<(String, Vec<String>)> = Vec::new();
+    for part in parts {
+        for warning in &part.simplify.warnings {
+            match warnings.iter_mut().find(|(w, _)| w == warning) {
+                Some((_, at)) => at.push(part.at.to_string()),
+                None => warnings.push((warning.clone(), vec![part.at.to_string()])),
+            }
+        }
+    }
+    let about = |at: &[String]| match at {
+        [one] => one.clone(),
+        many => format!("{} primitives", many.len()),
+    };
+    let mut dropped_attributes: Vec<&'static str> = Vec::new();
+    for name in reports.iter().flat_map(|r| &r.dropped_attributes) {
+        if !dropped_attributes.contains(name) {
+            dropped_attributes.push(name);
+        }
+    }
+    SimplifyReport {
+        target,
+        target_triangles: reports.iter().map(|r| r.target_triangles).sum(),
+        input_triangles: sum(|r| r.input_triangles),
+        input_vertices: sum(|r| r.input_vertices),
+        output_triangles: sum(|r| r.output_triangles),
+        output_vertices: sum(|r| r.output_vertices),
+        target_reached: reports.iter().all(|r| r.target_reached),
+        stop_reason: parts
+            .iter()
+            .find_map(|p| p.simplify.stop_reason.as_ref().map(|reason| format!("{}: {reason}", p.at))),
+        passed_through: reports.iter().all(|r| r.passed_through),
+        sloppy_used: reports.iter().any(|r| r.sloppy_used),
+        weld,
+        meshopt_extent_object_units: max(|r| r.meshopt_extent_object_units),
+        error_rel_meshopt: max(|r| r.error_rel_meshopt),
+        error_object_units: max(|r| r.error_object_units),
+        error_rel: max(|r| r.error_rel),
+        accumulated_error_object_units: max(|r| r.accumulated_error_object_units),
+        accumulated_error_rel: max(|r| r.accumulated_error_rel),
+        normals: reports.iter().find_map(|r| r.normals),
+        dropped_attributes,
+        pruned_components: reports.iter().filter_map(|r| r.pruned_components).reduce(|a, b| a + b),
+        degenerate_triangles_removed: sum(|r| r.degenerate_triangles_removed),
+        pruned_small_parts: sum(|r| r.pruned_small_parts),
+        pruned_area: reports.iter().map(|r| r.pruned_area).sum(),
+        pruned_area_fraction: max(|r| r.pruned_area_fraction),
+        coincident_pairs_removed: sum(|r| r.coincident_pairs_removed),
+        duplicate_triangles_removed: sum(|r| r.duplicate_triangles_removed),
+        partitions: reports.iter().map(|r| r.partitions).max().unwrap_or(1),
+        partition_shared_vertices: sum(|r| r.partition_shared_vertices),
+        partition_seconds: seconds(|r| r.partition_seconds),
+        fit_rms_before_rel: max(|r| r.fit_rms_before_rel),
+        fit_rms_after_rel: max(|r| r.fit_rms_after_rel),
+        fit_seconds: seconds(|r| r.fit_seconds),
+        warnings: warnings.iter().map(|(w, at)| format!("{}: {w}", about(at))).collect(),
+        seconds: seconds(|r| r.seconds),
+        meshopt_seconds: seconds(|r| r.meshopt_seconds),
+    }
+}
+
+// --- tangents ----------------------------------------------------------------------------------------
+
+/// One primitive's tangents.
+#[derive(serde::Serialize)]
+pub struct PrimitiveTangents {
+    #[serde(flatten)]
+    pub at: PrimitiveIndex,
+    pub tangents: TangentReport,
+}
+
+/// Computes tangents with `mode` for every primitive of `scene` that has UVs, in place; those without
+/// are left as they are and listed. Refused (the tangent stage's "no UVs" error) when no primitive has
+/// UVs: there would be nothing to do.
+pub fn tangents_scene(
+    scene: &mut Scene,
+    mode: TangentMode,
+) -> Result<(Vec<PrimitiveTangents>, Vec<PrimitiveIndex>), CliError> {
+    let (with_uvs, without_uvs): (Vec<PrimitiveIndex>, Vec<PrimitiveIndex>) =
+        primitive_indices(scene).into_iter().partition(|&a| primitive(scene, a).mesh.uvs.is_some());
+    if with_uvs.is_empty()
+        && let Some(&first) = without_uvs.first()
+    {
+        // The stage's own error, so every command says "no UVs" alike.
+        stages::tangents(&primitive(scene, first).mesh, mode)?;
+    }
+    let source: &Scene = scene;
+    let results: Vec<Result<(Primitive, TangentReport), CliError>> = with_uvs
+        .par_iter()
+        .map(|&a| {
+            let input = primitive(source, a);
+            let (mesh, report) = stages::tangents(&input.mesh, mode).map_err(|e| e.about(a))?;
+            Ok((with_split_vertices(input, mesh), report))
+        })
+        .collect();
+    let mut reports = Vec::with_capacity(results.len());
+    for (&a, result) in with_uvs.iter().zip(results) {
+        let (with_tangents, tangents) = result?;
+        scene.meshes[a.mesh].primitives[a.primitive] = with_tangents;
+        reports.push(PrimitiveTangents { at: a, tangents });
+    }
+    Ok((reports, without_uvs))
+}
+
+/// Every primitive's tangent figures as one report: counts and seconds added up, normals computed
+/// when they were for any primitive.
+pub fn tangent_totals(mode: TangentMode, parts: &[PrimitiveTangents]) -> TangentReport {
+    let sum = |f: fn(&TangentReport) -> usize| parts.iter().map(|p| f(&p.tangents)).sum::<usize>();
+    TangentReport {
+        mode,
+        triangles: sum(|t| t.triangles),
+        vertices_before: sum(|t| t.vertices_before),
+        vertices_after: sum(|t| t.vertices_after),
+        vertices_split: sum(|t| t.vertices_split),
+        normals_computed: parts.iter().any(|p| p.tangents.normals_computed),
+        normal_fallback_vertices: sum(|t| t.normal_fallback_vertices),
+        mirrored_triangles: sum(|t| t.mirrored_triangles),
+        zero_uv_area_triangles: sum(|t| t.zero_uv_area_triangles),
+        zero_position_area_triangles: sum(|t| t.zero_position_area_triangles),
+        fallback_frame_vertices: sum(|t| t.fallback_frame_vertices),
+        seconds: parts.iter().map(|p| p.tangents.seconds).sum(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lodbake_scene::{Animation, AnimationSampler, Channel, MorphTarget, Node, SceneMesh, Vec3};
+
+    /// Mesh 0 with a morph target, placed by node 0; animation 0 drives node 0's weights and node 1's
+    /// translation, animation 1 only node 0's weights.
+    fn morphing_scene() -> Scene {
+        let mut primitive =
+            Primitive::new(lodbake_scene::Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]));
+        primitive.targets = vec![MorphTarget { positions: Some(vec![Vec3::Z; 3]), ..MorphTarget::default() }];
+        let channel = |sampler, node, path| Channel { sampler, node: Some(node), path };
+        let sampler =
+            |value: f32| AnimationSampler { input: vec![0.0], output: vec![value; 3], ..Default::default() };
+        Scene {
+            nodes: vec![Node { mesh: Some(0), weights: vec![1.0], ..Node::default() }, Node::default()],
+            meshes: vec![SceneMesh {
+                primitives: vec![primitive],
+                weights: vec![0.5],
+                ..SceneMesh::default()
+            }],
+            animations: vec![
+                Animation {
+                    channels: vec![
+                        channel(0, 0, AnimationPath::Weights),
+                        channel(1, 1, AnimationPath::Translation),
+                    ],
+                    samplers: vec![sampler(1.0), sampler(2.0)],
+                    ..Animation::default()
+                },
+                Animation {
+                    channels: vec![channel(0, 0, AnimationPath::Weights)],
+                    samplers: vec![sampler(3.0)],
+                    ..Animation::default()
+                },
+            ],
+            ..Scene::default()
+        }
+    }
+
+    #[test]
+    fn dropping_morph_targets_takes_their_weights_and_channels_along() {
+        let mut scene = morphing_scene();
+        let lines = drop_morph_targets(&mut scene, 0);
+        assert_eq!(lines.len(), 4, "{lines:?}");
+        assert!(lines[0].starts_with("1 morph targets of mesh 0"), "{lines:?}");
+        assert!(scene.meshes[0].primitives[0].targets.is_empty() && scene.meshes[0].weights.is_empty());
+        assert!(scene.nodes[0].weights.is_empty());
+        // Animation 0 keeps its translation channel, now on sampler 0; animation 1 is gone.
+        assert_eq!(scene.animations.len(), 1);
+        let kept = &scene.animations[0];
+        assert_eq!(
+            kept.channels,
+            vec![Channel { sampler: 0, node: Some(1), path: AnimationPath::Translation }]
+        );
+        assert_eq!(kept.samplers.len(), 1);
+        assert_eq!(kept.samplers[0].output[0], 2.0);
+    }
+
+    #[test]
+    fn a_simplified_primitive_loses_its_morph_targets_and_one_passed_through_keeps_them() {
+        let mut sphere = Primitive::new(lodbake_procedural::BumpySphere::default().mesh(2_000));
+        let vertices = sphere.mesh.vertex_count();
+        sphere.targets =
+            vec![MorphTarget { positions: Some(vec![Vec3::Z; vertices]), ..MorphTarget::default() }];
+        sphere.colors = Some(vec![lodbake_scene::Vec4::ONE; vertices]);
+        let scene = Scene::single_mesh("sphere", vec![sphere], Vec::new());
+        let options = SimplifyOptions::default();
+        let mut kept = scene.clone();
+        let (_, dropped) = simplify_scene(&mut kept, &[Target::Ratio(1.0)], &options).unwrap();
+        assert!(dropped.is_empty());
+        assert_eq!(kept.meshes[0].primitives[0].targets.len(), 1);
+        let mut simplified = scene.clone();
+        let (reports, dropped) =
+            simplify_scene(&mut simplified, &[Target::Triangles(200)], &options).unwrap();
+        assert_eq!(dropped.len(), 1, "{dropped:?}");
+        let primitive = &simplified.meshes[0].primitives[0];
+        assert!(primitive.targets.is_empty());
+        assert_eq!(primitive.colors.as_ref().unwrap().len(), primitive.mesh.vertex_count());
+        assert!(reports[0].simplify.output_triangles <= 200);
+    }
+}
