@@ -346,3 +346,62 @@ fn lods_are_an_msft_lod_chain_with_instancing_kept_at_every_level() {
     validate_output(&output);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Renders `file` with its materials (`--shading pbr`) at 128 px from one view into `png`.
+fn render_pbr(file: &Path, png: &Path) {
+    lodbake_ok(&["render", path(file), "--shading", "pbr", "--size", "128", "-o", path(png)]);
+}
+
+/// Issue 12: every bundled sample, drawn with its materials, textures and vertex colours, renders the
+/// same after `simplify --ratio 1` (written back as a GLB) as before: FLIP under 0.01.
+#[test]
+fn every_sample_renders_the_same_after_a_round_trip_through_simplify() {
+    let dir = scratch("scene-render");
+    let mut worst = (0.0, "");
+    for (name, _) in SAMPLES {
+        let input = gltf_sample(name);
+        let output = dir.join(format!("{name}.glb"));
+        lodbake_ok(&["simplify", path(&input), "-o", path(&output), "--ratio", "1"]);
+        let (before, after) = (dir.join(format!("{name}-in.png")), dir.join(format!("{name}-out.png")));
+        render_pbr(&input, &before);
+        render_pbr(&output, &after);
+        let report = json(&lodbake_ok(&["--json", "compare", path(&before), path(&after)]));
+        let flip = report["flip_mean"].as_f64().unwrap();
+        assert!(flip < 0.01, "{name}: FLIP {flip} between the renders of the input and of the output");
+        if flip >= worst.0 {
+            worst = (flip, name);
+        }
+    }
+    eprintln!("largest FLIP after the round trip: {:.5} ({})", worst.0, worst.1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// TextureCoordinateTest seen from the front draws as its screenshot in the Khronos repository shows
+/// (checked by eye): yellow "Top Left", orange "Top Right", blue "Bottom Left", green "Bottom Right"
+/// quadrants, which pins the UV origin (top-left) and the texture's orientation.
+#[test]
+fn texture_coordinate_test_draws_its_quadrants_where_its_screenshot_has_them() {
+    let dir = scratch("texture-coordinates");
+    let png = dir.join("front.png");
+    let input = gltf_sample("TextureCoordinateTest");
+    let args =
+        ["render", path(&input), "--size", "256", "--azimuth", "0", "--elevation", "0", "-o", path(&png)];
+    let report = json(&lodbake_ok(&[&["--json"][..], &args].concat()));
+    assert_eq!(report["shading"], "pbr", "a textured glTF is drawn with its materials by default");
+    let image = image::open(&png).unwrap().into_rgba8();
+    let colour = |x, y| image.get_pixel(x, y).0;
+    let is = |[r, g, b, a]: [u8; 4], want: [std::ops::RangeInclusive<u8>; 3]| {
+        a == 255 && want[0].contains(&r) && want[1].contains(&g) && want[2].contains(&b)
+    };
+    let quadrants = [
+        ("top left, yellow", (75, 75), [180..=255, 180..=255, 0..=90]),
+        ("top right, orange", (175, 75), [180..=255, 50..=150, 0..=80]),
+        ("bottom left, blue", (75, 185), [0..=90, 60..=170, 180..=255]),
+        ("bottom right, green", (175, 185), [0..=110, 130..=255, 0..=90]),
+    ];
+    for (what, (x, y), want) in quadrants {
+        assert!(is(colour(x, y), want), "{what}: {:?} at ({x}, {y})", colour(x, y));
+    }
+    assert_eq!(colour(2, 2)[3], 0, "the corner is background");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

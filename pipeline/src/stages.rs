@@ -48,6 +48,12 @@ pub fn load_scene(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Scene,
     lodbake_io::load_scene_with(path, &scene_options(limits)).map_err(CliError::from)
 }
 
+/// [`load_scene`] with its images decoded, for the renderer.
+pub fn load_scene_decoded(path: &Path, limits: &LoadLimits) -> Result<lodbake_io::Scene, CliError> {
+    let options = lodbake_io::SceneOptions { decode_images: true, ..scene_options(limits) };
+    Ok(lodbake_io::load_scene_with(path, &options)?)
+}
+
 /// [`load`] of standard input's bytes (`lodbake_io::read_stdin`), named `<stdin>` in errors.
 pub fn load_bytes(
     bytes: &[u8],
@@ -312,11 +318,46 @@ pub fn views(bounds: Aabb, plan: &RenderPlan) -> Vec<lodbake_render::View> {
 /// The GPU (or lavapipe) renderer, opened once per run.
 pub struct Renderer(lodbake_render::Renderer);
 
-/// A mesh and its material on the GPU, rendered from as many views as needed.
-pub struct Uploaded {
-    pub mesh: lodbake_render::GpuMesh,
-    material: lodbake_render::GpuMaterial,
-    shading: lodbake_render::Shading,
+/// What is on the GPU, rendered from as many views as needed: a mesh with its material and one of the
+/// seed's shading modes, or a whole glTF asset with its materials (PBR).
+pub enum Uploaded {
+    Mesh {
+        mesh: lodbake_render::GpuMesh,
+        material: lodbake_render::GpuMaterial,
+        shading: lodbake_render::Shading,
+    },
+    Scene(lodbake_render::GpuScene),
+}
+
+impl Uploaded {
+    /// Triangles drawn (a scene's instances counted).
+    pub fn triangle_count(&self) -> usize {
+        match self {
+            Uploaded::Mesh { mesh, .. } => mesh.triangle_count,
+            Uploaded::Scene(scene) => scene.triangle_count,
+        }
+    }
+
+    /// Whether the mesh came without normals and some were computed for the render (a scene's primitives
+    /// without normals are drawn flat, as glTF says).
+    pub fn normals_computed(&self) -> bool {
+        matches!(self, Uploaded::Mesh { mesh, .. } if mesh.normals_computed)
+    }
+
+    pub fn shading(&self) -> lodbake_render::Shading {
+        match self {
+            Uploaded::Mesh { shading, .. } => *shading,
+            Uploaded::Scene(_) => lodbake_render::Shading::Pbr,
+        }
+    }
+
+    /// The world-space box of a scene (a mesh's is its own: see [`Mesh::bounds`]).
+    pub fn scene_bounds(&self) -> Option<Aabb> {
+        match self {
+            Uploaded::Mesh { .. } => None,
+            Uploaded::Scene(scene) => Some(scene.bounds),
+        }
+    }
 }
 
 /// The input's problems (a missing map or attribute, a size out of range) are bad input; the rest is
@@ -345,11 +386,16 @@ impl Renderer {
         material: &lodbake_render::Material,
         shading: lodbake_render::Shading,
     ) -> Result<Uploaded, CliError> {
-        Ok(Uploaded {
+        Ok(Uploaded::Mesh {
             mesh: self.0.upload_mesh(mesh).map_err(render_error)?,
             material: self.0.upload_material(material).map_err(render_error)?,
             shading,
         })
+    }
+
+    /// Uploads the default scene of `scene` (images decoded) with its materials.
+    pub fn upload_scene(&self, scene: &lodbake_io::Scene) -> Result<Uploaded, CliError> {
+        self.0.upload_scene(scene, None).map(Uploaded::Scene).map_err(render_error)
     }
 
     /// Uploads `mesh`, to be Phong-shaded with its vertex normals or, given a tangent-space normal map,
@@ -370,8 +416,12 @@ impl Renderer {
         scene: &Uploaded,
         options: &lodbake_render::RenderOptions,
     ) -> Result<image::RgbaImage, CliError> {
-        let options = lodbake_render::RenderOptions { shading: scene.shading, ..*options };
-        self.0.render(&scene.mesh, &scene.material, &options).map_err(render_error)
+        let options = lodbake_render::RenderOptions { shading: scene.shading(), ..*options };
+        match scene {
+            Uploaded::Mesh { mesh, material, .. } => self.0.render(mesh, material, &options),
+            Uploaded::Scene(gpu) => self.0.render_uploaded_scene(gpu, &options),
+        }
+        .map_err(render_error)
     }
 
     /// `scene` from `view`, `size`^2 pixels, with the renderer's default light and MSAA.

@@ -24,6 +24,7 @@ mod label;
 mod lighting;
 mod pbr;
 mod pbr_draw;
+mod pbr_scene;
 mod pbr_upload;
 mod pipelines;
 mod textures;
@@ -37,6 +38,7 @@ pub use pbr::{
     AlphaMode, MagFilter, MinFilter, PbrMaterial, PbrMesh, Sampler, TextureRef, TextureTransform, Wrap,
 };
 pub use pbr_draw::Draw;
+pub use pbr_scene::GpuScene;
 pub use pbr_upload::{GpuPbrMaterial, GpuPbrMesh};
 pub use textures::{MipLevel, height_gradient_mips, normal_map_mips};
 pub use upload::{GpuMaterial, GpuMesh};

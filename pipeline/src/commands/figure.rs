@@ -53,13 +53,13 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let original_scene = upload(&renderer, &args.original, &original, tangent, Shading::Phong)?;
     let original_image =
         renderer.render_with(&original_scene, &options).map_err(|e| e.about(args.original.display()))?;
-    let original_triangles = original_scene.mesh.triangle_count;
+    let original_triangles = original_scene.triangle_count();
     // The original may be millions of triangles: free it before the low mesh goes up.
     drop((original_scene, original));
     let about_low = |e: CliError| e.about(args.low.display());
     let low_scene = upload(&renderer, &args.low, &low, tangent, Shading::Phong)?;
     let low_image = renderer.render_with(&low_scene, &options).map_err(about_low)?;
-    let low_triangles = low_scene.mesh.triangle_count;
+    let low_triangles = low_scene.triangle_count();
     drop(low_scene);
     let mapped_scene = upload(&renderer, &args.low, &low, tangent, Shading::NormalMap)?;
     let mapped_image = renderer.render_with(&mapped_scene, &options).map_err(about_low)?;

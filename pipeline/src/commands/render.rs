@@ -19,6 +19,8 @@ pub enum ShadingArg {
     Phong,
     NormalMap,
     Bump,
+    /// glTF metallic-roughness with the file's materials, textures and vertex colours.
+    Pbr,
 }
 
 impl From<ShadingArg> for Shading {
@@ -29,6 +31,7 @@ impl From<ShadingArg> for Shading {
             ShadingArg::Phong => Shading::Phong,
             ShadingArg::NormalMap => Shading::NormalMap,
             ShadingArg::Bump => Shading::Bump,
+            ShadingArg::Pbr => Shading::Pbr,
         }
     }
 }
@@ -73,7 +76,9 @@ pub struct Args {
     /// Output PNG; with --views N, OUT_view0.png ... OUT_view{N-1}.png.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Shading mode [default: normal-map if the file has a normal map, else phong].
+    /// Shading mode [default: pbr for a glTF whose materials have colour, metal-roughness, occlusion or
+    /// emissive (textures or factors) or vertex colours; else normal-map if the file has a normal map;
+    /// else phong].
     #[arg(long, value_enum)]
     pub shading: Option<ShadingArg>,
     /// Frame of the normal map.
@@ -146,23 +151,39 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         }
     }
     let start = Instant::now();
-    let asset = stages::load_asset(&args.input, &out.limits.load())?;
-    let bounds = framing_bounds(&args.view, &asset, out)?;
-    let load_seconds = start.elapsed().as_secs_f64();
-    let shading = match args.shading {
-        Some(s) => s.into(),
-        None if asset.normal_map.is_some() => Shading::NormalMap,
-        None => Shading::Phong,
-    };
-    let space = match args.normal_space {
-        SpaceArg::Tangent => NormalMapSpace::Tangent,
-        SpaceArg::Object => NormalMapSpace::Object,
-    };
     let about = |e: CliError| e.about(args.input.display());
-    let renderer = Renderer::new().map_err(about)?;
-    let start = Instant::now();
-    let scene = upload(&renderer, &args.input, &asset, space, shading)?;
-    let upload_seconds = start.elapsed().as_secs_f64();
+    let (scene, bounds, load_seconds, upload_seconds, renderer) = match pbr_scene(args, out)? {
+        Some(asset) => {
+            let load_seconds = start.elapsed().as_secs_f64();
+            let renderer = Renderer::new().map_err(about)?;
+            let start = Instant::now();
+            let scene = renderer.upload_scene(&asset).map_err(about)?;
+            let bounds = match &args.view.frame_from {
+                Some(path) => stages::load(path, &out.limits.load())?.mesh.bounds(),
+                None => scene.scene_bounds().expect("a scene upload has its bounds"),
+            };
+            (scene, bounds, load_seconds, start.elapsed().as_secs_f64(), renderer)
+        }
+        None => {
+            let asset = stages::load_asset(&args.input, &out.limits.load())?;
+            let bounds = framing_bounds(&args.view, &asset, out)?;
+            let load_seconds = start.elapsed().as_secs_f64();
+            let shading = match args.shading {
+                Some(s) => s.into(),
+                None if asset.normal_map.is_some() => Shading::NormalMap,
+                None => Shading::Phong,
+            };
+            let space = match args.normal_space {
+                SpaceArg::Tangent => NormalMapSpace::Tangent,
+                SpaceArg::Object => NormalMapSpace::Object,
+            };
+            let renderer = Renderer::new().map_err(about)?;
+            let start = Instant::now();
+            let scene = upload(&renderer, &args.input, &asset, space, shading)?;
+            (scene, bounds, load_seconds, start.elapsed().as_secs_f64(), renderer)
+        }
+    };
+    let shading = scene.shading();
 
     let views = View::orbits(bounds, args.views, args.view.azimuth, args.view.elevation);
     // Several views are one output set: all of them are replaced, or none.
@@ -187,8 +208,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         input: args.input.clone(),
         adapter: renderer.adapter_name(),
         shading,
-        triangles: scene.mesh.triangle_count,
-        normals_computed: scene.mesh.normals_computed,
+        triangles: scene.triangle_count(),
+        normals_computed: scene.normals_computed(),
         width: args.view.size,
         height: args.view.size,
         msaa: args.view.msaa,
@@ -210,6 +231,39 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             files.join(", ")
         )
     })
+}
+
+/// The input as a whole asset with its images decoded, when it is drawn with its materials: with
+/// `--shading pbr`, and by default for a glTF whose materials say more than a normal map (lodbake's own
+/// baked files, a normal map on a default material, keep the normal-map mode of the seed).
+fn pbr_scene(args: &Args, out: &Output) -> Result<Option<lodbake_io::Scene>, CliError> {
+    let gltf = matches!(
+        lodbake_io::Format::from_path(&args.input),
+        Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf)
+    );
+    let load = || stages::load_scene_decoded(&args.input, &out.limits.load());
+    match args.shading {
+        Some(ShadingArg::Pbr) => load().map(Some),
+        None if gltf => {
+            let scene = load()?;
+            Ok(has_a_look(&scene).then_some(scene))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// Whether some material of `scene` has colour, metal-roughness, occlusion or emission beyond glTF's
+/// defaults, or some primitive has vertex colours.
+fn has_a_look(scene: &lodbake_io::Scene) -> bool {
+    let material_look = scene.materials.iter().any(|m| {
+        m.base_color_texture.is_some()
+            || m.metallic_roughness_texture.is_some()
+            || m.occlusion_texture.is_some()
+            || m.emissive_texture.is_some()
+            || m.base_color_factor != lodbake_mesh::Vec4::ONE
+            || m.emissive_factor != Vec3::ZERO
+    });
+    material_look || scene.meshes.iter().flat_map(|m| &m.primitives).any(|p| p.colors.is_some())
 }
 
 /// The box the camera frames: `--frame-from`'s mesh, else the asset's own.
