@@ -405,3 +405,32 @@ fn texture_coordinate_test_draws_its_quadrants_where_its_screenshot_has_them() {
     assert_eq!(colour(2, 2)[3], 0, "the corner is background");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// OrientationTest from the front right and above draws as its screenshot in the Khronos repository shows
+/// (checked by eye): the blue arrow on the left face, the red one on the right face, the green one on
+/// top, which pins node rotations and the handedness of the camera.
+#[test]
+fn orientation_test_draws_its_arrows_where_its_screenshot_has_them() {
+    let dir = scratch("orientation");
+    let png = dir.join("view.png");
+    let input = gltf_sample("OrientationTest");
+    let args = ["render", path(&input), "--size", "256", "--azimuth", "45", "--elevation", "30"];
+    lodbake_ok(&[&args[..], &["-o", path(&png)]].concat());
+    let image = image::open(&png).unwrap().into_rgba8();
+    let dominant = |x: u32, y: u32| {
+        let [r, g, b, _] = image.get_pixel(x, y).0.map(i32::from);
+        if b > r + 60 && b > g + 60 {
+            "blue"
+        } else if r > g + 60 && r > b + 60 {
+            "red"
+        } else if g > r + 60 && g > b + 60 {
+            "green"
+        } else {
+            "none"
+        }
+    };
+    for (what, (x, y)) in [("blue", (75, 140)), ("red", (183, 140)), ("green", (145, 72))] {
+        assert_eq!(dominant(x, y), what, "({x}, {y}) is {:?}", image.get_pixel(x, y));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
