@@ -162,7 +162,7 @@ fn a_demo_killed_at_20_points_leaves_the_old_folder_or_the_new_one_each_complete
     assert!(small_demo(&out, "1").status().unwrap().success());
     let full = start.elapsed();
     // The folder is one set: its manifest lists every file, the report lists the others.
-    let mut current = lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("after a full demo: {e}"));
+    let current = lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("after a full demo: {e}"));
     let listed: Vec<&str> = current.files.iter().map(|f| f.name.as_str()).collect();
     for name in ["low.glb", "lod0_normal.png", "figure.png", "report.json", "report.html"] {
         assert!(listed.contains(&name), "{name} not in the manifest {listed:?}");
@@ -175,9 +175,31 @@ fn a_demo_killed_at_20_points_leaves_the_old_folder_or_the_new_one_each_complete
         "report.json lists all but itself and report.html"
     );
 
+    // The other set (2 samples), made once in full, then the first again: each try writes the set the
+    // folder does not hold, so a kill that lands after the swap but before the process exits (which leaves
+    // the new set, complete too) is told apart from a mix. A set is known by its files but the reports,
+    // which hold the demo's clock readings (verify_folder has checked them against the manifest).
+    let set_of = |manifest: &lodbake_io::Manifest| -> Vec<(String, String)> {
+        let with_clock = ["report.json", "report.html"];
+        let files = manifest.files.iter().filter(|f| !with_clock.contains(&f.name.as_str()));
+        files.map(|f| (f.name.clone(), f.sha256.clone())).collect()
+    };
+    let mut current = set_of(&current);
+    assert!(small_demo(&out, "2").status().unwrap().success());
+    let other =
+        set_of(&lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("after the second demo: {e}")));
+    assert!(other != current, "both demos wrote the same set: a kill after the swap would go unseen");
+    assert!(small_demo(&out, "1").status().unwrap().success());
+    assert!(
+        set_of(&lodbake_io::verify_folder(&out).unwrap()) == current,
+        "the first demo is not reproducible"
+    );
+    let sets = [(current.clone(), "1"), (other, "2")];
+
     let mut killed = 0;
     for at in kill_points(TRIES, full) {
-        let mut child = small_demo(&out, "2").spawn().unwrap();
+        let (new, samples) = sets.iter().find(|(set, _)| *set != current).unwrap();
+        let mut child = small_demo(&out, samples).spawn().unwrap();
         std::thread::sleep(at);
         let finished = match child.try_wait().unwrap() {
             Some(status) => {
@@ -191,11 +213,18 @@ fn a_demo_killed_at_20_points_leaves_the_old_folder_or_the_new_one_each_complete
                 false
             }
         };
-        // Whatever the instant, the folder is a complete set: the old one unless the demo had finished.
-        let now =
-            lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("killed at {at:?} of {full:?}: {e}"));
-        if !finished {
-            assert!(now == current, "killed at {at:?} of {full:?}: the folder changed");
+        // Whatever the instant, the folder is a complete set: the old one, or the new one when the demo had
+        // finished or was killed after its swap.
+        let now = set_of(
+            &lodbake_io::verify_folder(&out).unwrap_or_else(|e| panic!("killed at {at:?} of {full:?}: {e}")),
+        );
+        if finished {
+            assert!(now == *new, "finished at {at:?} of {full:?}: not the new set");
+        } else {
+            assert!(
+                now == current || now == *new,
+                "killed at {at:?} of {full:?}: neither the old set nor the new"
+            );
         }
         current = now;
     }
