@@ -173,6 +173,7 @@ fn saved_glb_with_textures_and_tangents_passes_the_gltf_validator() {
         normal_png: Some(&normal),
         height_png: Some(&height),
         extras: serde_json::json!({ "height_min": -0.01, "height_max": 0.02 }),
+        ..GlbMaterial::default()
     };
     let meshes = [
         GlbMesh { name: "LOD0", mesh: &lod0, material: Some(material.clone()) },

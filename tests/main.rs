@@ -9,6 +9,7 @@ mod cli_args;
 mod hostile_inputs;
 mod interrupted_bake;
 mod io;
+mod material_bake;
 mod metrics;
 mod pipeline;
 mod reliability;

@@ -89,6 +89,14 @@ pub const SHININESS: Bound<f32> = Bound { min: 1.0, max: 4096.0, unit: "Blinn-Ph
 /// FLIP's filters are sized from it: beyond 1000 they exceed any render.
 pub const PIXELS_PER_DEGREE: Bound<f32> = Bound { min: 1.0, max: 1000.0, unit: "pixels per degree" };
 
+/// A part as large as the whole mesh is the whole mesh: nothing beyond it means anything.
+pub const PRUNE_SMALLER_THAN_REL: Bound<f32> =
+    Bound { min: 0.0, max: 1.0, unit: "of the bounding-box diagonal" };
+
+/// Surface-fitting passes after simplification: each costs about one closest-point query per sampled
+/// input vertex, and 2 to 4 are enough.
+pub const FIT_PASSES: Bound<usize> = Bound { min: 0, max: 8, unit: "passes" };
+
 /// 10 million points take about 1 GB per side; the error converges long before.
 pub const MESH_SAMPLES: Bound<usize> = Bound { min: 1, max: 10_000_000, unit: "points per surface" };
 

@@ -5,6 +5,12 @@
 //! every level (plain Phong and normal-mapped) from every view, FLIP heat maps, `figure.png`,
 //! `report.json` and `report.html`.
 //!
+//! A textured input (a glTF or OBJ whose materials have colour, metal-roughness, occlusion or emission,
+//! or vertex colours) is read as a scene: every level also gets the maps its look needs baked from the
+//! input's materials (base colour, ORM, emissive) into its one material, and the original and the levels
+//! are drawn with their materials (PBR): a level "without its map" is drawn with its baked colours but
+//! without its normal map.
+//!
 //! Honesty: the levels are rendered from the GLB as written and read back, not from memory, so the
 //! scores are those of the file a user gets.
 //! All or nothing: the folder is one `lodbake_io::OutputSet`. Every file is staged, and the folder is
@@ -46,6 +52,8 @@ impl Steps<'_> {
 /// The high-poly mesh with a description of where it came from.
 pub struct Input {
     pub mesh: Mesh,
+    /// A textured input's scene (images decoded), of which `mesh` is the flattened default scene.
+    pub scene: Option<lodbake_io::Scene>,
     pub source: String,
     pub report: serde_json::Value,
 }
@@ -53,9 +61,27 @@ pub struct Input {
 /// Loads the input file or runs the generator.
 pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<Input, CliError> {
     match source {
+        InputSource::File { path, shown } if may_have_a_look(path) => {
+            let textured = stages::load_textured(path, limits)?;
+            if !stages::has_a_look(&textured.scene) {
+                let loaded = stages::load(path, limits)?;
+                let report = loaded.report.to_json(true);
+                return Ok(Input { mesh: loaded.mesh, scene: None, source: shown.clone(), report });
+            }
+            let report = serde_json::json!({
+                "scene": {
+                    "primitives_merged": textured.primitives,
+                    "materials": textured.scene.materials.len(),
+                    "textures": textured.scene.textures.len(),
+                },
+                "validation": textured.validation,
+            });
+            Ok(Input { mesh: textured.mesh, scene: Some(textured.scene), source: shown.clone(), report })
+        }
         InputSource::File { path, shown } => {
             let loaded = stages::load(path, limits)?;
-            Ok(Input { mesh: loaded.mesh, source: shown.clone(), report: loaded.report.to_json(true) })
+            let report = loaded.report.to_json(true);
+            Ok(Input { mesh: loaded.mesh, scene: None, source: shown.clone(), report })
         }
         InputSource::Generator { kind, triangles } => {
             let mesh = stages::generate(*kind, *triangles);
@@ -65,9 +91,19 @@ pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<In
                 "triangles": mesh.triangle_count(),
                 "vertices": mesh.vertex_count(),
             });
-            Ok(Input { mesh, source: format!("{}, {triangles} triangles asked", kind.name()), report })
+            let source = format!("{}, {triangles} triangles asked", kind.name());
+            Ok(Input { mesh, scene: None, source, report })
         }
     }
+}
+
+/// Whether `path` is a format with materials (glTF, OBJ): only those are read as a scene.
+fn may_have_a_look(path: &Path) -> bool {
+    !lodbake_io::is_stdin(path)
+        && matches!(
+            lodbake_io::Format::from_path(path),
+            Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf | lodbake_io::Format::Obj)
+        )
 }
 
 /// A level ready to be written: its mesh (UVs, tangents), maps and stage reports.
@@ -77,16 +113,28 @@ struct BuiltLevel {
     normal: image::DynamicImage,
     height: Option<image::DynamicImage>,
     height_range: HeightRange,
+    /// Base colour, ORM and emissive maps of a textured input, and which were asked for.
+    material: MaterialMaps,
     simplify: serde_json::Value,
     atlas: serde_json::Value,
     tangents: serde_json::Value,
     bake: serde_json::Value,
 }
 
+/// The material maps of a level, as the bake made them.
+struct MaterialMaps {
+    maps: lodbake_bake::MapSet,
+    base_color: Option<image::DynamicImage>,
+    orm: Option<image::DynamicImage>,
+    emissive: Option<image::DynamicImage>,
+}
+
 /// The file names a level's maps were written under.
 struct MapNames {
     normal: String,
     height: Option<String>,
+    /// By map: `base_color`, `orm`, `emissive`.
+    material: std::collections::BTreeMap<String, String>,
 }
 
 /// Runs `plan`, writing every output, and returns the report it wrote as report.json.
@@ -110,8 +158,19 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
 
     let renderer = steps.run("renderer", |_| stages::Renderer::new())?;
     let views = stages::views(bounds, &plan.render);
+    let material = input
+        .scene
+        .as_ref()
+        .map(|scene| lodbake_bake::SceneMaterial::new(scene, None, high))
+        .transpose()
+        .map_err(|e| CliError::internal(format!("{}: {e}", input.source)))?;
+    let material_maps = input.scene.as_ref().map_or(lodbake_bake::MapSet::NONE, stages::material_maps);
     let (original_renders, original_names) = steps.run("render original", |_| {
-        let renders = renderer.render_views(&renderer.upload(high, None)?, &views, plan.render.size)?;
+        let uploaded = match &input.scene {
+            Some(scene) => renderer.upload_scene(scene, None)?,
+            None => renderer.upload(high, None)?,
+        };
+        let renders = renderer.render_views(&uploaded, &views, plan.render.size)?;
         let mut names = Vec::new();
         for (k, image) in renders.iter().enumerate() {
             names.push(format!("original_view{k}.png"));
@@ -128,7 +187,12 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         let (simplified, simplify_report) = steps
             .run(&format!("{name} simplify"), |_| {
                 let target = lodbake_simplify::Target::Triangles(level.target_triangles);
-                stages::simplify(high, target, &lodbake_simplify::SimplifyOptions::default())
+                stages::simplify(
+                    high,
+                    target,
+                    &lodbake_simplify::SimplifyOptions::default(),
+                    &stages::new_atlas_extras(),
+                )
             })
             .map_err(about_input)?;
         let (with_uvs, atlas_report) = steps
@@ -145,15 +209,12 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             let options = lodbake_bake::BakeOptions {
                 size: level.map_size,
                 samples: plan.bake.samples,
-                maps: lodbake_bake::MapSet {
-                    normal: true,
-                    height: plan.bake.height_map,
-                    ..lodbake_bake::MapSet::NONE
-                },
+                maps: lodbake_bake::MapSet { normal: true, height: plan.bake.height_map, ..material_maps },
                 ..lodbake_bake::BakeOptions::default()
             };
             let names = stages::BakeNames { high: &input.source, low: &name };
-            stages::bake(high, &low, &options, &BarProgress(bar), &names)
+            let material = material.as_ref().map(|m| m as &dyn lodbake_bake::HighMaterial);
+            stages::bake(high, material, &low, &options, &BarProgress(bar), &names)
         })?;
         let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
         built.push(BuiltLevel {
@@ -162,6 +223,12 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             normal,
             height: baked.height_map,
             height_range: baked.height_range.into(),
+            material: MaterialMaps {
+                maps: material_maps,
+                base_color: baked.base_color_map,
+                orm: baked.orm_map,
+                emissive: baked.emissive_map,
+            },
             simplify: simplify_report.to_json(timings),
             atlas: atlas_report.to_json(timings),
             tangents: tangent_report.to_json(timings),
@@ -170,14 +237,33 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
     }
 
     let map_names = steps.run("write", |_| write_levels(&mut set, &plan.output.glb, &built))?;
-    let reloaded = steps.run("reload", |_| reload_levels(&set.staged_path(&plan.output.glb), built.len()))?;
+    let glb = set.staged_path(&plan.output.glb);
+    let reloaded = steps.run("reload", |_| reload_levels(&glb, built.len()))?;
+    // A textured input's levels are drawn with their materials, from the file as a scene (scene `i` is
+    // level `i`).
+    let mut reloaded_scene = input
+        .scene
+        .as_ref()
+        .map(|_| steps.run("reload scene", |_| stages::load_scene_decoded(&glb, &out.limits.load())))
+        .transpose()?;
 
     let mut levels = Vec::new();
     let mut figure_panels = None;
     for (i, ((level, plan_level), low)) in built.iter().zip(&plan.levels).zip(&reloaded).enumerate() {
         let views_report = steps.run(&format!("{} renders+metrics", level.name), |_| {
-            let plain_scene = renderer.upload(&low.mesh, None)?;
-            let mapped_scene = renderer.upload(&low.mesh, Some(&low.normal_map))?;
+            let (plain_scene, mapped_scene) = match &mut reloaded_scene {
+                Some(scene) => {
+                    // Uploaded without its normal maps, then with them.
+                    let normal_maps: Vec<_> =
+                        scene.materials.iter_mut().map(|m| m.normal_texture.take()).collect();
+                    let plain = renderer.upload_scene(scene, Some(i))?;
+                    scene.materials.iter_mut().zip(normal_maps).for_each(|(m, n)| m.normal_texture = n);
+                    (plain, renderer.upload_scene(scene, Some(i))?)
+                }
+                None => {
+                    (renderer.upload(&low.mesh, None)?, renderer.upload(&low.mesh, Some(&low.normal_map))?)
+                }
+            };
             let mut reports = Vec::new();
             for (k, view) in views.iter().enumerate() {
                 let plain = renderer.render(&plain_scene, view, plan.render.size)?;
@@ -207,6 +293,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             mesh_name: level.name.clone(),
             normal_map: map_names[i].normal.clone(),
             height_map: map_names[i].height.clone(),
+            material_maps: map_names[i].material.clone(),
             simplify: level.simplify.clone(),
             atlas: level.atlas.clone(),
             tangents: level.tangents.clone(),
@@ -274,32 +361,54 @@ fn write_levels(set: &mut OutputSet, glb: &str, levels: &[BuiltLevel]) -> Result
     let mut pngs = Vec::new();
     for (i, level) in levels.iter().enumerate() {
         let stem = stages::level_stem(i);
-        let normal = format!("{stem}_normal.png");
-        let normal_png = stages::png_bytes(&set.staged_path(&normal), &level.normal)?;
-        set.add(&normal, &normal_png)?;
-        let (height, height_png) = match &level.height {
-            Some(h) => {
-                let name = format!("{stem}_height.png");
-                let bytes = stages::png_bytes(&set.staged_path(&name), h)?;
-                set.add(&name, &bytes)?;
-                (Some(name), Some(bytes))
-            }
-            None => (None, None),
+        let mut stage = |suffix: &str, map: &Option<image::DynamicImage>| -> Result<_, CliError> {
+            let Some(map) = map else { return Ok(None) };
+            let name = format!("{stem}_{suffix}.png");
+            let bytes = stages::png_bytes(&set.staged_path(&name), map)?;
+            set.add(&name, &bytes)?;
+            Ok(Some((name, bytes)))
         };
-        names.push(MapNames { normal, height });
-        pngs.push((normal_png, height_png));
+        let (normal, normal_png) =
+            stage("normal", &Some(level.normal.clone()))?.expect("a level always has a normal map");
+        let height = stage("height", &level.height)?;
+        let m = &level.material;
+        let material = [
+            ("base_color", stage("base_color", &m.base_color)?),
+            ("orm", stage("orm", &m.orm)?),
+            ("emissive", stage("emissive", &m.emissive)?),
+        ];
+        names.push(MapNames {
+            normal,
+            height: height.as_ref().map(|(name, _)| name.clone()),
+            material: material
+                .iter()
+                .filter_map(|(map, staged)| staged.as_ref().map(|(name, _)| (map.to_string(), name.clone())))
+                .collect(),
+        });
+        let bytes = |staged: Option<(String, Vec<u8>)>| staged.map(|(_, bytes)| bytes);
+        let [(_, base_color), (_, orm), (_, emissive)] = material;
+        pngs.push((normal_png, bytes(height), bytes(base_color), bytes(orm), bytes(emissive)));
     }
     let meshes: Vec<lodbake_io::GlbMesh> = levels
         .iter()
         .zip(&pngs)
-        .map(|(l, (normal_png, height_png))| lodbake_io::GlbMesh {
+        .map(|(l, (normal_png, height_png, base_color_png, orm_png, emissive_png))| lodbake_io::GlbMesh {
             name: &l.name,
             mesh: &l.mesh,
-            material: Some(stages::glb_material(
-                &l.name,
-                Some(normal_png),
-                height_png.as_deref().map(|png| (png, l.height_range)),
-            )),
+            material: Some(lodbake_io::GlbMaterial {
+                base_color_png: base_color_png.as_deref(),
+                orm_png: orm_png.as_deref(),
+                orm_slots: lodbake_io::OrmSlots {
+                    occlusion: l.material.maps.occlusion || l.material.maps.ao,
+                    metallic_roughness: l.material.maps.metallic_roughness,
+                },
+                emissive_png: emissive_png.as_deref(),
+                ..stages::glb_material(
+                    &l.name,
+                    Some(normal_png),
+                    height_png.as_deref().map(|png| (png, l.height_range)),
+                )
+            }),
         })
         .collect();
     lodbake_io::add_glb_scene(set, glb, &meshes, lodbake_io::SceneLayout::ScenePerMesh)?;

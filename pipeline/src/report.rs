@@ -53,6 +53,9 @@ pub struct LevelReport {
     pub mesh_name: String,
     pub normal_map: String,
     pub height_map: Option<String>,
+    /// The material maps baked from a textured input, by map (`base_color`, `orm`, `emissive`).
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub material_maps: std::collections::BTreeMap<String, String>,
     /// Each stage's own report, as that stage serialises it.
     pub simplify: serde_json::Value,
     pub atlas: serde_json::Value,
@@ -246,6 +249,7 @@ pub(crate) mod tests {
                 mesh_name: "LOD0".into(),
                 normal_map: "normal.png".into(),
                 height_map: None,
+                material_maps: Default::default(),
                 simplify: serde_json::Value::Null,
                 atlas: serde_json::Value::Null,
                 tangents: serde_json::Value::Null,

@@ -68,7 +68,7 @@ pub fn render_page(
     for l in &report.levels {
         let _ = writeln!(
             page,
-            "<h2>Level {}: {} triangles, {}&sup2; map</h2>\n<div class=\"maps\">{}{}</div>",
+            "<h2>Level {}: {} triangles, {}&sup2; map</h2>\n<div class=\"maps\">{}{}{}</div>",
             l.level,
             l.triangles,
             l.map_size_px,
@@ -76,7 +76,8 @@ pub fn render_page(
             match &l.height_map {
                 Some(h) => image(h)?,
                 None => String::new(),
-            }
+            },
+            l.material_maps.values().map(|m| image(m)).collect::<Result<String, _>>()?
         );
         page += "<table class=\"views\"><tr><th>view</th><th>original</th><th>simplified</th><th>simplified + normal map</th><th>FLIP, simplified</th><th>FLIP, with map</th></tr>\n";
         for (view, original) in l.views.iter().zip(&report.original_renders) {

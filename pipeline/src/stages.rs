@@ -73,6 +73,59 @@ pub fn load_scene_bytes(
     Ok(lodbake_io::load_scene_from_bytes(bytes, format, path, &scene_options(limits))?)
 }
 
+/// A whole asset with its images decoded, and its default scene flattened into one validated mesh:
+/// vertex for vertex the mesh [`lodbake_bake::SceneMaterial`] lays the scene's materials over.
+pub struct TexturedAsset {
+    pub scene: lodbake_io::Scene,
+    pub mesh: Mesh,
+    /// Primitive instances merged into `mesh`.
+    pub primitives: usize,
+    pub validation: lodbake_mesh::ValidationReport,
+}
+
+/// Reads `path` as a [`TexturedAsset`] under `limits`.
+pub fn load_textured(path: &Path, limits: &LoadLimits) -> Result<TexturedAsset, CliError> {
+    let scene = load_scene_decoded(path, limits)?;
+    let bad = |e: &dyn std::fmt::Display| CliError::bad_input(format!("{}: {e}", path.display()));
+    let flattened = scene.flatten(None).map_err(|e| bad(&e))?;
+    let validation = flattened.mesh.validate().map_err(|e| bad(&e))?;
+    Ok(TexturedAsset { scene, mesh: flattened.mesh, primitives: flattened.primitives_merged, validation })
+}
+
+/// Whether some material of `scene` has colour, metal-roughness, occlusion or emission beyond glTF's
+/// defaults, or some primitive has vertex colours: what makes it worth drawing with its materials.
+pub fn has_a_look(scene: &lodbake_io::Scene) -> bool {
+    let material_look = scene.materials.iter().any(|m| {
+        m.base_color_texture.is_some()
+            || m.metallic_roughness_texture.is_some()
+            || m.occlusion_texture.is_some()
+            || m.emissive_texture.is_some()
+            || m.base_color_factor != lodbake_mesh::Vec4::ONE
+            || m.emissive_factor != lodbake_mesh::Vec3::ZERO
+    });
+    material_look || scene.meshes.iter().flat_map(|m| &m.primitives).any(|p| p.colors.is_some())
+}
+
+/// The material maps `scene`'s look needs baked: base colour when a material has a base colour
+/// texture or factor or a primitive has COLOR_0, metallic-roughness when a material has its texture
+/// or factors other than the LOD material's defaults (metallic 0, roughness 0.5: the several
+/// materials' factors must survive their merge into one), occlusion when one has its texture,
+/// emissive when one has emission.
+pub fn material_maps(scene: &lodbake_io::Scene) -> lodbake_bake::MapSet {
+    let any = |has: fn(&lodbake_scene::Material) -> bool| scene.materials.iter().any(has);
+    let colours = scene.meshes.iter().flat_map(|m| &m.primitives).any(|p| p.colors.is_some());
+    lodbake_bake::MapSet {
+        base_color: colours
+            || any(|m| m.base_color_texture.is_some() || m.base_color_factor != lodbake_mesh::Vec4::ONE),
+        metallic_roughness: any(|m| {
+            m.metallic_roughness_texture.is_some() || m.metallic_factor != 0.0 || m.roughness_factor != 0.5
+        }),
+        occlusion: any(|m| m.occlusion_texture.is_some()),
+        emissive: any(|m| m.emissive_texture.is_some() || m.emissive_factor != lodbake_mesh::Vec3::ZERO),
+        ..lodbake_bake::MapSet::NONE
+    }
+}
+
 /// How the commands read a scene: images kept encoded (they are written back as they came).
 fn scene_options(limits: &LoadLimits) -> lodbake_io::SceneOptions {
     lodbake_io::SceneOptions { decode_images: false, limits: *limits }
@@ -167,6 +220,7 @@ pub fn glb_material<'a>(
         normal_png,
         height_png: height.map(|(png, _)| png),
         extras: height.map_or(serde_json::Value::Null, |(_, range)| range.to_extras()),
+        ..GlbMaterial::default()
     }
 }
 
@@ -191,8 +245,15 @@ pub fn simplify(
     high: &Mesh,
     target: Target,
     options: &SimplifyOptions,
+    extras: &lodbake_simplify::SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), CliError> {
-    lodbake_simplify::simplify(high, target, options).map_err(simplify_error)
+    lodbake_simplify::simplify_with(high, target, options, extras).map_err(simplify_error)
+}
+
+/// How the pipeline simplifies a level that gets a new atlas and baked maps: welded by position, so
+/// that the input's UV and normal seams do not hold the simplifier back (what they carried is baked).
+pub fn new_atlas_extras() -> lodbake_simplify::SimplifyExtras {
+    lodbake_simplify::SimplifyExtras { geometry_only: true, ..lodbake_simplify::SimplifyExtras::default() }
 }
 
 /// Simplifies one part of an asset (a primitive) to `target`, telling the input vertex of each output
@@ -233,8 +294,9 @@ pub fn simplify_lod_chain(
     high: &Mesh,
     targets: &[Target],
     options: &SimplifyOptions,
+    extras: &lodbake_simplify::SimplifyExtras,
 ) -> Result<Vec<(Mesh, SimplifyReport)>, CliError> {
-    lodbake_simplify::simplify_lod_chain(high, targets, options).map_err(simplify_error)
+    lodbake_simplify::simplify_lod_chain_with(high, targets, options, extras).map_err(simplify_error)
 }
 
 // --- uv ----------------------------------------------------------------------------------------------
@@ -285,16 +347,18 @@ pub struct BakeNames<'a> {
     pub low: &'a str,
 }
 
-/// Bakes `high` onto `low` (which has UVs and tangents). A bake error is bad input (an option out of
-/// range, a mesh the bake cannot use, named through `names`) but for a map the memory cannot hold.
+/// Bakes `high` (with its material, for the material maps and its own normal maps) onto `low` (which
+/// has UVs and tangents). A bake error is bad input (an option out of range, a mesh the bake cannot use,
+/// named through `names`) but for a map the memory cannot hold.
 pub fn bake(
     high: &Mesh,
+    material: Option<&dyn lodbake_bake::HighMaterial>,
     low: &Mesh,
     options: &BakeOptions,
     progress: &dyn lodbake_bake::Progress,
     names: &BakeNames,
 ) -> Result<lodbake_bake::BakeOutput, CliError> {
-    lodbake_bake::bake_maps(high, low, options, progress).map_err(|e| {
+    lodbake_bake::bake_maps_with_material(high, material, low, options, progress).map_err(|e| {
         let name = match &e {
             BakeError::BadOption(_) => return CliError::bad_input(format!("bake: {e}")),
             BakeError::OutOfMemory { .. } => return CliError::internal(format!("bake: {e}")),
@@ -393,9 +457,13 @@ impl Renderer {
         })
     }
 
-    /// Uploads the default scene of `scene` (images decoded) with its materials.
-    pub fn upload_scene(&self, scene: &lodbake_io::Scene) -> Result<Uploaded, CliError> {
-        self.0.upload_scene(scene, None).map(Uploaded::Scene).map_err(render_error)
+    /// Uploads scene `index` of `scene` (`None`: the default one; images decoded) with its materials.
+    pub fn upload_scene(
+        &self,
+        scene: &lodbake_io::Scene,
+        index: Option<usize>,
+    ) -> Result<Uploaded, CliError> {
+        self.0.upload_scene(scene, index).map(Uploaded::Scene).map_err(render_error)
     }
 
     /// Uploads `mesh`, to be Phong-shaded with its vertex normals or, given a tangent-space normal map,
@@ -589,7 +657,9 @@ mod tests {
             assert_eq!(a.len(), b.len() + fields.len(), "{stage}: only the clock fields go");
         }
         let high = generate(Generator::BumpySphere, 2000);
-        let (low, simplified) = simplify(&high, Target::Triangles(100), &SimplifyOptions::default()).unwrap();
+        let (low, simplified) =
+            simplify(&high, Target::Triangles(100), &SimplifyOptions::default(), &new_atlas_extras())
+                .unwrap();
         check("simplify", &simplified);
         let (low, atlas_report) = atlas(&low, &atlas_options_for_map(256)).unwrap();
         check("atlas", &atlas_report);
@@ -597,7 +667,7 @@ mod tests {
         check("tangents", &tangent_report);
         let options = BakeOptions { size: 64, samples: 1, ..BakeOptions::default() };
         let names = BakeNames { high: "high", low: "low" };
-        let baked = bake(&high, &low, &options, &lodbake_bake::NoProgress, &names).unwrap();
+        let baked = bake(&high, None, &low, &options, &lodbake_bake::NoProgress, &names).unwrap();
         check("bake", &baked.report);
         let options = lodbake_metrics::GeometricErrorOptions { samples_per_side: 100, ..Default::default() };
         check("geometric error", &geometric_error(&high, &low, &options).unwrap());
@@ -607,11 +677,12 @@ mod tests {
     fn a_bake_error_names_the_mesh_at_fault() {
         let high = generate(Generator::BumpySphere, 200);
         let names = BakeNames { high: "high.ply", low: "low.glb" };
-        let e = bake(&high, &high, &BakeOptions::default(), &lodbake_bake::NoProgress, &names).unwrap_err();
+        let e =
+            bake(&high, None, &high, &BakeOptions::default(), &lodbake_bake::NoProgress, &names).unwrap_err();
         assert!(e.message.starts_with("low.glb: bake: low mesh has no"), "{}", e.message);
         assert_eq!(e.exit_code(), crate::cli::EXIT_BAD_INPUT);
         let options = BakeOptions { samples: 0, ..BakeOptions::default() };
-        let e = bake(&high, &high, &options, &lodbake_bake::NoProgress, &names).unwrap_err();
+        let e = bake(&high, None, &high, &options, &lodbake_bake::NoProgress, &names).unwrap_err();
         assert!(e.message.starts_with("bake: samples must be"), "{}", e.message);
     }
 }

@@ -1,5 +1,5 @@
 //! GLB writing: one or several named meshes (a LOD chain), each with an optional material whose
-//! `normalTexture` and height map are embedded PNGs, written so that the Khronos glTF validator reports
+//! textures (normal, height, base colour, ORM, emissive: what the bake makes) are embedded PNGs, written so that the Khronos glTF validator reports
 //! no errors: POSITION min/max computed from the data, every buffer view 4-byte aligned and tightly
 //! packed (no byteStride), ARRAY_BUFFER/ELEMENT_ARRAY_BUFFER targets, u32 indices, images with their
 //! mimeType, a sampler per texture, TANGENT only with NORMAL.
@@ -26,9 +26,32 @@ pub struct GlbMaterial<'a> {
     /// referenced from the material's extras as `height_texture: {"index": N}`, which [`crate::load_asset`]
     /// reads back.
     pub height_png: Option<&'a [u8]>,
+    /// PNG of the base colour (sRGB, alpha linear), stored as `baseColorTexture` on TEXCOORD_0 with a
+    /// base colour factor of 1.
+    pub base_color_png: Option<&'a [u8]>,
+    /// PNG packed as glTF's ORM convention: R occlusion, G roughness, B metallic, linear. Which of its
+    /// slots it fills is [`GlbMaterial::orm_slots`].
+    pub orm_png: Option<&'a [u8]>,
+    /// Which of `occlusionTexture` and `metallicRoughnessTexture` `orm_png` is stored as; a slot not
+    /// named keeps the default factors (metallic 0, roughness 0.5) or no occlusion.
+    pub orm_slots: OrmSlots,
+    /// PNG of the emissive colour (sRGB), stored as `emissiveTexture` with an emissive factor of 1.
+    pub emissive_png: Option<&'a [u8]>,
+    /// glTF's `doubleSided`: both faces drawn and lit.
+    pub double_sided: bool,
     /// A JSON object merged into the material's `extras`, e.g. the height range in object units
     /// ([`crate::HeightRange::to_extras`]); `Null` for none.
     pub extras: Value,
+}
+
+/// The glTF slots one ORM image fills (glTF lets `occlusionTexture` and `metallicRoughnessTexture` share
+/// an image: R is occlusion, G roughness, B metallic).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OrmSlots {
+    /// `occlusionTexture` (strength 1) reads the R channel.
+    pub occlusion: bool,
+    /// `metallicRoughnessTexture` reads G and B, with both factors 1.
+    pub metallic_roughness: bool,
 }
 
 /// One mesh of a GLB file: a glTF mesh with one primitive, placed by a node of the same name.
@@ -227,9 +250,11 @@ impl<'a> EncodedGlb<'a> {
             let mut primitive =
                 json!({ "attributes": attributes, "indices": bin.accessors.len() - 1, "mode": 4 });
             if let Some(material) = &entry.material {
-                if material.normal_png.is_some() && mesh.uvs.is_none() {
+                let textured =
+                    [material.normal_png, material.base_color_png, material.orm_png, material.emissive_png];
+                if textured.iter().any(Option::is_some) && mesh.uvs.is_none() {
                     return Err(err(format!(
-                        "mesh {:?}: a normal map needs TEXCOORD_0, the mesh has none",
+                        "mesh {:?}: a texture needs TEXCOORD_0, the mesh has none",
                         entry.name
                     )));
                 }
@@ -257,8 +282,31 @@ impl<'a> EncodedGlb<'a> {
                 if let Some(png) = material.normal_png {
                     gltf_material["normalTexture"] = json!({ "index": texture(png), "texCoord": 0 });
                 }
+                if let Some(png) = material.base_color_png {
+                    gltf_material["pbrMetallicRoughness"]["baseColorTexture"] =
+                        json!({ "index": texture(png), "texCoord": 0 });
+                }
+                if let Some(png) = material.orm_png {
+                    let index = texture(png);
+                    if material.orm_slots.metallic_roughness {
+                        let pbr = &mut gltf_material["pbrMetallicRoughness"];
+                        pbr["metallicRoughnessTexture"] = json!({ "index": index, "texCoord": 0 });
+                        pbr["metallicFactor"] = json!(1.0);
+                        pbr["roughnessFactor"] = json!(1.0);
+                    }
+                    if material.orm_slots.occlusion {
+                        gltf_material["occlusionTexture"] = json!({ "index": index, "texCoord": 0 });
+                    }
+                }
+                if let Some(png) = material.emissive_png {
+                    gltf_material["emissiveTexture"] = json!({ "index": texture(png), "texCoord": 0 });
+                    gltf_material["emissiveFactor"] = json!([1.0, 1.0, 1.0]);
+                }
                 if let Some(png) = material.height_png {
                     extras["height_texture"] = json!({ "index": texture(png) });
+                }
+                if material.double_sided {
+                    gltf_material["doubleSided"] = json!(true);
                 }
                 if extras.as_object().is_some_and(|o| !o.is_empty()) {
                     gltf_material["extras"] = extras;
@@ -369,6 +417,7 @@ mod tests {
             normal_png: Some(&normal),
             height_png: Some(&height),
             extras: crate::HeightRange { min: -0.25, max: 0.5 }.to_extras(),
+            ..GlbMaterial::default()
         };
         let meshes = [
             GlbMesh { name: "LOD0", mesh: &lod0, material: Some(material.clone()) },

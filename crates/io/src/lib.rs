@@ -60,7 +60,7 @@ mod triangulate;
 
 pub use atomic::{check_output_file, write_atomically, write_file_atomically};
 pub use error::{FileError, FileErrorKind};
-pub use glb_write::{GlbMaterial, GlbMesh, SceneLayout, add_glb_scene, save_glb_scene};
+pub use glb_write::{GlbMaterial, GlbMesh, OrmSlots, SceneLayout, add_glb_scene, save_glb_scene};
 pub use gltf_read::GltfOptions;
 pub use gltf_scene_read::SceneOptions;
 pub use height_range::HeightRange;

@@ -113,12 +113,7 @@ mod tests {
             .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
             .unwrap();
         let path = dir.join("mapped.glb");
-        let material = GlbMaterial {
-            name: "m",
-            normal_png: Some(&png),
-            height_png: None,
-            extras: serde_json::Value::Null,
-        };
+        let material = GlbMaterial { name: "m", normal_png: Some(&png), ..GlbMaterial::default() };
         let mesh = tetrahedron();
         save_glb_scene(
             &path,

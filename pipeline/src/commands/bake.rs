@@ -1,25 +1,33 @@
-//! `lodbake bake --high HIGH --low LOW -o OUT.glb`: bakes the high mesh's normals (and heights) into the
-//! low mesh's UV space and writes OUT.glb (the low mesh with TANGENT, the normal map as its material's
-//! `normalTexture`, the height map referenced from the material's extras with its range) plus the maps
-//! as OUT_normal.png and OUT_height.png next to it, all three as one output set (see
+//! `lodbake bake --high HIGH --low LOW -o OUT.glb [--maps ...]`: bakes the high asset's detail into the
+//! low mesh's UV space and writes OUT.glb (the low mesh with TANGENT and one material using every map
+//! baked: `normalTexture`, `baseColorTexture`, the ORM image as `metallicRoughnessTexture` and/or
+//! `occlusionTexture`, `emissiveTexture`, and the height map referenced from the material's extras with
+//! its range) plus each map as OUT_<map>.png beside it, all as one output set (see
 //! `lodbake_io::OutputSet`): replaced together or not at all.
+//!
+//! The material maps come from the high asset's materials (glTF, OBJ + MTL, PLY vertex colours), read
+//! as a scene with its textures decoded and looked up at every ray's hit; a multi-material high becomes
+//! one material. A glTF or OBJ high is read that way for the normal map too, so that its own normal maps
+//! go into the LOD's.
 
 use crate::cli::{BarProgress, CliError, Output};
 use crate::{limits, stages};
-use lodbake_bake::{BakeOptions, BakeReport, Bits, Green, MapSet, Space};
-use lodbake_io::{GlbMesh, HeightRange, LoadReport, SaveReport, SceneLayout};
+use lodbake_bake::{BakeOptions, BakeReport, Bits, Green, MapSet, SceneMaterial, Space};
+use lodbake_io::{GlbMesh, HeightRange, LoadReport, OrmSlots, SaveReport, SceneLayout};
+use lodbake_mesh::Mesh;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The detailed mesh whose normals are baked (.glb, .gltf, .obj or .ply); normals are computed when
-    /// it has none.
+    /// The detailed asset whose surface and materials are baked (.glb, .gltf, .obj or .ply); normals are
+    /// computed when it has none.
     #[arg(long)]
     pub high: PathBuf,
     /// The low-poly mesh to bake into: needs UVs, normals and tangents (`lodbake uv`, `lodbake tangents`).
     #[arg(long)]
     pub low: PathBuf,
-    /// Output .glb; the maps are also written as OUT_normal.png and OUT_height.png beside it.
+    /// Output .glb; each map is also written beside it as OUT_normal.png, OUT_height.png,
+    /// OUT_base_color.png, OUT_orm.png (occlusion, roughness, metallic) and OUT_emissive.png.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Width and height of the maps, texels (16 to 16384).
@@ -31,9 +39,17 @@ pub struct Args {
     /// Frame of the normal map. Only tangent-space maps go into the .glb's normalTexture.
     #[arg(long, value_enum, default_value_t = SpaceArg::Tangent)]
     pub space: SpaceArg,
-    /// Maps to bake, comma-separated.
+    /// Maps to bake, comma-separated: the material maps read the high asset's materials (factors,
+    /// textures, vertex colours); `ao` is ambient occlusion of the high geometry, into the ORM image's red
+    /// channel (times the material's occlusion when both are asked for).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [MapArg::Normal, MapArg::Height])]
     pub maps: Vec<MapArg>,
+    /// Ambient-occlusion rays per bake sample (1 to 4096), cosine-weighted over the hemisphere.
+    #[arg(long, default_value_t = BakeOptions::default().ao_rays)]
+    pub ao_rays: u32,
+    /// How far an occluder still darkens ambient occlusion, object units [default: unlimited].
+    #[arg(long)]
+    pub ao_distance: Option<f32>,
     /// Distance outside the low surface where rays start, object units, at most the low mesh's
     /// bounding-box diagonal [default: measured].
     #[arg(long)]
@@ -64,6 +80,11 @@ pub enum SpaceArg {
 pub enum MapArg {
     Normal,
     Height,
+    BaseColor,
+    MetallicRoughness,
+    Occlusion,
+    Emissive,
+    Ao,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -87,11 +108,12 @@ struct Report<'a> {
     high: &'a Path,
     low: &'a Path,
     output: &'a Path,
-    normal_png: Option<PathBuf>,
-    height_png: Option<PathBuf>,
+    /// The PNG files written, by map (`normal`, `height`, `base_color`, `orm`, `emissive`).
+    maps: std::collections::BTreeMap<&'static str, PathBuf>,
     /// Whether the .glb carries the normal map as `normalTexture` (tangent space only).
     glb_normal_texture: bool,
-    high_load: LoadReport,
+    /// How the high asset was read: as a mesh, or as a scene whose materials the rays sampled.
+    high_load: HighLoad,
     low_load: LoadReport,
     bake: BakeReport,
     save: SaveReport,
@@ -104,13 +126,18 @@ impl Args {
         if stages::mesh_output_format(&self.output)? != lodbake_io::Format::Glb {
             return Err(bad(format!("{}: the bake writes a .glb", self.output.display())));
         }
-        for suffix in ["normal", "height"] {
+        let maps = self.map_set();
+        for suffix in map_files(&maps) {
             stages::check_png_output(&sibling(&self.output, suffix))?;
         }
         limits::MAP_SIZE.check("--size", self.size).map_err(bad)?;
         out.limits.check_texture_size("--size", self.size)?;
         limits::SAMPLES.check("--samples", self.samples).map_err(bad)?;
-        for (name, value) in [("--cage", self.cage), ("--max-distance", self.max_distance)] {
+        for (name, value) in [
+            ("--cage", self.cage),
+            ("--max-distance", self.max_distance),
+            ("--ao-distance", self.ao_distance),
+        ] {
             if let Some(d) = value {
                 limits::check_finite(name, d).map_err(bad)?;
             }
@@ -122,11 +149,7 @@ impl Args {
                 SpaceArg::Tangent => Space::Tangent,
                 SpaceArg::Object => Space::Object,
             },
-            maps: MapSet {
-                normal: self.maps.contains(&MapArg::Normal),
-                height: self.maps.contains(&MapArg::Height),
-                ..MapSet::NONE
-            },
+            maps,
             cage: self.cage,
             max_distance: self.max_distance,
             padding: self.padding,
@@ -138,6 +161,8 @@ impl Args {
                 GreenArg::Up => Green::Up,
                 GreenArg::Down => Green::Down,
             },
+            ao_rays: self.ao_rays,
+            ao_distance: self.ao_distance,
             ..BakeOptions::default()
         };
         options.check().map_err(|e| bad(format!("bake: {e}")))?;
@@ -145,9 +170,96 @@ impl Args {
     }
 }
 
+impl Args {
+    fn map_set(&self) -> MapSet {
+        let has = |map| self.maps.contains(&map);
+        MapSet {
+            normal: has(MapArg::Normal),
+            height: has(MapArg::Height),
+            base_color: has(MapArg::BaseColor),
+            metallic_roughness: has(MapArg::MetallicRoughness),
+            occlusion: has(MapArg::Occlusion),
+            emissive: has(MapArg::Emissive),
+            ao: has(MapArg::Ao),
+        }
+    }
+}
+
+/// The PNG suffixes `maps` produces, in the order they are written (OUT_<suffix>.png).
+fn map_files(maps: &MapSet) -> Vec<&'static str> {
+    [
+        (maps.normal, "normal"),
+        (maps.height, "height"),
+        (maps.base_color, "base_color"),
+        (maps.orm(), "orm"),
+        (maps.emissive, "emissive"),
+    ]
+    .into_iter()
+    .filter_map(|(asked, suffix)| asked.then_some(suffix))
+    .collect()
+}
+
+/// How the high asset was read.
+#[derive(serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+enum HighLoad {
+    /// As one mesh (no map needed its materials).
+    Mesh(LoadReport),
+    /// As a scene, flattened, its materials looked up at every hit.
+    Scene {
+        primitives: usize,
+        materials: usize,
+        textures: usize,
+        /// Material properties the LOD's one material does not carry (alpha modes: the LOD is opaque,
+        /// its base colour map keeps the alpha).
+        not_carried: Vec<String>,
+        /// Whether a high material is double-sided, and so the LOD's.
+        double_sided: bool,
+    },
+}
+
+/// The high asset: its mesh (a scene flattened in its default scene) and, when read as a scene, the
+/// scene whose materials the bake samples.
+struct High {
+    mesh: Mesh,
+    scene: Option<lodbake_io::Scene>,
+    load: HighLoad,
+}
+
+/// Reads the high asset as a scene when a map needs its materials, or when it is a glTF or OBJ file
+/// (its own normal maps go into the normal map); else as a mesh.
+fn load_high(path: &std::path::Path, maps: &MapSet, out: &Output) -> Result<High, CliError> {
+    let materials_format = !lodbake_io::is_stdin(path)
+        && matches!(
+            lodbake_io::Format::from_path(path),
+            Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf | lodbake_io::Format::Obj)
+        );
+    if !(maps.needs_material() || (maps.normal && materials_format)) {
+        let loaded = stages::load(path, &out.limits.load())?;
+        return Ok(High { mesh: loaded.mesh, scene: None, load: HighLoad::Mesh(loaded.report) });
+    }
+    let stages::TexturedAsset { scene, mesh, primitives, .. } =
+        stages::load_textured(path, &out.limits.load())?;
+    let mut not_carried = Vec::new();
+    for (i, material) in scene.materials.iter().enumerate() {
+        let name = material.name.clone().unwrap_or_else(|| format!("material {i}"));
+        if material.alpha_mode != lodbake_scene::AlphaMode::Opaque {
+            not_carried.push(format!("{name}: alpha mode {:?} (the LOD is opaque)", material.alpha_mode));
+        }
+    }
+    let load = HighLoad::Scene {
+        primitives,
+        materials: scene.materials.len(),
+        textures: scene.textures.len(),
+        not_carried,
+        double_sided: scene.materials.iter().any(|m| m.double_sided),
+    };
+    Ok(High { mesh, scene: Some(scene), load })
+}
+
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let options = args.options(out)?;
-    let high = stages::load(&args.high, &out.limits.load())?;
+    let high = load_high(&args.high, &options.maps, out)?;
     let low = stages::load(&args.low, &out.limits.load())?;
     // The search distances are object units: bounded by the low mesh's size, known once it is read.
     let diagonal = low.mesh.bounds().diagonal();
@@ -161,38 +273,63 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             )));
         }
     }
+    let material = high
+        .scene
+        .as_ref()
+        .map(|scene| SceneMaterial::new(scene, None, &high.mesh))
+        .transpose()
+        .map_err(|e| CliError::bad_input(format!("{}: {e}", args.high.display())))?;
     // Taken before the bake, so that a second run writing the same outputs fails at once, not after it.
     let mut set = stages::output_files_beside(&args.output)?;
     let progress = out.progress("bake", 0);
     let names = stages::BakeNames { high: &args.high.to_string_lossy(), low: &args.low.to_string_lossy() };
-    let baked = stages::bake(&high.mesh, &low.mesh, &options, &BarProgress(&progress), &names)?;
+    let material = material.as_ref().map(|m| m as &dyn lodbake_bake::HighMaterial);
+    let baked = stages::bake(&high.mesh, material, &low.mesh, &options, &BarProgress(&progress), &names)?;
 
     let png =
         |suffix: &str, image: &image::DynamicImage| stages::png_bytes(&sibling(&args.output, suffix), image);
-    let normal_png = baked.normal_map.as_ref().map(|m| png("normal", m)).transpose()?;
-    let height_png = baked.height_map.as_ref().map(|m| png("height", m)).transpose()?;
+    let encoded = [
+        ("normal", &baked.normal_map),
+        ("height", &baked.height_map),
+        ("base_color", &baked.base_color_map),
+        ("orm", &baked.orm_map),
+        ("emissive", &baked.emissive_map),
+    ]
+    .into_iter()
+    .filter_map(|(suffix, map)| map.as_ref().map(|m| Ok((suffix, png(suffix, m)?))))
+    .collect::<Result<Vec<(&str, Vec<u8>)>, CliError>>()?;
+    let encoded_map =
+        |suffix: &str| encoded.iter().find(|(s, _)| *s == suffix).map(|(_, png)| png.as_slice());
     // glTF's normalTexture is tangent space with +Y green: a DirectX map is flipped back for the .glb.
-    let glb_normal_png = match (&baked.normal_map, options.space, options.green) {
+    let flipped_normal_png = match (&baked.normal_map, options.space, options.green) {
         (Some(map), Space::Tangent, Green::Down) => Some(png("normal", &invert_green(map))?),
-        (Some(_), Space::Tangent, Green::Up) => normal_png.clone(),
         _ => None,
     };
+    let glb_normal_png = match (options.space, options.green) {
+        (Space::Tangent, Green::Down) => flipped_normal_png.as_deref(),
+        (Space::Tangent, Green::Up) => encoded_map("normal"),
+        (Space::Object, _) => None,
+    };
     let height_range = HeightRange::from(baked.height_range);
-    let material = stages::glb_material(
-        "baked",
-        glb_normal_png.as_deref(),
-        height_png.as_deref().map(|png| (png, height_range)),
-    );
+    let material = lodbake_io::GlbMaterial {
+        base_color_png: encoded_map("base_color"),
+        orm_png: encoded_map("orm"),
+        orm_slots: OrmSlots {
+            occlusion: options.maps.occlusion || options.maps.ao,
+            metallic_roughness: options.maps.metallic_roughness,
+        },
+        emissive_png: encoded_map("emissive"),
+        double_sided: matches!(high.load, HighLoad::Scene { double_sided: true, .. }),
+        ..stages::glb_material("baked", glb_normal_png, encoded_map("height").map(|png| (png, height_range)))
+    };
     // The maps and the .glb are one set: a kill, a full disk or a failure at any point leaves the old
     // files or the new ones, never a new map beside an old .glb.
-    let mut add_png = |suffix: &str, bytes: &Option<Vec<u8>>| -> Result<Option<PathBuf>, CliError> {
-        let Some(bytes) = bytes else { return Ok(None) };
+    let mut maps = std::collections::BTreeMap::new();
+    for (suffix, bytes) in &encoded {
         let path = sibling(&args.output, suffix);
         set.add(&stages::file_name(&path)?, bytes)?;
-        Ok(Some(path))
-    };
-    let normal_png_path = add_png("normal", &normal_png)?;
-    let height_png_path = add_png("height", &height_png)?;
+        maps.insert(*suffix, path);
+    }
     let save = lodbake_io::add_glb_scene(
         &mut set,
         &stages::file_name(&args.output)?,
@@ -204,10 +341,9 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         high: &args.high,
         low: &args.low,
         output: &args.output,
-        normal_png: normal_png_path,
-        height_png: height_png_path,
+        maps,
         glb_normal_texture: glb_normal_png.is_some(),
-        high_load: high.report,
+        high_load: high.load,
         low_load: low.report,
         bake: baked.report,
         save,
@@ -270,7 +406,18 @@ fn human_summary(r: &Report) -> String {
         t.encode_seconds,
         t.total_seconds
     );
-    for path in [&r.normal_png, &r.height_png].into_iter().flatten() {
+    if let HighLoad::Scene { primitives, materials, textures, not_carried, .. } = &r.high_load {
+        text.push_str(&format!(
+            "\nmaterials of {primitives} primitives sampled at every hit ({materials} materials, {textures} textures)"
+        ));
+        for what in not_carried {
+            text.push_str(&format!("\nnot carried: {what}"));
+        }
+    }
+    if let Some(rays) = b.ao_rays_per_sample {
+        text.push_str(&format!("\nambient occlusion: {rays} rays a sample, {} in all", b.ao_rays));
+    }
+    for path in r.maps.values() {
         text.push_str(&format!("\nwrote {}", path.display()));
     }
     if b.high_normals_computed {

@@ -157,7 +157,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
             let load_seconds = start.elapsed().as_secs_f64();
             let renderer = Renderer::new().map_err(about)?;
             let start = Instant::now();
-            let scene = renderer.upload_scene(&asset).map_err(about)?;
+            let scene = renderer.upload_scene(&asset, None).map_err(about)?;
             let bounds = match &args.view.frame_from {
                 Some(path) => stages::load(path, &out.limits.load())?.mesh.bounds(),
                 None => scene.scene_bounds().expect("a scene upload has its bounds"),
@@ -246,24 +246,10 @@ fn pbr_scene(args: &Args, out: &Output) -> Result<Option<lodbake_io::Scene>, Cli
         Some(ShadingArg::Pbr) => load().map(Some),
         None if gltf => {
             let scene = load()?;
-            Ok(has_a_look(&scene).then_some(scene))
+            Ok(stages::has_a_look(&scene).then_some(scene))
         }
         _ => Ok(None),
     }
-}
-
-/// Whether some material of `scene` has colour, metal-roughness, occlusion or emission beyond glTF's
-/// defaults, or some primitive has vertex colours.
-fn has_a_look(scene: &lodbake_io::Scene) -> bool {
-    let material_look = scene.materials.iter().any(|m| {
-        m.base_color_texture.is_some()
-            || m.metallic_roughness_texture.is_some()
-            || m.occlusion_texture.is_some()
-            || m.emissive_texture.is_some()
-            || m.base_color_factor != lodbake_mesh::Vec4::ONE
-            || m.emissive_factor != Vec3::ZERO
-    });
-    material_look || scene.meshes.iter().flat_map(|m| &m.primitives).any(|p| p.colors.is_some())
 }
 
 /// The box the camera frames: `--frame-from`'s mesh, else the asset's own.

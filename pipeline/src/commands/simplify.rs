@@ -22,7 +22,7 @@ use crate::scene_stages::{self, SimplifiedPrimitive};
 use crate::{limits, stages};
 use lodbake_io::{Format, LoadReport, SaveReport};
 use lodbake_mesh::Mesh;
-use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, SimplifyReport, Target};
+use lodbake_simplify::{NormalMode, Regularization, SimplifyExtras, SimplifyOptions, SimplifyReport, Target};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -81,6 +81,19 @@ pub struct Args {
     /// Keep the input's vertex positions instead of letting meshoptimizer move them to lower the error.
     #[arg(long)]
     pub keep_positions: bool,
+    /// Weld by position alone, dropping UVs and normals, so that seams no longer hold the simplifier
+    /// back: for an LOD that gets a new atlas and baked maps (`lodbake uv --force`, `lodbake bake`).
+    /// Writes .ply or .obj.
+    #[arg(long)]
+    pub geometry_only: bool,
+    /// Before simplifying, remove each connected part whose bounding-box diagonal is under this fraction
+    /// of the whole mesh's (e.g. 0.02; 0: none); the report gives the count and area removed.
+    #[arg(long, default_value_t = 0.0, value_name = "FRACTION")]
+    pub prune_smaller_than: f32,
+    /// Passes that move the result's vertices towards the input's surface after meshoptimizer (0 to 8;
+    /// 2 to 4 are enough), lowering the RMS distance; the report gives it before and after.
+    #[arg(long, default_value_t = 0)]
+    pub fit_passes: usize,
     /// Refuse (exit 2, nothing written) instead of warning when something of the input cannot be
     /// carried to the output: a morph target of a simplified primitive, data the reader could not read.
     #[arg(long)]
@@ -99,6 +112,8 @@ struct Report<'a> {
     input: &'a Path,
     load: LoadReport,
     options: SimplifyOptions,
+    /// The hard-surface settings, `prune_smaller_than` in object units.
+    extras: SimplifyExtras,
     /// One entry per LOD level; one entry without --lods.
     levels: Vec<LevelReport>,
     load_seconds: f64,
@@ -136,7 +151,18 @@ pub struct Config {
     /// Several levels, each from the previous one (`--lods`).
     pub chain: bool,
     pub options: SimplifyOptions,
+    /// The hard-surface settings; `prune_smaller_than` still relative to the diagonal until the input is
+    /// read ([`Config::extras_for`]).
+    pub extras: SimplifyExtras,
     pub format: Format,
+}
+
+impl Config {
+    /// The extras for `mesh`: `--prune-smaller-than` turned into object units of its diagonal.
+    fn extras_for(&self, mesh: &Mesh) -> SimplifyExtras {
+        let prune_smaller_than = self.extras.prune_smaller_than * mesh.bounds().diagonal();
+        SimplifyExtras { prune_smaller_than, ..self.extras.clone() }
+    }
 }
 
 impl Args {
@@ -148,20 +174,39 @@ impl Args {
         options.check().map_err(CliError::bad_input)?;
         let format = stages::mesh_output_format(&self.output)?;
         let chain = self.lods.is_some();
+        let extras = SimplifyExtras {
+            geometry_only: self.geometry_only,
+            prune_smaller_than: self.prune_smaller_than,
+            fit_passes: self.fit_passes,
+            ..SimplifyExtras::default()
+        };
+        limits::PRUNE_SMALLER_THAN_REL
+            .check("--prune-smaller-than", self.prune_smaller_than)
+            .map_err(CliError::bad_input)?;
+        limits::FIT_PASSES.check("--fit-passes", self.fit_passes).map_err(CliError::bad_input)?;
+        let hard_surface = extras != SimplifyExtras::default();
+        if hard_surface && scene_stages::whole_scene(format) {
+            return Err(CliError::bad_input(format!(
+                "{}: --geometry-only, --prune-smaller-than and --fit-passes simplify the asset as one mesh: \
+                 write .ply or .obj (a .glb output keeps every primitive and its material)",
+                self.output.display()
+            )));
+        }
         if chain && !scene_stages::whole_scene(format) {
             for level in 0..targets.len() {
                 stages::mesh_output_format(&level_path(&self.output, level))?;
             }
         }
-        Ok(Config { targets, chain, options, format })
+        Ok(Config { targets, chain, options, extras, format })
     }
 }
 
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
-    let Config { targets, chain, options, format } = args.config()?;
-    if scene_stages::whole_scene(format) {
-        return run_on_scene(args, &targets, options, out);
+    let config = args.config()?;
+    if scene_stages::whole_scene(config.format) {
+        return run_on_scene(args, &config.targets, config.options, out);
     }
+    let Config { targets, chain, options, .. } = &config;
     let start = Instant::now();
     let loaded = stages::load(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
@@ -169,18 +214,20 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         scene_stages::check_dropped(&args.input, &loaded.report.ignored, true)?;
     }
     let about_input = |e: CliError| e.about(args.input.display());
-    let levels = if chain {
-        stages::simplify_lod_chain(&loaded.mesh, &targets, &options).map_err(about_input)?
+    let extras = config.extras_for(&loaded.mesh);
+    let levels = if *chain {
+        stages::simplify_lod_chain(&loaded.mesh, targets, options, &extras).map_err(about_input)?
     } else {
-        vec![stages::simplify(&loaded.mesh, targets[0], &options).map_err(about_input)?]
+        vec![stages::simplify(&loaded.mesh, targets[0], options, &extras).map_err(about_input)?]
     };
 
     let start = Instant::now();
-    let outputs = write_levels(&args.output, chain, &levels)?;
+    let outputs = write_levels(&args.output, *chain, &levels)?;
     let report = Report {
         input: &args.input,
         load: loaded.report,
-        options,
+        options: options.clone(),
+        extras,
         levels: levels
             .into_iter()
             .zip(outputs)

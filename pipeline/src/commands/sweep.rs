@@ -106,8 +106,13 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let progress = out.progress("sweep", (targets.len() * sizes.len()) as u64);
     let mut rows = Vec::new();
     for &target in &targets {
-        let (low, _) = stages::simplify(high, Target::Triangles(target), &SimplifyOptions::default())
-            .map_err(about_input)?;
+        let (low, _) = stages::simplify(
+            high,
+            Target::Triangles(target),
+            &SimplifyOptions::default(),
+            &stages::new_atlas_extras(),
+        )
+        .map_err(about_input)?;
         let plain = scores(&low, None)?;
         for &size in &sizes {
             progress.set_message(format!("{target} triangles, {size}^2"));
@@ -121,7 +126,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
                 high: &args.input.to_string_lossy(),
                 low: &format!("{target} triangles"),
             };
-            let baked = stages::bake(high, &with_tangents, &options, &lodbake_bake::NoProgress, &names)?;
+            let baked =
+                stages::bake(high, None, &with_tangents, &options, &lodbake_bake::NoProgress, &names)?;
             let bake_seconds = start.elapsed().as_secs_f64();
             let normal =
                 baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;

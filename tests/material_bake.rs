@@ -1,0 +1,155 @@
+//! End-to-end tests of `lodbake bake --maps` with material maps (issue 13): a textured asset simplified
+//! to a few hundred triangles with a new atlas gets its look back from the baked base colour, ORM and
+//! normal maps, in one material of the baked `.glb`. The bake's own ground truth (ramps, checkers, tilts,
+//! view factors) is in `crates/bake/tests/material.rs`; these tests check what reaches the user's file.
+
+use crate::common::{gltf_sample, json, lodbake_ok, path, scratch, validate_gltf};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// `input` simplified to `target` triangles, welded by position, given a new atlas (`--force`: the
+/// original's UVs interpolated over welded seams are no atlas) and MikkTSpace tangents: the LOD a material
+/// bake is for.
+fn lod_with_a_new_atlas(input: &Path, target: usize, dir: &Path) -> PathBuf {
+    let (simplified, atlas, low) = (dir.join("low.ply"), dir.join("low-uv.glb"), dir.join("low.glb"));
+    let target = target.to_string();
+    lodbake_ok(&["simplify", path(input), "-o", path(&simplified), "--target", &target]);
+    lodbake_ok(&["uv", path(&simplified), "-o", path(&atlas), "--resolution", "512", "--force"]);
+    lodbake_ok(&["tangents", path(&atlas), "-o", path(&low)]);
+    low
+}
+
+/// The glTF JSON of a `.glb` file.
+fn glb_json(file: &Path) -> Value {
+    let bytes = std::fs::read(file).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    let length = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    serde_json::from_slice(&bytes[20..20 + length]).unwrap()
+}
+
+#[test]
+fn every_map_asked_for_is_a_png_beside_the_glb_and_a_slot_of_its_one_material() {
+    let dir = scratch("material-slots");
+    let high = gltf_sample("CesiumMilkTruck");
+    let low = lod_with_a_new_atlas(&high, 500, &dir);
+    let output = dir.join("baked.glb");
+    let maps = "normal,height,base-color,metallic-roughness,occlusion,emissive,ao";
+    let args = ["--json", "bake", "--high", path(&high), "--low", path(&low), "-o", path(&output)];
+    let report =
+        json(&lodbake_ok(&[&args[..], &["--maps", maps, "--size", "128", "--ao-rays", "4"]].concat()));
+
+    // The truck's five primitive instances (a wheel placed twice) and four materials were sampled.
+    let scene = &report["high_load"]["scene"];
+    assert_eq!((scene["primitives"].as_u64(), scene["materials"].as_u64()), (Some(5), Some(4)), "{report}");
+    assert_eq!(report["bake"]["material_sampled"], true);
+    assert!(report["bake"]["ao_rays"].as_u64().unwrap() > 0);
+    let written: Vec<&str> = report["maps"].as_object().unwrap().keys().map(String::as_str).collect();
+    assert_eq!(written, ["base_color", "emissive", "height", "normal", "orm"]);
+
+    let root = glb_json(&output);
+    let materials = root["materials"].as_array().unwrap();
+    assert_eq!(materials.len(), 1, "a multi-material high becomes one material");
+    let material = &materials[0];
+    let pbr = &material["pbrMetallicRoughness"];
+    let index = |slot: &Value| slot["index"].as_u64().unwrap() as usize;
+    let image_of = |slot: &Value| root["textures"][index(slot)]["source"].as_u64().unwrap();
+    // ORM: one image in both slots, as glTF allows; factors 1 so the textures are the values.
+    assert_eq!(image_of(&pbr["metallicRoughnessTexture"]), image_of(&material["occlusionTexture"]));
+    assert_eq!((pbr["metallicFactor"].as_f64(), pbr["roughnessFactor"].as_f64()), (Some(1.0), Some(1.0)));
+    assert_eq!(material["emissiveFactor"], serde_json::json!([1.0, 1.0, 1.0]));
+    let distinct: std::collections::BTreeSet<u64> = [
+        &pbr["baseColorTexture"],
+        &pbr["metallicRoughnessTexture"],
+        &material["normalTexture"],
+        &material["emissiveTexture"],
+        &material["extras"]["height_texture"],
+    ]
+    .into_iter()
+    .map(image_of)
+    .collect();
+    assert_eq!(distinct.len(), 5, "{material}");
+
+    // The PNG beside the .glb is the image inside it, and its covered texels are the truck's colours:
+    // not one flat value.
+    let base = image::open(dir.join("baked_base_color.png")).unwrap().to_rgba8();
+    assert_eq!(base.dimensions(), (128, 128));
+    let colours: std::collections::BTreeSet<[u8; 3]> =
+        base.pixels().filter(|p| p[3] == 255).map(|p| [p[0] >> 4, p[1] >> 4, p[2] >> 4]).collect();
+    assert!(colours.len() > 20, "{} distinct colours in the base colour map", colours.len());
+    let orm = image::open(dir.join("baked_orm.png")).unwrap().to_rgb8();
+    assert!(orm.pixels().any(|p| p[0] < 200), "ambient occlusion darkens part of the truck");
+    validate_gltf(&[&output]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `compare`'s mean FLIP between `reference`'s and `test`'s renders with their materials from 3 views
+/// (framed on `reference`), summed over the views.
+fn flip_over_three_views(reference: &Path, test: &Path, dir: &Path) -> f64 {
+    let render = |file: &Path, name: &str| {
+        let png = dir.join(format!("{name}.png"));
+        let common = ["--shading", "pbr", "--size", "128", "--views", "3", "--frame-from", path(reference)];
+        lodbake_ok(&[&["render", path(file), "-o", path(&png)][..], &common].concat());
+        png
+    };
+    let (a, b) = (render(reference, "reference"), render(test, "test"));
+    (0..3)
+        .map(|view| {
+            let view_of = |png: &Path| png.with_file_name(format!("{}_view{view}.png", stem(png)));
+            let report = json(&lodbake_ok(&["--json", "compare", path(&view_of(&a)), path(&view_of(&b))]));
+            report["flip_mean"].as_f64().unwrap()
+        })
+        .sum()
+}
+
+fn stem(file: &Path) -> String {
+    file.file_stem().unwrap().to_string_lossy().into_owned()
+}
+
+/// `low` with its baked normal map and, as its only colour, the mean of the baked base colour over its
+/// covered texels (the original's mean colour, area-weighted): the LOD a normal-only bake gives.
+fn with_a_flat_base_colour(baked: &Path, dir: &Path) -> PathBuf {
+    let base =
+        image::open(baked.with_file_name(format!("{}_base_color.png", stem(baked)))).unwrap().to_rgba8();
+    let covered: Vec<_> = base.pixels().filter(|p| p[3] == 255).collect();
+    let mean =
+        |c: usize| (covered.iter().map(|p| p[c] as f64).sum::<f64>() / covered.len() as f64).round() as u8;
+    let flat = image::RgbaImage::from_pixel(1, 1, image::Rgba([mean(0), mean(1), mean(2), 255]));
+    let mut flat_png = Vec::new();
+    flat.write_to(&mut std::io::Cursor::new(&mut flat_png), image::ImageFormat::Png).unwrap();
+    let normal_png = std::fs::read(baked.with_file_name(format!("{}_normal.png", stem(baked)))).unwrap();
+    let mesh = lodbake_io::load(baked).unwrap().mesh;
+    let material = lodbake_io::GlbMaterial {
+        name: "flat",
+        normal_png: Some(&normal_png),
+        base_color_png: Some(&flat_png),
+        ..lodbake_io::GlbMaterial::default()
+    };
+    let output = dir.join("flat.glb");
+    let meshes = [lodbake_io::GlbMesh { name: "low", mesh: &mesh, material: Some(material) }];
+    lodbake_io::save_glb_scene(&output, &meshes, lodbake_io::SceneLayout::OneScene).unwrap();
+    output
+}
+
+/// Issue 13's goal on the bundled textured samples: at 500 triangles with a new atlas, the LOD drawn with
+/// its baked maps is at most 0.6x as far (FLIP, 3 views) from the original drawn with its materials as
+/// the same LOD with only the original's mean colour and the baked normal map.
+#[test]
+fn baked_colour_maps_bring_a_500_triangle_lod_closer_to_the_textured_original() {
+    for name in ["Duck", "CesiumMilkTruck"] {
+        let dir = scratch(&format!("material-flip-{name}"));
+        let high = gltf_sample(name);
+        let low = lod_with_a_new_atlas(&high, 500, &dir);
+        let baked = dir.join("baked.glb");
+        let args = ["bake", "--high", path(&high), "--low", path(&low), "-o", path(&baked), "--size", "512"];
+        lodbake_ok(&[&args[..], &["--maps", "normal,base-color,metallic-roughness"]].concat());
+        let flat = with_a_flat_base_colour(&baked, &dir);
+        let textured_flip = flip_over_three_views(&high, &baked, &dir);
+        let flat_flip = flip_over_three_views(&high, &flat, &dir);
+        eprintln!("{name}: FLIP over 3 views {textured_flip:.4} baked, {flat_flip:.4} flat colour");
+        assert!(
+            textured_flip <= 0.6 * flat_flip,
+            "{name}: FLIP {textured_flip:.4} with the baked maps, {flat_flip:.4} with a flat colour"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
