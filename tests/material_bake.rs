@@ -153,3 +153,44 @@ fn baked_colour_maps_bring_a_500_triangle_lod_closer_to_the_textured_original() 
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// Issue 13: `demo --input` of a textured asset bakes its look by default (the Duck: base colour, and
+/// metallic-roughness for its factors), the LOD's one material uses the maps, and the figure's three
+/// panels are drawn with their materials: the Duck's yellow in each.
+#[test]
+fn a_demo_of_a_textured_asset_bakes_its_look_and_draws_a_textured_figure() {
+    let dir = scratch("material-demo");
+    let out = dir.join("demo");
+    let input = gltf_sample("Duck");
+    let args = ["--target", "500", "--size", "256", "--render-size", "96", "-o", path(&out)];
+    lodbake_ok(&[&["--quiet", "demo", "--input", path(&input)][..], &args].concat());
+    let report: Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let level = &report["levels"][0];
+    let maps = serde_json::json!({ "base_color": "lod0_base_color.png", "orm": "lod0_orm.png" });
+    assert_eq!(level["material_maps"], maps);
+    assert_eq!(level["triangles"], 500);
+    // Drawn with its colours but not its normal map, then with both: the map still helps.
+    let summary = &level["summary"];
+    let (without, with) =
+        (summary["flip_mean_without_map"].as_f64().unwrap(), summary["flip_mean_with_map"].as_f64().unwrap());
+    assert!(with < 0.8 * without && with < 0.15, "FLIP {with} with the normal map, {without} without");
+
+    let root = glb_json(&out.join("low.glb"));
+    let material = &root["materials"][0];
+    for slot in [&material["pbrMetallicRoughness"]["baseColorTexture"], &material["normalTexture"]] {
+        assert!(slot["index"].is_u64(), "{material}");
+    }
+    let figure = image::open(out.join("figure.png")).unwrap().to_rgba8();
+    let panel = figure.width() / 3;
+    for k in 0..3 {
+        let yellow = (k * panel..(k + 1) * panel)
+            .flat_map(|x| (0..figure.height()).map(move |y| (x, y)))
+            .filter(
+                |&(x, y)| matches!(figure.get_pixel(x, y).0, [r, g, b, _] if r > 200 && g > 150 && b < 80),
+            )
+            .count();
+        assert!(yellow > 500, "panel {k} has {yellow} yellow pixels: not drawn with the Duck's colours");
+    }
+    validate_gltf(&[&out.join("low.glb")]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,6 +1,6 @@
 //! End-to-end tests of `lodbake simplify`: the built binary on generated and real meshes.
 
-use crate::common::{lodbake_threads, scratch, test_mesh};
+use crate::common::{gltf_sample, json, lodbake, lodbake_ok, lodbake_threads, scratch, test_mesh};
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -155,4 +155,43 @@ fn real_and_creased_meshes_simplify_to_500_triangles() {
         let mesh = load(&output);
         assert_eq!(mesh.validate().unwrap().degenerate_triangles, 0);
     }
+}
+
+/// `--geometry-only` welds the Duck's UV seams away: the LOD (for a new atlas) is one closed shell with
+/// fewer vertices than the seam-keeping one at the same count, and has no UVs; a `.glb` output, which
+/// keeps every primitive with its material, is refused with both named.
+#[test]
+fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
+    let dir = scratch("geometry-only");
+    let input = gltf_sample("Duck");
+    let input = input.to_str().unwrap();
+    let info = |file: &Path| json(&lodbake_ok(&["--json", "info", file.to_str().unwrap()]));
+    let (seams, welded) = (dir.join("seams.ply"), dir.join("welded.ply"));
+    simplify_json(&[input, "-o", seams.to_str().unwrap(), "--target", "100"]);
+    let report =
+        simplify_json(&[input, "-o", welded.to_str().unwrap(), "--target", "100", "--geometry-only"]);
+    assert_eq!(report["extras"]["geometry_only"], true);
+    let (kept, weld) = (info(&seams), info(&welded));
+    assert_eq!((kept["triangles"].as_u64(), weld["triangles"].as_u64()), (Some(100), Some(100)));
+    assert!(
+        weld["vertices"].as_u64() < kept["vertices"].as_u64(),
+        "{} vs {}",
+        weld["vertices"],
+        kept["vertices"]
+    );
+    assert_eq!(weld["attributes"], serde_json::json!(["POSITION", "NORMAL"]));
+    let topology = &weld["topology"];
+    assert_eq!(
+        (topology["boundary_edges"].as_u64(), topology["connected_components"].as_u64()),
+        (Some(0), Some(1))
+    );
+
+    let glb = dir.join("refused.glb");
+    let run =
+        lodbake(&["simplify", input, "-o", glb.to_str().unwrap(), "--target", "100", "--geometry-only"]);
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("refused.glb") && stderr.contains("--geometry-only"), "{stderr}");
+    assert!(!glb.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
