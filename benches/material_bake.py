@@ -5,8 +5,9 @@ atlas, their look baked into base colour, ORM, emissive and normal maps.
 On each model (Duck, CesiumMilkTruck, 2CylinderEngine from the repository's assets/gltf-samples,
 WaterBottle from ../shared/gltf-samples; a missing model is said clearly and skipped) and each target
 (500 and 2,000 triangles):
-  1. `lodbake simplify IN -o low.ply --target T` (welded by position: seams do not lock the LOD),
-     `lodbake uv --force` (a new atlas), `lodbake tangents` (MikkTSpace);
+  1. `lodbake simplify IN -o low.ply --target T --auto-proxy` (what `demo` does: welded by position, so
+     seams do not lock the LOD, or the remeshing proxy where the topology stops it), `lodbake uv --force`
+     (a new atlas), `lodbake tangents` (MikkTSpace);
   2. `lodbake bake --maps normal,<the maps the input's materials have>` at 1024^2, 4 samples, and the
      same bake with the normal map only (the time the colour maps add: the rays are shared);
   3. the same LOD with its baked normal map and, as its only colour, the mean of its baked base colour
@@ -140,7 +141,7 @@ def main():
             reference = renders(lodbake, high, os.path.join(tmp, f"{name}-original"), high)
             for target in TARGETS:
                 stem = os.path.join(tmp, f"{name}-{target}")
-                run([lodbake, "--quiet", "simplify", high, "-o", f"{stem}.ply", "--target", str(target)])
+                run([lodbake, "--quiet", "simplify", high, "-o", f"{stem}.ply", "--target", str(target), "--auto-proxy"])
                 run([lodbake, "--quiet", "uv", f"{stem}.ply", "-o", f"{stem}-uv.glb", "--force",
                      "--resolution", str(args.size)])
                 run([lodbake, "--quiet", "tangents", f"{stem}-uv.glb", "-o", f"{stem}-low.glb"])

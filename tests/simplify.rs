@@ -195,3 +195,52 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
     assert!(!glb.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 14: the 2CylinderEngine's parts stop the topology-keeping simplifier far above 500 triangles;
+/// `--auto-proxy` (the pipeline's rule) then simplifies the remeshing proxy, which reaches the target
+/// within 10% as one closed shell, and says why. The Duck keeps its own topology. A proxy resolution out
+/// of range is refused before the input is read.
+#[test]
+fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
+    let dir = scratch("auto-proxy");
+    for (name, source) in [("2CylinderEngine", "proxy"), ("Duck", "keep_topology")] {
+        let output = dir.join(format!("{name}.ply"));
+        let input = gltf_sample(name);
+        let report = simplify_json(&[
+            input.to_str().unwrap(),
+            "-o",
+            output.to_str().unwrap(),
+            "--target",
+            "500",
+            "--auto-proxy",
+        ]);
+        assert_eq!(report["lod_source"]["source"], source, "{name}: {}", report["lod_source"]);
+        assert_eq!(report["proxy"].is_object(), source == "proxy");
+        let info = json(&lodbake_ok(&["--json", "info", output.to_str().unwrap()]));
+        let triangles = info["triangles"].as_u64().unwrap();
+        assert!((450..=550).contains(&triangles), "{name}: {triangles} triangles");
+        if source == "proxy" {
+            let topology = &info["topology"];
+            assert_eq!(topology["boundary_edges"], 0, "{name}: {topology}");
+            assert_eq!(topology["non_manifold_edges"], 0, "{name}: {topology}");
+            assert_eq!(topology["connected_components"], 1, "{name}: {topology}");
+        }
+    }
+    let input = gltf_sample("Duck");
+    let refused = dir.join("refused.ply");
+    let run = lodbake(&[
+        "simplify",
+        input.to_str().unwrap(),
+        "-o",
+        refused.to_str().unwrap(),
+        "--target",
+        "500",
+        "--proxy",
+        "--proxy-resolution",
+        "4",
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--proxy-resolution"));
+    assert!(!refused.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

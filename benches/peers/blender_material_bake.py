@@ -8,7 +8,7 @@ said clearly and skipped. Both make a 2,000-triangle LOD with a new atlas and 10
     colour (diffuse colour), emission, tangent-space normal, roughness and metallic (metallic through
     an emission pass, Blender has no metallic bake), the maps wired into one Principled BSDF, glTF
     export (GLB);
-  - lodbake: `simplify --target 2000 --geometry-only`, `uv --force`, `tangents`, `bake --maps
+  - lodbake: `simplify --target 2000 --auto-proxy`, `uv --force`, `tangents`, `bake --maps
     normal,base-color,metallic-roughness[,occlusion][,emissive]` (what the input's materials have).
 Then prints, per model, the triangles each reached, the mean FLIP of each LOD's textured render
 (`lodbake render --shading pbr`, 256 px, 3 views framed on the original) against the original's, the
@@ -233,7 +233,7 @@ def main():
             blender = timed([[args.python, os.path.abspath(__file__), "--blender-job", high, blender_glb]])
             ours_glb = f"{stem}-lodbake.glb"
             ours = timed([
-                [lodbake, "--quiet", "simplify", high, "-o", f"{stem}.ply", "--target", str(TARGET), "--geometry-only"],
+                [lodbake, "--quiet", "simplify", high, "-o", f"{stem}.ply", "--target", str(TARGET), "--auto-proxy"],
                 [lodbake, "--quiet", "uv", f"{stem}.ply", "-o", f"{stem}-uv.glb", "--force", "--resolution", str(SIZE)],
                 [lodbake, "--quiet", "tangents", f"{stem}-uv.glb", "-o", f"{stem}-low.glb"],
                 [lodbake, "--quiet", "bake", "--high", high, "--low", f"{stem}-low.glb", "-o", ours_glb,

@@ -115,6 +115,8 @@ struct BuiltLevel {
     height_range: HeightRange,
     /// Base colour, ORM and emissive maps of a textured input, and which were asked for.
     material: MaterialMaps,
+    /// Whether the mesh kept the input's topology or is the remeshing proxy, why, and the proxy's report.
+    source: serde_json::Value,
     simplify: serde_json::Value,
     atlas: serde_json::Value,
     tangents: serde_json::Value,
@@ -184,16 +186,8 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         let name = stages::level_name(i);
         // A stage's complaint is about the input mesh: say which.
         let about_input = |e: CliError| e.about(&input.source);
-        let (simplified, simplify_report) = steps
-            .run(&format!("{name} simplify"), |_| {
-                let target = lodbake_simplify::Target::Triangles(level.target_triangles);
-                stages::simplify(
-                    high,
-                    target,
-                    &lodbake_simplify::SimplifyOptions::default(),
-                    &stages::new_atlas_extras(),
-                )
-            })
+        let (simplified, simplify_report, lod_source, proxy) = steps
+            .run(&format!("{name} simplify"), |_| stages::simplify_level(high, level.target_triangles))
             .map_err(about_input)?;
         let (with_uvs, atlas_report) = steps
             .run(&format!("{name} atlas"), |_| {
@@ -229,6 +223,11 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 orm: baked.orm_map,
                 emissive: baked.emissive_map,
             },
+            source: serde_json::json!({
+                "source": lod_source.source,
+                "reason": lod_source.reason,
+                "proxy": proxy.map(|p| p.to_json(timings)),
+            }),
             simplify: simplify_report.to_json(timings),
             atlas: atlas_report.to_json(timings),
             tangents: tangent_report.to_json(timings),
@@ -294,6 +293,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             normal_map: map_names[i].normal.clone(),
             height_map: map_names[i].height.clone(),
             material_maps: map_names[i].material.clone(),
+            source: level.source.clone(),
             simplify: level.simplify.clone(),
             atlas: level.atlas.clone(),
             tangents: level.tangents.clone(),

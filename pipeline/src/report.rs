@@ -56,6 +56,9 @@ pub struct LevelReport {
     /// The material maps baked from a textured input, by map (`base_color`, `orm`, `emissive`).
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub material_maps: std::collections::BTreeMap<String, String>,
+    /// How the level's mesh was made: `source` (`keep_topology` or `proxy`), the `reason`, and the
+    /// remeshing proxy's report (`null` when the topology was kept).
+    pub source: serde_json::Value,
     /// Each stage's own report, as that stage serialises it.
     pub simplify: serde_json::Value,
     pub atlas: serde_json::Value,
@@ -250,6 +253,7 @@ pub(crate) mod tests {
                 normal_map: "normal.png".into(),
                 height_map: None,
                 material_maps: Default::default(),
+                source: serde_json::Value::Null,
                 simplify: serde_json::Value::Null,
                 atlas: serde_json::Value::Null,
                 tangents: serde_json::Value::Null,

@@ -250,6 +250,78 @@ pub fn simplify(
     lodbake_simplify::simplify_with(high, target, options, extras).map_err(simplify_error)
 }
 
+/// The remeshing proxy of `high` (see lodbake-proxy), built once and simplified to each of `targets`,
+/// with angle-weighted normals (the proxy has none).
+pub fn simplify_proxy(
+    high: &Mesh,
+    targets: &[Target],
+    options: &SimplifyOptions,
+    proxy: &lodbake_proxy::ProxyOptions,
+) -> Result<(Vec<(Mesh, SimplifyReport)>, lodbake_proxy::ProxyReport), CliError> {
+    let bad = |e: lodbake_proxy::ProxyError| CliError::bad_input(format!("proxy: {e}"));
+    let (surface, report) = lodbake_proxy::build_proxy(high, proxy).map_err(bad)?;
+    let levels = targets
+        .iter()
+        .map(|&target| {
+            let (mut low, simplified) =
+                lodbake_proxy::simplify_proxy(&surface, target, options).map_err(bad)?;
+            low.compute_normals(lodbake_mesh::NormalWeighting::Angle);
+            Ok((low, simplified))
+        })
+        .collect::<Result<_, CliError>>()?;
+    Ok((levels, report))
+}
+
+/// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
+/// the simplifier can take lower before thin slabs pinch (the 2CylinderEngine's proxy reaches 622 of 500
+/// triangles at 64, and pinches at 128).
+const PROXY_RESOLUTIONS: [u32; 3] = [128, 64, 32];
+
+/// Largest error, relative to the diagonal, the pipeline accepts from keeping the input's topology before
+/// it tries the remeshing proxy (meshoptimizer's estimate).
+pub const KEEP_TOPOLOGY_MAX_ERROR_REL: f64 = 0.05;
+
+/// A level as the pipeline simplifies it: the input's own topology welded by position
+/// ([`new_atlas_extras`]), unless that stops more than 10% above `target_triangles` or costs more than
+/// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells: lodbake-proxy's rule,
+/// [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the finest of [`PROXY_RESOLUTIONS`] that
+/// reaches the target within 10%, else the one that came closest. Returns the mesh, its report, the
+/// choice and, for a proxy, how it was built.
+pub fn simplify_level(
+    high: &Mesh,
+    target_triangles: usize,
+) -> Result<(Mesh, SimplifyReport, lodbake_proxy::LodChoice, Option<lodbake_proxy::ProxyReport>), CliError> {
+    let options = SimplifyOptions::default();
+    let target = Target::Triangles(target_triangles);
+    let (kept, kept_report) = simplify(high, target, &options, &new_atlas_extras())?;
+    let choice = lodbake_proxy::choose_lod(
+        target_triangles,
+        kept.triangle_count(),
+        kept_report.error_rel as f64,
+        KEEP_TOPOLOGY_MAX_ERROR_REL,
+    );
+    if choice.source == lodbake_proxy::LodSource::KeepTopology {
+        return Ok((kept, kept_report, choice, None));
+    }
+    let limit = (target_triangles as f64 * (1.0 + lodbake_proxy::TARGET_SLACK)).floor() as usize;
+    let mut best: Option<(Mesh, SimplifyReport, lodbake_proxy::ProxyReport)> = None;
+    for resolution in PROXY_RESOLUTIONS {
+        let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
+        let (mut levels, report) = simplify_proxy(high, &[target], &options, &proxy)?;
+        let (low, low_report) = levels.remove(0);
+        let closer = best.as_ref().is_none_or(|(b, _, _)| low.triangle_count() < b.triangle_count());
+        let reached = low.triangle_count() <= limit;
+        if closer {
+            best = Some((low, low_report, report));
+        }
+        if reached {
+            break;
+        }
+    }
+    let (low, low_report, proxy_report) = best.expect("at least one resolution is tried");
+    Ok((low, low_report, choice, Some(proxy_report)))
+}
+
 /// How the pipeline simplifies a level that gets a new atlas and baked maps: welded by position, so
 /// that the input's UV and normal seams do not hold the simplifier back (what they carried is baked).
 pub fn new_atlas_extras() -> lodbake_simplify::SimplifyExtras {
@@ -581,6 +653,12 @@ pub trait ClockReadings: serde::Serialize {
 impl ClockReadings for SimplifyReport {
     fn clock_fields() -> Vec<String> {
         vec!["seconds".into(), "meshopt_seconds".into(), "partition_seconds".into(), "fit_seconds".into()]
+    }
+}
+
+impl ClockReadings for lodbake_proxy::ProxyReport {
+    fn clock_fields() -> Vec<String> {
+        vec!["distance_seconds".into(), "extract_seconds".into(), "seconds".into()]
     }
 }
 

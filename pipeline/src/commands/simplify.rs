@@ -94,6 +94,20 @@ pub struct Args {
     /// 2 to 4 are enough), lowering the RMS distance; the report gives it before and after.
     #[arg(long, default_value_t = 0)]
     pub fit_passes: usize,
+    /// Simplify a remeshing proxy instead of the input: one closed, manifold shell wrapped around every
+    /// part (what Simplygon's remeshing makes), for the lowest LODs of assemblies and open shells whose
+    /// own topology stops the simplifier. Writes .ply or .obj (no UVs: `lodbake uv`, then `bake`).
+    #[arg(long)]
+    pub proxy: bool,
+    /// Proxy grid cells along the input's longest side (8 to 512): finer keeps thinner parts, costs
+    /// memory (about 80 MB at 128).
+    #[arg(long, default_value_t = lodbake_proxy::ProxyOptions::default().resolution, requires = "proxy")]
+    pub proxy_resolution: u32,
+    /// The pipeline's rule (what `demo` and `run` do): weld by position and keep the topology, unless
+    /// that stops more than 10% above the --target or costs more than 5% of the diagonal; then the
+    /// remeshing proxy, at the finest resolution (128, 64, 32) that reaches the target. One --target.
+    #[arg(long, conflicts_with_all = ["proxy", "lods", "ratio", "max_error"], requires = "target")]
+    pub auto_proxy: bool,
     /// Refuse (exit 2, nothing written) instead of warning when something of the input cannot be
     /// carried to the output: a morph target of a simplified primitive, data the reader could not read.
     #[arg(long)]
@@ -114,6 +128,12 @@ struct Report<'a> {
     options: SimplifyOptions,
     /// The hard-surface settings, `prune_smaller_than` in object units.
     extras: SimplifyExtras,
+    /// With --auto-proxy: which mesh was simplified, and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lod_source: Option<lodbake_proxy::LodChoice>,
+    /// With --proxy: how the remeshing proxy was built.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    proxy: Option<lodbake_proxy::ProxyReport>,
     /// One entry per LOD level; one entry without --lods.
     levels: Vec<LevelReport>,
     load_seconds: f64,
@@ -154,6 +174,8 @@ pub struct Config {
     /// The hard-surface settings; `prune_smaller_than` still relative to the diagonal until the input is
     /// read ([`Config::extras_for`]).
     pub extras: SimplifyExtras,
+    /// `--proxy`: simplify the remeshing proxy built with these options instead of the input.
+    pub proxy: Option<lodbake_proxy::ProxyOptions>,
     pub format: Format,
 }
 
@@ -184,20 +206,27 @@ impl Args {
             .check("--prune-smaller-than", self.prune_smaller_than)
             .map_err(CliError::bad_input)?;
         limits::FIT_PASSES.check("--fit-passes", self.fit_passes).map_err(CliError::bad_input)?;
-        let hard_surface = extras != SimplifyExtras::default();
+        let hard_surface = extras != SimplifyExtras::default() || self.proxy || self.auto_proxy;
         if hard_surface && scene_stages::whole_scene(format) {
             return Err(CliError::bad_input(format!(
-                "{}: --geometry-only, --prune-smaller-than and --fit-passes simplify the asset as one mesh: \
+                "{}: --geometry-only, --prune-smaller-than, --fit-passes and --proxy simplify the asset as one mesh: \
                  write .ply or .obj (a .glb output keeps every primitive and its material)",
                 self.output.display()
             )));
+        }
+        let proxy = self.proxy.then(|| lodbake_proxy::ProxyOptions {
+            resolution: self.proxy_resolution,
+            ..lodbake_proxy::ProxyOptions::default()
+        });
+        if let Some(proxy) = &proxy {
+            proxy.check().map_err(|e| CliError::bad_input(format!("--proxy-resolution: {e}")))?;
         }
         if chain && !scene_stages::whole_scene(format) {
             for level in 0..targets.len() {
                 stages::mesh_output_format(&level_path(&self.output, level))?;
             }
         }
-        Ok(Config { targets, chain, options, extras, format })
+        Ok(Config { targets, chain, options, extras, proxy, format })
     }
 }
 
@@ -215,10 +244,19 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     }
     let about_input = |e: CliError| e.about(args.input.display());
     let extras = config.extras_for(&loaded.mesh);
-    let levels = if *chain {
-        stages::simplify_lod_chain(&loaded.mesh, targets, options, &extras).map_err(about_input)?
+    let mut lod_source = None;
+    let (levels, proxy) = if let (true, Target::Triangles(n)) = (args.auto_proxy, targets[0]) {
+        let (low, report, choice, proxy) = stages::simplify_level(&loaded.mesh, n).map_err(about_input)?;
+        lod_source = Some(choice);
+        (vec![(low, report)], proxy)
+    } else if let Some(proxy) = &config.proxy {
+        let (levels, report) =
+            stages::simplify_proxy(&loaded.mesh, targets, options, proxy).map_err(about_input)?;
+        (levels, Some(report))
+    } else if *chain {
+        (stages::simplify_lod_chain(&loaded.mesh, targets, options, &extras).map_err(about_input)?, None)
     } else {
-        vec![stages::simplify(&loaded.mesh, targets[0], options, &extras).map_err(about_input)?]
+        (vec![stages::simplify(&loaded.mesh, targets[0], options, &extras).map_err(about_input)?], None)
     };
 
     let start = Instant::now();
@@ -228,6 +266,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         load: loaded.report,
         options: options.clone(),
         extras,
+        lod_source,
+        proxy,
         levels: levels
             .into_iter()
             .zip(outputs)
@@ -236,7 +276,31 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         load_seconds,
         save_seconds: start.elapsed().as_secs_f64(),
     };
-    out.report(&report, || human_summary(&report.levels))
+    out.report(&report, || {
+        let mut summary = human_summary(&report.levels);
+        if let Some(choice) = &report.lod_source {
+            let made_from = match choice.source {
+                lodbake_proxy::LodSource::KeepTopology => "the input's topology",
+                lodbake_proxy::LodSource::Proxy => "the remeshing proxy",
+            };
+            summary = format!("simplified {made_from}: {}\n{summary}", choice.reason);
+        }
+        match &report.proxy {
+            Some(p) => format!(
+                "proxy: {} input triangles wrapped in one closed {}-triangle shell (resolution {}, voxel {:.3}% \
+                 of the diagonal, {:.3}% outside the input; {} pieces, {} bridged, {} dropped)\n{summary}",
+                p.input_triangles,
+                p.output_triangles,
+                p.resolution,
+                100.0 * p.voxel_size_rel,
+                100.0 * p.offset_rel,
+                p.pieces,
+                p.bridges,
+                p.islands_dropped
+            ),
+            None => summary,
+        }
+    })
 }
 
 /// `simplify` of a whole asset written as `.glb`: every primitive, everything else kept; a chain as
