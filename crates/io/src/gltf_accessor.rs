@@ -77,12 +77,18 @@ pub(crate) fn read_uri(path: &Path, uri: &str) -> Result<Vec<u8>, String> {
         let (_, payload) = rest.split_once(";base64,").ok_or("data: URI is not base64")?;
         return base64::decode(payload).map_err(|e| format!("data: URI: {e}"));
     }
+    let file = uri_file(path, uri)?;
+    std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
+}
+
+/// The file a buffer or image URI that is not a `data:` URI names: a relative, percent-encoded path
+/// from the folder of the glTF file `path`.
+pub(crate) fn uri_file(path: &Path, uri: &str) -> Result<std::path::PathBuf, String> {
     if uri.contains("://") {
         return Err(format!("URI {uri:?}: only relative file paths and data: URIs are supported"));
     }
     let decoded = urlencoding::decode(uri).map_err(|e| format!("URI {uri:?}: {e}"))?;
-    let file = path.parent().unwrap_or(Path::new(".")).join(decoded.as_ref());
-    std::fs::read(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
+    Ok(path.parent().unwrap_or(Path::new(".")).join(decoded.as_ref()))
 }
 
 /// Triangle-list indices of a TRIANGLE_STRIP or TRIANGLE_FAN, following glTF 2.0 section 3.7.2.1

@@ -54,6 +54,7 @@ mod ply_header;
 mod ply_read;
 mod ply_write;
 mod png;
+mod probe;
 mod report;
 mod temporary;
 mod triangulate;
@@ -69,6 +70,7 @@ pub use limits::{DEFAULT_MAX_TEXTURE_SIZE, DEFAULT_MAX_TRIANGLES, LoadLimits};
 pub use lodbake_scene::Scene;
 pub use output_set::{MANIFEST_NAME, Manifest, ManifestEntry, OutputSet, verify_folder};
 pub use png::{PngImage, encode_png, write_png};
+pub use probe::{Probe, probe};
 pub use report::{LoadReport, SaveReport, SkippedPrimitive};
 
 use image::DynamicImage;
