@@ -252,3 +252,20 @@ fn a_full_stderr_loses_messages_not_the_run() {
 fn path_of(dir: &Path, name: &str) -> String {
     dir.join(name).to_str().unwrap().to_string()
 }
+
+#[test]
+fn batch_cache_and_run_depfile_check_their_arguments_first() {
+    let dir = scratch("args-batch");
+    let manifest = path_of(&dir, "none.toml");
+    refused(&["batch", &manifest, "--jobs", "0"], "--jobs = 0 is outside [1, 1024]", &[]);
+    refused(&["batch", &manifest, "--max-memory", "lots"], "--max-memory: \"lots\" is not a size", &[]);
+    refused(&["batch", &manifest], "none.toml: cannot read", &[]);
+    let cache = path_of(&dir, "cache");
+    refused(
+        &["cache", "prune", "--cache", &cache, "--max-size", "1X"],
+        "--max-size: \"1X\" is not a size",
+        &[],
+    );
+    // A depfile that is a folder is refused before the recipe is read.
+    refused(&["run", &manifest, "--depfile", path(&dir)], "not a regular file", &[]);
+}

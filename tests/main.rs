@@ -5,6 +5,7 @@
 mod common;
 
 mod bake;
+mod batch;
 mod cli_args;
 mod hostile_inputs;
 mod interrupted_bake;

@@ -157,3 +157,57 @@ impl lodbake_bake::Progress for BarProgress<'_> {
         self.0.finish_and_clear();
     }
 }
+
+/// A size in bytes as the options take it (`--max-memory 8G`, `--max-size 500M`): a number, optionally
+/// with a decimal fraction, and K, M, G or T (powers of 1024; a trailing B or iB is allowed).
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let upper = text.trim().to_ascii_uppercase();
+    let number = upper.trim_end_matches("IB").trim_end_matches('B');
+    let (digits, shift) = match number.chars().last() {
+        Some('K') => (&number[..number.len() - 1], 10),
+        Some('M') => (&number[..number.len() - 1], 20),
+        Some('G') => (&number[..number.len() - 1], 30),
+        Some('T') => (&number[..number.len() - 1], 40),
+        _ => (number, 0),
+    };
+    let value: f64 =
+        digits.trim().parse().map_err(|_| format!("{text:?} is not a size (e.g. 8G, 512M, 1000000)"))?;
+    let bytes = value * (1u64 << shift) as f64;
+    if !bytes.is_finite() || bytes < 0.0 || bytes >= u64::MAX as f64 {
+        return Err(format!("{text:?} is out of range"));
+    }
+    Ok(bytes as u64)
+}
+
+/// A size for people: `812 MB`, `2.1 GB` (powers of 1024, as [`parse_bytes`] reads them).
+pub fn show_bytes(bytes: u64) -> String {
+    const UNITS: [&str; 5] = ["B", "KB", "MB", "GB", "TB"];
+    let mut value = bytes as f64;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    match unit {
+        0 => format!("{bytes} B"),
+        _ if value < 10.0 => format!("{value:.1} {}", UNITS[unit]),
+        _ => format!("{value:.0} {}", UNITS[unit]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_binary_units_and_show_back() {
+        assert_eq!(parse_bytes("8G"), Ok(8 << 30));
+        assert_eq!(parse_bytes("1.5GiB"), Ok(3 << 29));
+        assert_eq!(parse_bytes("512m"), Ok(512 << 20));
+        assert_eq!(parse_bytes("1000"), Ok(1000));
+        assert!(parse_bytes("lots").is_err() && parse_bytes("-1G").is_err());
+        assert_eq!(show_bytes(3 << 29), "1.5 GB");
+        assert_eq!(show_bytes(300 << 20), "300 MB");
+        assert_eq!(show_bytes(12), "12 B");
+    }
+}

@@ -11,6 +11,10 @@
 //! - [`limits`]: the one table of accepted parameter ranges, checked before any work by the subcommands
 //!   and by [`recipe`].
 //! - [`recipe`]: recipes (TOML) parsed strictly into a [`recipe::Plan`]; `demo` builds a plan directly.
+//! - [`batch`]: batch manifests (input globs, one recipe, overrides, an output layout) resolved into
+//!   one recipe per asset; [`cache`] keys assets by content and keeps their finished output sets;
+//!   [`schedule`] runs the assets' worker processes under a job count and a memory budget;
+//!   [`depfile`] writes Make/Ninja depfiles (`run --depfile`).
 //! - [`orchestrate`]: runs a plan (`demo`, `run`), writing the GLB, maps, renders, [`report`] and
 //!   [`report_html`]; [`meter`] times each stage; [`sweep_table`] and [`sweep_plot`] serve `sweep`.
 //! - [`commands`]: one module per subcommand, each a thin adapter: its `Args` are checked into a typed
@@ -20,8 +24,11 @@
 //! In: the command line ([`run_cli`]). Out: the files each subcommand documents, a report on stderr (or
 //! stdout with `--json`) and the exit status.
 
+pub mod batch;
+pub mod cache;
 pub mod cli;
 pub mod commands;
+pub mod depfile;
 pub mod limits;
 pub mod meter;
 pub mod orchestrate;
@@ -29,6 +36,7 @@ pub mod recipe;
 pub mod report;
 pub mod report_html;
 pub mod scene_stages;
+pub mod schedule;
 pub mod stages;
 pub mod sweep_plot;
 pub mod sweep_table;
@@ -91,6 +99,13 @@ enum Command {
     Run(commands::run::Args),
     /// Sweep triangle counts and map sizes, write a CSV and a plot.
     Sweep(commands::sweep::Args),
+    /// Run a batch manifest: many inputs by glob, incremental, in parallel under a memory budget.
+    Batch(commands::batch::Args),
+    /// Manage the cache of `lodbake batch`.
+    Cache(commands::cache::Args),
+    /// One asset of `lodbake batch` (its resolved recipe on standard input), in a process of its own.
+    #[command(hide = true)]
+    BatchWorker(commands::run::WorkerArgs),
 }
 
 /// Parses the process's arguments, runs the subcommand and returns the exit status: 0, or
@@ -119,6 +134,9 @@ pub fn run_cli() -> i32 {
         Command::Demo(a) => commands::demo::run(a, &out),
         Command::Run(a) => commands::run::run(a, &out),
         Command::Sweep(a) => commands::sweep::run(a, &out),
+        Command::Batch(a) => commands::batch::run(a, &out),
+        Command::Cache(a) => commands::cache::run(a, &out),
+        Command::BatchWorker(a) => commands::run::run_worker(a, &out),
     };
     match result {
         Ok(()) => 0,

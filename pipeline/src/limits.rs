@@ -19,6 +19,7 @@
 //! | [`SHININESS`] | 1 ..= 4096 | Blinn-Phong exponent | `render`/`figure --shininess` |
 //! | [`PIXELS_PER_DEGREE`] | 1 ..= 1000 | pixels per degree | `compare --pixels-per-degree` |
 //! | [`MESH_SAMPLES`] | 1 ..= 10,000,000 | points per surface | `compare --meshes --samples` |
+//! | [`JOBS`] | 1 ..= 1024 | assets at once | `batch --jobs` |
 //! | [`BAKE_DISTANCE_REL`] | 0 ..= 1 | fraction of the low mesh's bounding-box diagonal | `bake --cage`, `--max-distance` |
 //!
 //! Every float is also refused when it is NaN or infinite (the range comparison fails for them).
@@ -47,6 +48,10 @@ impl<T: PartialOrd + Display + Copy> Bound<T> {
         }
     }
 }
+
+/// Each job of `lodbake batch` is a process with its own renderer; past 1024 a machine runs out of
+/// process and file-descriptor limits before it runs out of cores.
+pub const JOBS: Bound<u32> = Bound { min: 1, max: 1024, unit: "assets at once" };
 
 /// Under 16 a chart has no room for padding; 16384^2 of f32 normals already takes 3 GiB in the bake.
 pub const MAP_SIZE: Bound<u32> = Bound { min: 16, max: lodbake_bake::MAX_SIZE, unit: "texels a side" };

@@ -62,9 +62,15 @@ impl Meter {
 
 /// Peak resident memory of this process (VmHWM), bytes.
 pub fn peak_memory_bytes() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kib: u64 = line.trim_start_matches("VmHWM:").trim().trim_end_matches("kB").trim().parse().ok()?;
+    proc_bytes("/proc/self/status", "VmHWM")
+}
+
+/// A memory field (in kB there) of a /proc file, bytes: `VmHWM` or `VmRSS` of /proc/PID/status,
+/// `MemTotal` of /proc/meminfo.
+pub fn proc_bytes(file: &str, field: &str) -> Option<u64> {
+    let status = std::fs::read_to_string(file).ok()?;
+    let line = status.lines().find_map(|l| l.strip_prefix(field)?.strip_prefix(':'))?;
+    let kib: u64 = line.trim().trim_end_matches("kB").trim().parse().ok()?;
     Some(kib * 1024)
 }
 

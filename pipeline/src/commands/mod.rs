@@ -2,6 +2,8 @@
 //! (bad values exit 2 with nothing written), and its `run`, which calls [`crate::stages`] and prints.
 
 pub mod bake;
+pub mod batch;
+pub mod cache;
 pub mod compare;
 pub mod demo;
 pub mod figure;
