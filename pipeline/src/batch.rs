@@ -358,8 +358,9 @@ recipe.level = [{ triangles = 50, map_size = 32 }]
         assert!(message.contains(":2:10: `m/nothing*.obj` matches no file"), "{message}");
         let message = error_of(&MANIFEST.replace("map_size = 64", "map_size = 1"));
         assert!(message.contains("the recipe of m/a.ply: `map_size` = 1 is outside"), "{message}");
+        std::fs::write(dir.join("m/sub/a.ply"), "x").unwrap();
         let message = error_of(&MANIFEST.replace("{parent}-{stem}", "{stem}"));
-        assert!(message.contains("would both be written to"), "{message}");
+        assert!(message.contains("m/a.ply and m/sub/a.ply would both be written to"), "{message}");
         let message = error_of(&MANIFEST.replace("{parent}", "{dir}"));
         assert!(message.contains("unknown placeholder {dir}"), "{message}");
         let message = error_of(&MANIFEST.replace("[recipe]", "[recipe]\noutput = { dir = \"x\" }"));

@@ -132,11 +132,16 @@ mod tests {
         let gltf = dir.join("s.gltf");
         let json = serde_json::json!({
             "asset": {"version": "2.0"},
-            "buffers": [{"byteLength": 4, "uri": "my%20buffer.bin"}, {"byteLength": 1, "uri": "data:application/octet-stream;base64,AA=="}],
+            "buffers": [
+                {"byteLength": 48, "uri": "my%20buffer.bin"},
+                {"byteLength": 1, "uri": "data:application/octet-stream;base64,AA=="},
+            ],
+            "bufferViews": [{"buffer": 0, "byteLength": 48}],
             "images": [{"uri": "t.png"}],
             "accessors": [
-                {"count": 6, "componentType": 5123, "type": "SCALAR"},
-                {"count": 3, "componentType": 5126, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                {"bufferView": 0, "count": 6, "componentType": 5123, "type": "SCALAR"},
+                {"bufferView": 0, "byteOffset": 12, "count": 3, "componentType": 5126, "type": "VEC3",
+                 "min": [0, 0, 0], "max": [1, 1, 0]},
             ],
             "meshes": [{"primitives": [{"attributes": {"POSITION": 1}, "indices": 0}]}],
         });
