@@ -186,7 +186,16 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         ));
     }
     log.pending = pending;
-    let jobs = if log.stopped { Vec::new() } else { jobs };
+    let mut jobs = if log.stopped { Vec::new() } else { jobs };
+    // Workers share the cores instead of each starting one thread per core (outputs are the same
+    // whatever the thread count); a thread count the user set is left alone.
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = (cores / config.budget.jobs.min(jobs.len()).max(1)).max(1);
+        for job in &mut jobs {
+            job.command.env("RAYON_NUM_THREADS", threads.to_string());
+        }
+    }
     let peak_summed_rss_bytes = schedule::run(jobs, config.budget, &mut log);
     log.multi.clear().ok();
 
@@ -232,8 +241,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         report.skipped
     );
     // Bad input only when every failure was the input's: then fixing the inputs is what helps.
-    let failed = report.assets.iter().filter(|r| r.status == Status::Failed);
-    match failed.clone().all(|r| r.kind == Some(ErrorKind::BadInput)) {
+    let mut failed = report.assets.iter().filter(|r| r.status == Status::Failed);
+    match failed.all(|r| r.kind == Some(ErrorKind::BadInput)) {
         true => Err(CliError::bad_input(message)),
         false => Err(CliError::internal(message)),
     }
@@ -275,13 +284,6 @@ fn job(i: usize, asset: &Asset, pending: &Pending, config: &Config, out: &Output
     command.arg("--max-triangles").arg(out.limits.max_triangles.to_string());
     command.arg("--max-texture-size").arg(out.limits.max_texture_size.to_string());
     command.arg("batch-worker").arg("--base").arg(&config.manifest.base).arg("--name").arg(&asset.name);
-    // Workers share the cores instead of each starting one thread per core (outputs are the same
-    // whatever the thread count); a thread count the user set is left alone.
-    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let threads = (cores / config.budget.jobs.max(1)).max(1);
-        command.env("RAYON_NUM_THREADS", threads.to_string());
-    }
     Job { id: i, command, stdin: asset.recipe_text.clone().into_bytes(), estimate: pending.estimate }
 }
 
