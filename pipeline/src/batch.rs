@@ -347,6 +347,25 @@ recipe.level = [{ triangles = 50, map_size = 32 }]
     }
 
     #[test]
+    fn the_example_manifest_resolves_over_the_repository_meshes() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../integrations/example/manifest.toml");
+        let manifest = load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let shown: Vec<&str> = manifest.assets.iter().map(|a| a.shown.as_str()).collect();
+        assert_eq!(
+            shown,
+            [
+                "../../assets/bumpy-sphere-20k.ply",
+                "../../assets/spot.obj",
+                "../../tests/data/nefertiti-10k.ply",
+                "../../tests/data/square-torus.ply"
+            ]
+        );
+        let levels: Vec<usize> = manifest.assets.iter().map(|a| a.plan.levels.len()).collect();
+        assert_eq!(levels, [1, 2, 1, 1], "the cow's override");
+        assert!(manifest.assets.iter().all(|a| !a.plan.output.html));
+    }
+
+    #[test]
     fn problems_name_the_manifest_and_line() {
         let dir = folder("problems");
         let path = dir.join("batch.toml");
