@@ -26,11 +26,10 @@ import argparse
 import json
 import os
 import struct
-import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from lodbake_bench import ROOT, material_maps, mean_flip, model_file, renders, run
 MODELS = [
     ("Duck", os.path.join(ROOT, "assets", "gltf-samples")),
     ("CesiumMilkTruck", os.path.join(ROOT, "assets", "gltf-samples")),
@@ -38,40 +37,6 @@ MODELS = [
     ("WaterBottle", os.path.join(ROOT, "..", "shared", "gltf-samples")),
 ]
 TARGETS = [500, 2000]
-VIEWS = 3
-
-
-def run(args):
-    """Runs a command, failing the benchmark with its stderr if it fails; returns its stdout."""
-    done = subprocess.run(args, capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"failed ({done.returncode}): {' '.join(args)}\n{done.stderr}")
-    return done.stdout
-
-
-def lodbake_json(lodbake, *args):
-    return json.loads(run([lodbake, "--json", *args]))
-
-
-def model_file(folder, name):
-    for kind, ext in [("glTF", "gltf"), ("glTF-Binary", "glb")]:
-        path = os.path.join(folder, name, kind, f"{name}.{ext}")
-        if os.path.isfile(path):
-            return path
-    return None
-
-
-def material_maps(lodbake, path):
-    """The maps the input's look needs: what `lodbake demo` bakes (base colour, metallic-roughness,
-    occlusion and emissive where its materials have their textures)."""
-    materials = lodbake_json(lodbake, "info", path)["scene"].get("materials", [])
-    slots = {slot for m in materials for slot, _ in m.get("textures", [])}
-    maps = ["base-color", "metallic-roughness"]
-    if "occlusionTexture" in slots:
-        maps.append("occlusion")
-    if "emissiveTexture" in slots:
-        maps.append("emissive")
-    return maps
 
 
 def glb_chunks(path):
@@ -110,17 +75,6 @@ def flat_variant(baked, base_color_png, out):
     write_glb(out, root, rest)
 
 
-def renders(lodbake, path, stem, frame):
-    run([lodbake, "--quiet", "render", path, "--shading", "pbr", "--size", "256", "--views", str(VIEWS),
-         "--frame-from", frame, "-o", f"{stem}.png"])
-    return [f"{stem}_view{k}.png" for k in range(VIEWS)]
-
-
-def mean_flip(lodbake, references, tests):
-    flips = [lodbake_json(lodbake, "compare", r, t)["flip_mean"] for r, t in zip(references, tests)]
-    return sum(flips) / len(flips)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--lodbake", default=os.path.join(ROOT, "target", "release", "lodbake"))
@@ -147,8 +101,8 @@ def main():
                 run([lodbake, "--quiet", "tangents", f"{stem}-uv.glb", "-o", f"{stem}-low.glb"])
                 bake = [lodbake, "--json", "bake", "--high", high, "--low", f"{stem}-low.glb",
                         "--size", str(args.size)]
-                full = json.loads(run(bake + ["-o", f"{stem}-baked.glb", "--maps", ",".join(["normal"] + maps)]))
-                normal_only = json.loads(run(bake + ["-o", f"{stem}-normal.glb", "--maps", "normal"]))
+                full = json.loads(run(bake + ["-o", f"{stem}-baked.glb", "--maps", ",".join(["normal"] + maps)])[0])
+                normal_only = json.loads(run(bake + ["-o", f"{stem}-normal.glb", "--maps", "normal"])[0])
                 flat_variant(f"{stem}-baked.glb", f"{stem}-baked_base_color.png", f"{stem}-flat.glb")
                 baked_flip = mean_flip(lodbake, reference, renders(lodbake, f"{stem}-baked.glb", f"{stem}-b", high))
                 flat_flip = mean_flip(lodbake, reference, renders(lodbake, f"{stem}-flat.glb", f"{stem}-f", high))

@@ -5,9 +5,9 @@ On WaterBottle (../shared/gltf-samples), Duck and CesiumMilkTruck (assets/gltf-s
 said clearly and skipped. Both make a 2,000-triangle LOD with a new atlas and 1024^2 maps of the look:
   - Blender 5.0.1 (`bpy` from PyPI, CPython 3.11): the parts joined, merge by distance, Decimate
     (collapse) to 2,000 triangles, Smart UV Project, Cycles selected-to-active bakes at 8 samples of base
-    colour (diffuse colour), emission, tangent-space normal, roughness and metallic (metallic through
-    an emission pass, Blender has no metallic bake), the maps wired into one Principled BSDF, glTF
-    export (GLB);
+    colour, emission, tangent-space normal, roughness and metallic (base colour and metallic through an
+    emission pass: Blender has no metallic bake, and its diffuse-colour bake is black on metal), the
+    maps wired into one Principled BSDF, glTF export (GLB);
   - lodbake: `simplify --target 2000 --auto-proxy`, `uv --force`, `tangents`, `bake --maps
     normal,base-color,metallic-roughness[,occlusion][,emissive]` (what the input's materials have).
 Then prints, per model, the triangles each reached, the mean FLIP of each LOD's textured render
@@ -24,13 +24,12 @@ This file is also the Blender job: `PYTHON_WITH_BPY blender_material_bake.py --b
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
-import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from lodbake_bench import ROOT, material_maps, mean_flip, model_file, renders, run, triangles  # noqa: E402
 MODELS = [
     ("WaterBottle", os.path.join(ROOT, "..", "shared", "gltf-samples")),
     ("Duck", os.path.join(ROOT, "assets", "gltf-samples")),
@@ -38,7 +37,6 @@ MODELS = [
 ]
 TARGET = 2000
 SIZE = 1024
-VIEWS = 3
 
 
 def blender_job(source, output):
@@ -78,7 +76,6 @@ def blender_job(source, output):
 
     # One material whose image nodes receive the bakes.
     material = bpy.data.materials.new("baked")
-    material.use_nodes = True
     nodes, links = material.node_tree.nodes, material.node_tree.links
     bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
     images = {}
@@ -110,34 +107,40 @@ def blender_job(source, output):
         nodes.active = images[name][1]
         bpy.ops.object.bake(type=kind, **settings)
 
-    bake_into("base", "DIFFUSE", pass_filter={"COLOR"})
+    def bake_input_as_emission(name, socket):
+        """Bakes each high material's Principled input `socket` shown as emission (Blender has no metallic
+        bake, and its diffuse-colour bake is black where a material is metallic), then puts it back."""
+        restore = []
+        for o in highs:
+            for slot in o.material_slots:
+                tree = slot.material.node_tree if slot.material else None
+                principled = tree and next((n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"), None)
+                out = tree and next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"), None)
+                if not (principled and out):
+                    continue
+                emission = tree.nodes.new("ShaderNodeEmission")
+                source = principled.inputs[socket]
+                if source.is_linked:
+                    tree.links.new(source.links[0].from_socket, emission.inputs["Color"])
+                elif socket == "Base Color":
+                    emission.inputs["Color"].default_value = source.default_value
+                else:
+                    emission.inputs["Color"].default_value = (source.default_value,) * 3 + (1.0,)
+                surface = out.inputs["Surface"]
+                previous = surface.links[0].from_socket if surface.is_linked else None
+                tree.links.new(emission.outputs["Emission"], surface)
+                restore.append((tree, emission, previous, surface))
+        bake_into(name, "EMIT")
+        for tree, emission, previous, surface in restore:
+            if previous is not None:
+                tree.links.new(previous, surface)
+            tree.nodes.remove(emission)
+
+    bake_input_as_emission("base", "Base Color")
     bake_into("emission", "EMIT")
     bake_into("normal", "NORMAL", normal_space="TANGENT")
     bake_into("roughness", "ROUGHNESS")
-    # Metallic: each high material's metallic input shown as emission for one bake, then put back.
-    restore = []
-    for o in highs:
-        for slot in o.material_slots:
-            tree = slot.material.node_tree if slot.material and slot.material.use_nodes else None
-            principled = tree and next((n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"), None)
-            out = tree and next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"), None)
-            if not (principled and out):
-                continue
-            emission = tree.nodes.new("ShaderNodeEmission")
-            metallic = principled.inputs["Metallic"]
-            if metallic.is_linked:
-                tree.links.new(metallic.links[0].from_socket, emission.inputs["Color"])
-            else:
-                emission.inputs["Color"].default_value = (metallic.default_value,) * 3 + (1.0,)
-            surface = out.inputs["Surface"]
-            previous = surface.links[0].from_socket if surface.is_linked else None
-            tree.links.new(emission.outputs["Emission"], surface)
-            restore.append((tree, emission, previous, surface))
-    bake_into("metallic", "EMIT")
-    for tree, emission, previous, surface in restore:
-        if previous is not None:
-            tree.links.new(previous, surface)
-        tree.nodes.remove(emission)
+    bake_input_as_emission("metallic", "Metallic")
 
     # The maps into the LOD's material, as the glTF exporter reads a Principled BSDF.
     links.new(images["base"][1].outputs["Color"], bsdf.inputs["Base Color"])
@@ -155,16 +158,6 @@ def blender_job(source, output):
     bpy.ops.export_scene.gltf(filepath=output, export_format="GLB", use_selection=True)
 
 
-def run(args):
-    """Runs a command; returns (stdout, seconds, peak resident bytes of the children so far)."""
-    start = time.perf_counter()
-    done = subprocess.run(args, capture_output=True, text=True)
-    seconds = time.perf_counter() - start
-    if done.returncode != 0:
-        sys.exit(f"failed ({done.returncode}): {' '.join(args)}\n{done.stderr[-3000:]}")
-    return done.stdout, seconds
-
-
 def timed(commands):
     """Runs `commands` one after the other in a child Python that measures their peak RSS: (seconds,
     peak bytes of the largest)."""
@@ -177,34 +170,6 @@ def timed(commands):
     )
     stdout, seconds = run([sys.executable, "-c", script, json.dumps(commands)])
     return seconds, int(stdout.strip())
-
-
-def model_file(folder, name):
-    path = os.path.join(folder, name, "glTF", f"{name}.gltf")
-    return path if os.path.isfile(path) else None
-
-
-def material_maps(lodbake, path):
-    materials = json.loads(run([lodbake, "--json", "info", path])[0])["scene"].get("materials", [])
-    slots = {slot for m in materials for slot, _ in m.get("textures", [])}
-    maps = ["normal", "base-color", "metallic-roughness"]
-    maps += [m for m, slot in [("occlusion", "occlusionTexture"), ("emissive", "emissiveTexture")] if slot in slots]
-    return ",".join(maps)
-
-
-def renders(lodbake, path, stem, frame):
-    run([lodbake, "--quiet", "render", path, "--shading", "pbr", "--size", "256", "--views", str(VIEWS),
-         "--frame-from", frame, "-o", f"{stem}.png"])
-    return [f"{stem}_view{k}.png" for k in range(VIEWS)]
-
-
-def mean_flip(lodbake, references, tests):
-    flips = [json.loads(run([lodbake, "--json", "compare", r, t])[0])["flip_mean"] for r, t in zip(references, tests)]
-    return sum(flips) / len(flips)
-
-
-def triangles(lodbake, path):
-    return json.loads(run([lodbake, "--json", "info", path])[0])["triangles"]
 
 
 def main():
@@ -237,7 +202,7 @@ def main():
                 [lodbake, "--quiet", "uv", f"{stem}.ply", "-o", f"{stem}-uv.glb", "--force", "--resolution", str(SIZE)],
                 [lodbake, "--quiet", "tangents", f"{stem}-uv.glb", "-o", f"{stem}-low.glb"],
                 [lodbake, "--quiet", "bake", "--high", high, "--low", f"{stem}-low.glb", "-o", ours_glb,
-                 "--size", str(SIZE), "--maps", material_maps(lodbake, high)],
+                 "--size", str(SIZE), "--maps", ",".join(["normal"] + material_maps(lodbake, high))],
             ])
             for tool, glb, (seconds, peak) in [("blender", blender_glb, blender), ("lodbake", ours_glb, ours)]:
                 flip = mean_flip(lodbake, reference, renders(lodbake, glb, f"{stem}-{tool}", high))

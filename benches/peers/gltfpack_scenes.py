@@ -18,45 +18,15 @@ Run from the repository root after `cargo build --release`:
 """
 
 import argparse
-import json
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
-import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from lodbake_bench import ROOT, VIEWS, mean_flip, renders, run, triangles  # noqa: E402
+
 MODELS = ["WaterBottle", "CesiumMilkTruck", "2CylinderEngine", "Monster", "BrainStem"]
-VIEWS = 3
-
-
-def run(args):
-    """Runs a command, failing the benchmark with its stderr if it fails; returns (stdout, seconds)."""
-    start = time.perf_counter()
-    done = subprocess.run(args, capture_output=True, text=True)
-    seconds = time.perf_counter() - start
-    if done.returncode != 0:
-        sys.exit(f"failed ({done.returncode}): {' '.join(args)}\n{done.stderr}")
-    return done.stdout, seconds
-
-
-def triangles(lodbake, path):
-    """Triangles of the default scene, instances counted (`lodbake info`)."""
-    return json.loads(run([lodbake, "--json", "info", path])[0])["triangles"]
-
-
-def renders(lodbake, path, stem):
-    """The textured renders of `path` from VIEWS views: their file names."""
-    run([lodbake, "--quiet", "render", path, "--shading", "pbr", "--size", "256", "--views", str(VIEWS),
-         "-o", f"{stem}.png"])
-    return [f"{stem}_view{k}.png" for k in range(VIEWS)]
-
-
-def mean_flip(lodbake, references, tests):
-    """Mean FLIP of `tests` against `references`, view by view."""
-    flips = [json.loads(run([lodbake, "--json", "compare", r, t])[0])["flip_mean"] for r, t in zip(references, tests)]
-    return sum(flips) / len(flips)
 
 
 def main():
