@@ -4,8 +4,8 @@
 Runs, on the 4M-triangle bumpy sphere and on each scan in ../shared/meshes (said clearly when that
 folder or a file is missing), at the same target triangle count:
   - lodbake: the `lodbake` command (`generate bumpy-sphere`, then `simplify --target N --json`), with
-    `--lodbake-args` appended to `simplify` (e.g. the fitting passes once the CLI exposes
-    `SimplifyExtras::fit_passes`);
+    `--lodbake-args` appended to `simplify` (e.g. `--lodbake-args="--fit-passes 3"`, the passes that
+    move the result towards the input's surface);
   - MeshLab: pymeshlab's `meshing_decimation_quadric_edge_collapse` (default parameters);
 and measures every result with MeshLab's own Hausdorff filter (`get_hausdorff_distance`), sampling
 the original's vertices and measuring to the result: RMS and max, in % of the original's bounding-box

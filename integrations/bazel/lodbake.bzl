@@ -7,9 +7,11 @@ textures), the `lodbake` binary, the level and bake options. Out: a tree artifac
 
 Hermetic: lodbake reads only the recipe and the mesh's files, writes only under the output folder's
 parent, and writes the same bytes whatever the folder, time, environment and thread count; the recipe's
-paths are relative to the recipe, so the action's bytes do not depend on the execution root.
+paths are relative to the recipe, so the action's bytes do not depend on the execution root. The one
+thing it writes beside NAME/ is an empty lock file (`.lodbake.lock-*`, see crates/io/src/output_set.rs):
+the sandbox drops it; with `--spawn_strategy=standalone` it stays in bazel-bin, undeclared and harmless.
 
-NOT RUN: this rule and ./BUILD.bazel were written without Bazel at hand (see the README).
+Run with Bazel 4.2.3 (Debian's bazel-bootstrap) in the linux-sandbox: see ./BUILD.bazel.
 """
 
 def _up(path):
@@ -43,7 +45,7 @@ def _lodbake_lod_impl(ctx):
         inputs = [recipe, ctx.file.mesh] + ctx.files.srcs,
         outputs = [out],
         mnemonic = "LodbakeLod",
-        progress_message = "lodbake LOD of %{label}",
+        progress_message = "lodbake LOD of %s" % ctx.label,
         # Renders need a Vulkan driver (lavapipe on CPU-only executors): the image must provide it.
         execution_requirements = {"requires-vulkan": "1"},
     )

@@ -322,10 +322,22 @@ pub fn simplify_level(
     Ok((low, low_report, choice, Some(proxy_report)))
 }
 
+/// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles they take the RMS
+/// distance (MeshLab's Hausdorff filter, % of the diagonal) of the 1M bumpy sphere from 0.228 to 0.145,
+/// nefertiti 0.160 -> 0.108, armadillo 0.400 -> 0.230, spot 0.272 -> 0.121, fandisk 0.069 -> 0.037,
+/// rocker-arm 0.209 -> 0.130, below MeshLab's quadric decimation on all but fandisk
+/// (`benches/peers/meshlab_simplify.py`).
+pub const PIPELINE_FIT_PASSES: usize = 3;
+
 /// How the pipeline simplifies a level that gets a new atlas and baked maps: welded by position, so
-/// that the input's UV and normal seams do not hold the simplifier back (what they carried is baked).
+/// that the input's UV and normal seams do not hold the simplifier back (what they carried is baked),
+/// then fitted to the input's surface ([`PIPELINE_FIT_PASSES`]).
 pub fn new_atlas_extras() -> lodbake_simplify::SimplifyExtras {
-    lodbake_simplify::SimplifyExtras { geometry_only: true, ..lodbake_simplify::SimplifyExtras::default() }
+    lodbake_simplify::SimplifyExtras {
+        geometry_only: true,
+        fit_passes: PIPELINE_FIT_PASSES,
+        ..lodbake_simplify::SimplifyExtras::default()
+    }
 }
 
 /// Simplifies one part of an asset (a primitive) to `target`, telling the input vertex of each output
