@@ -194,3 +194,32 @@ fn a_demo_of_a_textured_asset_bakes_its_look_and_draws_a_textured_figure() {
     validate_gltf(&[&out.join("low.glb")]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A recipe chooses what is baked beside the normal map: `material = false` leaves a textured input's
+/// look out, `ao = true` adds ambient occlusion of the input, alone in the ORM map's red channel.
+#[test]
+fn a_recipe_turns_the_look_off_and_ambient_occlusion_on() {
+    let dir = scratch("material-recipe");
+    let recipe = format!(
+        "[input]\nfile = {:?}\n[bake]\nsamples = 1\nmaterial = false\nao = true\n[render]\nsize = 64\n\
+         azimuths_deg = [0]\n[[level]]\ntriangles = 300\nmap_size = 128\n[output]\ndir = \"out\"\nglb = \"low.glb\"\n",
+        gltf_sample("Duck")
+    );
+    let file = dir.join("recipe.toml");
+    std::fs::write(&file, recipe).unwrap();
+    lodbake_ok(&["--quiet", "run", path(&file)]);
+    let out = dir.join("out");
+    let report: Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let level = &report["levels"][0];
+    assert_eq!(level["material_maps"], serde_json::json!({ "orm": "lod0_orm.png" }));
+    let maps = &level["bake"]["maps"];
+    assert_eq!((maps["ao"].as_bool(), maps["base_color"].as_bool()), (Some(true), Some(false)), "{maps}");
+    let material = &glb_json(&out.join("low.glb"))["materials"][0];
+    assert!(material["occlusionTexture"]["index"].is_u64(), "{material}");
+    assert!(material["pbrMetallicRoughness"].get("metallicRoughnessTexture").is_none(), "{material}");
+    // The Duck's neck and tail fold over its body: some texels are occluded, none beyond black.
+    let orm = image::open(out.join("lod0_orm.png")).unwrap().to_rgb8();
+    let darkest = orm.pixels().map(|p| p[0]).min().unwrap();
+    assert!(darkest < 160, "the darkest occlusion texel is {darkest}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -166,7 +166,11 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         .map(|scene| lodbake_bake::SceneMaterial::new(scene, None, high))
         .transpose()
         .map_err(|e| CliError::internal(format!("{}: {e}", input.source)))?;
-    let material_maps = input.scene.as_ref().map_or(lodbake_bake::MapSet::NONE, stages::material_maps);
+    let material_maps = match &input.scene {
+        Some(scene) if plan.bake.material => stages::material_maps(scene),
+        _ => lodbake_bake::MapSet::NONE,
+    };
+    let material_maps = lodbake_bake::MapSet { ao: plan.bake.ao, ..material_maps };
     let (original_renders, original_names) = steps.run("render original", |_| {
         let uploaded = match &input.scene {
             Some(scene) => renderer.upload_scene(scene, None)?,

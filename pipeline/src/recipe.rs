@@ -11,6 +11,8 @@
 //! [bake]
 //! samples = 4                  # rays per texel (supersampling), default 4
 //! height_map = true            # also bake the 16-bit height map, default true
+//! material = true              # a textured input's look (base colour, ORM, emissive) too, default true
+//! ao = false                   # ambient occlusion of the input into the ORM map's red channel, default false
 //!
 //! [render]
 //! size = 512                   # square renders, pixels, default 512
@@ -62,11 +64,15 @@ struct BakeSection {
     samples: Spanned<u32>,
     #[serde(default = "default_true")]
     height_map: bool,
+    #[serde(default = "default_true")]
+    material: bool,
+    #[serde(default)]
+    ao: bool,
 }
 
 impl Default for BakeSection {
     fn default() -> BakeSection {
-        BakeSection { samples: default_samples(), height_map: true }
+        BakeSection { samples: default_samples(), height_map: true, material: true, ao: false }
     }
 }
 
@@ -173,6 +179,17 @@ pub struct BakePlan {
     pub samples: u32,
     /// Also bake and write the height map.
     pub height_map: bool,
+    /// For a textured input, also bake the maps its look needs (base colour, ORM, emissive).
+    pub material: bool,
+    /// Also bake ambient occlusion of the input (the ORM map's red channel).
+    pub ao: bool,
+}
+
+impl BakePlan {
+    /// The defaults of a recipe's `[bake]` section with `samples` rays per texel.
+    pub fn with_samples(samples: u32) -> BakePlan {
+        BakePlan { samples, height_map: true, material: true, ao: false }
+    }
 }
 
 /// The views every mesh is rendered from; the camera frames the ORIGINAL mesh's bounding box, so that
@@ -399,7 +416,12 @@ pub fn parse(text: &str, name: &str, base: &Path) -> Result<Plan, RecipeError> {
         name: name.to_string(),
         input,
         levels,
-        bake: BakePlan { samples: file.bake.samples.into_inner(), height_map: file.bake.height_map },
+        bake: BakePlan {
+            samples: file.bake.samples.into_inner(),
+            height_map: file.bake.height_map,
+            material: file.bake.material,
+            ao: file.bake.ao,
+        },
         render: RenderPlan {
             size: file.render.size.into_inner(),
             azimuths_deg: file.render.azimuths_deg.into_inner(),
@@ -486,7 +508,7 @@ dir = "out/chain"
                 LevelPlan { target_triangles: 500, map_size: 256 }
             ]
         );
-        assert_eq!(plan.bake, BakePlan { samples: 4, height_map: true });
+        assert_eq!(plan.bake, BakePlan::with_samples(4));
         assert_eq!(plan.render.size, 256);
         assert_eq!(plan.render.azimuths_deg, vec![0.0, 90.0, 180.0, 270.0]);
         assert_eq!(plan.output.dir, PathBuf::from("/r/recipes/out/chain"));

@@ -27,6 +27,10 @@ pub struct Args {
     /// Rays per texel (1 to 64).
     #[arg(long, default_value_t = 4)]
     pub samples: u32,
+    /// Also bake ambient occlusion of the input (into the ORM map's red channel, the material's
+    /// occlusionTexture).
+    #[arg(long)]
+    pub ao: bool,
     /// Width = height of every render, pixels (16 to 8192).
     #[arg(long, default_value_t = 512)]
     pub render_size: u32,
@@ -49,7 +53,7 @@ impl Args {
             name: "demo".into(),
             input,
             levels: vec![recipe::LevelPlan { target_triangles: self.target, map_size: self.size }],
-            bake: recipe::BakePlan { samples: self.samples, height_map: true },
+            bake: recipe::BakePlan { ao: self.ao, ..recipe::BakePlan::with_samples(self.samples) },
             render: recipe::RenderPlan {
                 size: self.render_size,
                 azimuths_deg: vec![0.0, 90.0, 180.0, 270.0],
