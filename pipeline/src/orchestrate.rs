@@ -61,7 +61,7 @@ pub struct Input {
 /// Loads the input file or runs the generator.
 pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<Input, CliError> {
     match source {
-        InputSource::File { path, shown } if may_have_a_look(path) => {
+        InputSource::File { path, shown } if stages::has_materials_format(path) => {
             let textured = stages::load_textured(path, limits)?;
             if !stages::has_a_look(&textured.scene) {
                 let loaded = stages::load(path, limits)?;
@@ -95,15 +95,6 @@ pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<In
             Ok(Input { mesh, scene: None, source, report })
         }
     }
-}
-
-/// Whether `path` is a format with materials (glTF, OBJ): only those are read as a scene.
-fn may_have_a_look(path: &Path) -> bool {
-    !lodbake_io::is_stdin(path)
-        && matches!(
-            lodbake_io::Format::from_path(path),
-            Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf | lodbake_io::Format::Obj)
-        )
 }
 
 /// A level ready to be written: its mesh (UVs, tangents), maps and stage reports.

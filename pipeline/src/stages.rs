@@ -92,6 +92,16 @@ pub fn load_textured(path: &Path, limits: &LoadLimits) -> Result<TexturedAsset, 
     Ok(TexturedAsset { scene, mesh: flattened.mesh, primitives: flattened.primitives_merged, validation })
 }
 
+/// Whether `path` names a format that carries materials (glTF, OBJ + MTL): the inputs worth reading as
+/// a scene for their look. Standard input is read as a mesh.
+pub fn has_materials_format(path: &Path) -> bool {
+    !lodbake_io::is_stdin(path)
+        && matches!(
+            lodbake_io::Format::from_path(path),
+            Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf | lodbake_io::Format::Obj)
+        )
+}
+
 /// Whether some material of `scene` has colour, metal-roughness, occlusion or emission beyond glTF's
 /// defaults, or some primitive has vertex colours: what makes it worth drawing with its materials.
 pub fn has_a_look(scene: &lodbake_io::Scene) -> bool {

@@ -229,12 +229,7 @@ struct High {
 /// Reads the high asset as a scene when a map needs its materials, or when it is a glTF or OBJ file
 /// (its own normal maps go into the normal map); else as a mesh.
 fn load_high(path: &std::path::Path, maps: &MapSet, out: &Output) -> Result<High, CliError> {
-    let materials_format = !lodbake_io::is_stdin(path)
-        && matches!(
-            lodbake_io::Format::from_path(path),
-            Ok(lodbake_io::Format::Glb | lodbake_io::Format::Gltf | lodbake_io::Format::Obj)
-        );
-    if !(maps.needs_material() || (maps.normal && materials_format)) {
+    if !(maps.needs_material() || (maps.normal && stages::has_materials_format(path))) {
         let loaded = stages::load(path, &out.limits.load())?;
         return Ok(High { mesh: loaded.mesh, scene: None, load: HighLoad::Mesh(loaded.report) });
     }
