@@ -24,12 +24,12 @@ This file is also the Blender job: `PYTHON_WITH_BPY blender_material_bake.py --b
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from lodbake_bench import ROOT, material_maps, mean_flip, model_file, renders, run, triangles  # noqa: E402
+from blender_steps import import_asset, joined_decimated, require_bpy  # noqa: E402
 MODELS = [
     ("WaterBottle", os.path.join(ROOT, "..", "shared", "gltf-samples")),
     ("Duck", os.path.join(ROOT, "assets", "gltf-samples")),
@@ -43,31 +43,11 @@ def blender_job(source, output):
     """The Blender side, run inside a Python that has `bpy`."""
     import bpy
 
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.import_scene.gltf(filepath=source)
+    highs = import_asset(source)
     scene = bpy.context.scene
-    highs = [o for o in scene.objects if o.type == "MESH"]
-
-    # The LOD: a joined copy of every part in world space, merged by distance, decimated.
-    bpy.ops.object.select_all(action="DESELECT")
-    for o in highs:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = highs[0]
-    bpy.ops.object.duplicate()
-    bpy.ops.object.parent_clear(type="CLEAR_KEEP_TRANSFORM")
-    bpy.ops.object.join()
-    low = bpy.context.view_layer.objects.active
-    bpy.ops.object.transform_apply(location=True, rotation=True, scale=True)
+    # The LOD: a joined copy of every part, merged by distance, decimated; its own material follows.
+    low = joined_decimated(highs, TARGET, copy=True)
     low.data.materials.clear()
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="SELECT")
-    bpy.ops.mesh.remove_doubles(threshold=0.0001)
-    bpy.ops.mesh.quads_convert_to_tris()
-    bpy.ops.object.mode_set(mode="OBJECT")
-    triangles = sum(len(p.vertices) - 2 for p in low.data.polygons)
-    decimate = low.modifiers.new("decimate", "DECIMATE")
-    decimate.ratio = min(1.0, TARGET / max(triangles, 1))
-    bpy.ops.object.modifier_apply(modifier=decimate.name)
     bpy.ops.object.mode_set(mode="EDIT")
     bpy.ops.mesh.select_all(action="SELECT")
     bpy.ops.mesh.quads_convert_to_tris()
@@ -183,8 +163,7 @@ def main():
     lodbake = args.lodbake
     if not os.path.isfile(lodbake):
         sys.exit(f"{lodbake} is missing: run `cargo build --release` first")
-    if subprocess.run([args.python, "-c", "import bpy"], capture_output=True).returncode != 0:
-        sys.exit(f"{args.python} cannot import bpy: see the setup line at the top of this file")
+    require_bpy(args.python)
     print(f"{'model':16} {'tool':8} {'triangles':>9} {'FLIP':>7} {'seconds':>8} {'peak MB':>8}")
     with tempfile.TemporaryDirectory(prefix="lodbake-blender-bench-") as tmp:
         for name, folder in MODELS:

@@ -25,12 +25,12 @@ This file is also the Blender job: `PYTHON_WITH_BPY decimate_hausdorff.py --blen
 import argparse
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from lodbake_bench import ROOT, lodbake_json, model_file, run, triangles  # noqa: E402
+from blender_steps import import_asset, joined_decimated, require_bpy  # noqa: E402
 
 SAMPLES = [
     ("2CylinderEngine", os.path.join(ROOT, "assets", "gltf-samples")),
@@ -45,32 +45,7 @@ def blender_job(source, output, target):
     """The Blender side, run inside a Python that has `bpy`."""
     import bpy
 
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    if source.endswith(".obj"):
-        bpy.ops.wm.obj_import(filepath=source)
-    else:
-        bpy.ops.import_scene.gltf(filepath=source)
-    meshes = [o for o in bpy.context.scene.objects if o.type == "MESH"]
-    bpy.ops.object.select_all(action="DESELECT")
-    for o in meshes:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = meshes[0]
-    bpy.ops.object.parent_clear(type="CLEAR_KEEP_TRANSFORM")
-    for o in meshes:
-        for modifier in list(o.modifiers):  # a skinned mesh is decimated in its bind pose
-            o.modifiers.remove(modifier)
-    bpy.ops.object.join()
-    low = bpy.context.view_layer.objects.active
-    bpy.ops.object.transform_apply(location=True, rotation=True, scale=True)
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="SELECT")
-    bpy.ops.mesh.remove_doubles(threshold=0.0001)
-    bpy.ops.mesh.quads_convert_to_tris()
-    bpy.ops.object.mode_set(mode="OBJECT")
-    count = sum(len(p.vertices) - 2 for p in low.data.polygons)
-    decimate = low.modifiers.new("decimate", "DECIMATE")
-    decimate.ratio = min(1.0, target / max(count, 1))
-    bpy.ops.object.modifier_apply(modifier=decimate.name)
+    low = joined_decimated(import_asset(source), target, copy=False)
     bpy.ops.object.select_all(action="DESELECT")
     low.select_set(True)
     bpy.ops.wm.obj_export(filepath=output, export_selected_objects=True, export_materials=False,
@@ -95,8 +70,7 @@ def main():
     for tool, what in [(lodbake, "cargo build --release"), (args.gltfpack, "see Setup above")]:
         if not os.path.exists(tool):
             sys.exit(f"missing {tool} ({what})")
-    if subprocess.run([args.python, "-c", "import bpy"], capture_output=True).returncode != 0:
-        sys.exit(f"{args.python} cannot import bpy: see Setup at the top of this file")
+    require_bpy(args.python)
     models = [(name, model_file(folder, name)) for name, folder in SAMPLES]
     meshes = os.path.join(ROOT, "..", "shared", "meshes")
     models += [(scan, os.path.join(meshes, scan)) for scan in SCANS]
