@@ -34,9 +34,10 @@ pub use camera::{FIELD_OF_VIEW_DEG, View};
 pub use device::{RenderError, Renderer};
 pub use label::{PANEL_LABEL_HEIGHT, draw_text, label_panels, three_panel_figure};
 pub use lighting::{Colours, blinn_phong, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
-pub use pbr::{
-    AlphaMode, MagFilter, MinFilter, PbrMaterial, PbrMesh, Sampler, TextureRef, TextureTransform, Wrap,
-};
+pub use pbr::{PbrMaterial, PbrMesh, TextureRef};
+// The scene crate's types that [`PbrMaterial`] and [`TextureRef`] hold, so that a caller building them
+// needs no other import.
+pub use lodbake_scene::{AlphaMode, MagFilter, MinFilter, Sampler, TextureTransform, Wrap};
 pub use pbr_draw::Draw;
 pub use pbr_scene::GpuScene;
 pub use pbr_upload::{GpuPbrMaterial, GpuPbrMesh};

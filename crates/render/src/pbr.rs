@@ -1,10 +1,13 @@
 //! What [`Shading::Pbr`](crate::Shading::Pbr) draws: glTF 2.0 metallic-roughness materials and the
-//! primitives that use them, as plain borrowed data, so that the renderer needs no scene or file crate.
-//! Field for field these are glTF's `material`, `textureInfo` + `sampler` + `KHR_texture_transform`, and a
-//! primitive's attributes; every default is glTF's.
+//! primitives that use them, as plain borrowed data: textures are images by reference rather than a
+//! [`lodbake_scene::Scene`]'s indices, so that a caller without a whole scene (a mesh and its baked maps)
+//! can draw too. Field for field these are glTF's `material`, `textureInfo`, and a primitive's attributes;
+//! every default is glTF's. Samplers, `KHR_texture_transform` and the alpha mode are the scene crate's
+//! own types.
 
 use image::DynamicImage;
 use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4};
+use lodbake_scene::{AlphaMode, Sampler, TextureTransform};
 
 /// A glTF metallic-roughness material. Colours are linear RGB(A); a texture, when present, multiplies its
 /// factor. `PbrMaterial::default()` is glTF's default material (white, fully metallic, fully rough).
@@ -36,8 +39,12 @@ pub struct PbrMaterial<'a> {
     pub emissive_factor: Vec3,
     /// `emissiveTexture`: sRGB-encoded RGB, multiplying `emissive_factor`.
     pub emissive_texture: Option<TextureRef<'a>>,
-    /// `alphaMode` and `alphaCutoff`. Default opaque.
+    /// `alphaMode`: how the base colour's alpha (factor x texture x COLOR_0) is used. Default opaque.
+    /// Blended draws go after the opaque ones, farthest first, without writing depth.
     pub alpha_mode: AlphaMode,
+    /// `alphaCutoff`, with [`AlphaMode::Mask`]: fragments with alpha below it are discarded, the others
+    /// are opaque. Default 0.5.
+    pub alpha_cutoff: f32,
     /// `doubleSided`: draw back faces too, lit with the normal reversed. Default false: back faces are culled.
     pub double_sided: bool,
 }
@@ -57,125 +64,53 @@ impl Default for PbrMaterial<'_> {
             emissive_factor: Vec3::ZERO,
             emissive_texture: None,
             alpha_mode: AlphaMode::Opaque,
+            alpha_cutoff: 0.5,
             double_sided: false,
         }
     }
 }
 
-/// How the base colour's alpha (factor x texture x COLOR_0) is used.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub enum AlphaMode {
-    /// Alpha ignored: fully opaque.
-    #[default]
-    Opaque,
-    /// Fragments with alpha below the cutoff are discarded, the others are opaque (glTF's default cutoff
-    /// is 0.5).
-    Mask { cutoff: f32 },
-    /// Blended over what is behind with alpha (drawn after the opaque draws, farthest first, without
-    /// writing depth).
-    Blend,
-}
-
-/// A material's use of one texture: glTF's `textureInfo` with its image, sampler and transform.
+/// A material's use of one texture: glTF's `textureInfo` with its image (resolved from the scene's
+/// texture and image indices, which [`lodbake_scene::TextureRef`] holds instead), sampler and transform.
 #[derive(Clone, Copy, Debug)]
 pub struct TextureRef<'a> {
     /// The decoded image, row 0 at the top (UV (0, 0) is its top-left corner). Colour textures are read as
     /// sRGB-encoded, the others as linear; 16-bit images are reduced to 8 bits.
     pub image: &'a DynamicImage,
+    /// Filters the sampler leaves open are read as glTF viewers usually do: linear magnification,
+    /// trilinear minification.
     pub sampler: Sampler,
-    /// `texCoord`: which UV set, 0 (TEXCOORD_0, `Mesh::uvs`) or 1 (TEXCOORD_1, [`PbrMesh::uvs1`]).
-    /// `KHR_texture_transform.texCoord`, when given, is what goes here.
+    /// `texCoord`: which UV set, 0 (TEXCOORD_0, `Mesh::uvs`) or 1 (TEXCOORD_1, [`PbrMesh::uvs1`]);
+    /// the transform's `tex_coord` overrides it (see [`TextureRef::uv_set`]).
     pub tex_coord: u32,
     /// `KHR_texture_transform`, if the file has it.
     pub transform: Option<TextureTransform>,
 }
 
-/// `KHR_texture_transform`: the UVs are scaled, then rotated, then offset before sampling.
+impl TextureRef<'_> {
+    /// The UV set read: `KHR_texture_transform.texCoord` when given, else `texCoord`.
+    pub fn uv_set(&self) -> u32 {
+        self.transform.and_then(|t| t.tex_coord).unwrap_or(self.tex_coord)
+    }
+}
+
+/// The two rows of `transform`'s 2x3 affine matrix, `u' = row0 . (u, v, 1)`, `v' = row1 . (u, v, 1)`:
+/// what the shader multiplies the UVs by.
 ///
 /// The matrix is the one of the extension's JSON examples, of Khronos' glTF Sample Viewer, three.js and
 /// the TextureTransformTest sample model: `u' = ox + cos(r) sx u + sin(r) sy v`,
 /// `v' = oy - sin(r) sx u + cos(r) sy v` (the GLSL listing in the extension's README has the transposed
-/// rotation, which would turn its own example the wrong way).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TextureTransform {
-    /// `offset`, in UV units (1 = the texture's width or height). Default 0.
-    pub offset: Vec2,
-    /// `rotation`, radians, counter-clockwise for the UVs (the image appears turned clockwise). Default 0.
-    pub rotation: f32,
-    /// `scale` of u and v. Default 1.
-    pub scale: Vec2,
+/// rotation, which would turn its own example the wrong way). It is [`TextureTransform::apply`]'s, with
+/// the products grouped as the GPU groups them.
+pub(crate) fn transform_rows(transform: &TextureTransform) -> [Vec3; 2] {
+    let (sin, cos) = transform.rotation.sin_cos();
+    let (s, o) = (transform.scale, transform.offset);
+    [Vec3::new(cos * s.x, sin * s.y, o.x), Vec3::new(-sin * s.x, cos * s.y, o.y)]
 }
 
-impl Default for TextureTransform {
-    fn default() -> Self {
-        TextureTransform { offset: Vec2::ZERO, rotation: 0.0, scale: Vec2::ONE }
-    }
-}
-
-impl TextureTransform {
-    /// The transformed UV.
-    pub fn apply(&self, uv: Vec2) -> Vec2 {
-        let [row0, row1] = self.rows();
-        Vec2::new(row0.dot(uv.extend(1.0)), row1.dot(uv.extend(1.0)))
-    }
-
-    /// The two rows of the 2x3 affine matrix: `u' = row0 . (u, v, 1)`, `v' = row1 . (u, v, 1)`.
-    pub(crate) fn rows(&self) -> [Vec3; 2] {
-        let (sin, cos) = self.rotation.sin_cos();
-        let (s, o) = (self.scale, self.offset);
-        [Vec3::new(cos * s.x, sin * s.y, o.x), Vec3::new(-sin * s.x, cos * s.y, o.y)]
-    }
-}
-
-/// glTF's `sampler`. Defaults: repeat, linear magnification, trilinear minification.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub struct Sampler {
-    /// `wrapS`: along u.
-    pub wrap_u: Wrap,
-    /// `wrapT`: along v.
-    pub wrap_v: Wrap,
-    pub mag_filter: MagFilter,
-    pub min_filter: MinFilter,
-}
-
-/// Texture wrapping outside [0, 1].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Wrap {
-    /// 10497 REPEAT.
-    #[default]
-    Repeat,
-    /// 33648 MIRRORED_REPEAT.
-    MirroredRepeat,
-    /// 33071 CLAMP_TO_EDGE.
-    ClampToEdge,
-}
-
-/// Magnification filter.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum MagFilter {
-    /// 9728 NEAREST.
-    Nearest,
-    /// 9729 LINEAR.
-    #[default]
-    Linear,
-}
-
-/// Minification filter: within a mip level, and between levels (`None`: level 0 only).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum MinFilter {
-    /// 9728 NEAREST.
-    Nearest,
-    /// 9729 LINEAR.
-    Linear,
-    /// 9984 NEAREST_MIPMAP_NEAREST.
-    NearestMipmapNearest,
-    /// 9985 LINEAR_MIPMAP_NEAREST.
-    LinearMipmapNearest,
-    /// 9986 NEAREST_MIPMAP_LINEAR.
-    NearestMipmapLinear,
-    /// 9987 LINEAR_MIPMAP_LINEAR.
-    #[default]
-    LinearMipmapLinear,
+/// The UV that `rows` ([`transform_rows`]) make of `uv`, rounded as on the GPU.
+pub(crate) fn apply_rows([row0, row1]: [Vec3; 2], uv: Vec2) -> Vec2 {
+    Vec2::new(row0.dot(uv.extend(1.0)), row1.dot(uv.extend(1.0)))
 }
 
 /// One glTF primitive's vertex data (triangles; its world transform is given per [`crate::Draw`]).
@@ -202,7 +137,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn texture_transform_follows_the_extensions_example() {
+    fn texture_transform_rows_follow_the_extensions_example() {
         // KHR_texture_transform's README: offset (0, 1), rotation 90 degrees, scale 0.5 uses "only the lower
         // left quadrant of the source image, rotated clockwise 90 degrees": the UV square's top-left corner
         // reads the image's bottom-left, its top-right the quadrant's top-left (0, 0.5).
@@ -210,19 +145,26 @@ mod tests {
             offset: Vec2::new(0.0, 1.0),
             rotation: std::f32::consts::FRAC_PI_2,
             scale: Vec2::splat(0.5),
+            tex_coord: None,
         };
+        let gpu = |t: &TextureTransform, uv| apply_rows(transform_rows(t), uv);
         for (uv, expected) in [
             (Vec2::ZERO, Vec2::new(0.0, 1.0)),
             (Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.5)),
             (Vec2::new(1.0, 1.0), Vec2::new(0.5, 0.5)),
             (Vec2::new(0.0, 1.0), Vec2::new(0.5, 1.0)),
         ] {
+            assert!(gpu(&t, uv).abs_diff_eq(expected, 1e-6), "{uv} -> {}", gpu(&t, uv));
+            // The CPU reading of the same transform (texture lookups, the baker) agrees.
             assert!(t.apply(uv).abs_diff_eq(expected, 1e-6), "{uv} -> {}", t.apply(uv));
         }
         // The second example flips v: offset (0, 1), scale (1, -1).
-        let flip =
-            TextureTransform { offset: Vec2::new(0.0, 1.0), rotation: 0.0, scale: Vec2::new(1.0, -1.0) };
-        assert!(flip.apply(Vec2::new(0.25, 0.1)).abs_diff_eq(Vec2::new(0.25, 0.9), 1e-6));
-        assert_eq!(TextureTransform::default().apply(Vec2::new(0.3, 0.7)), Vec2::new(0.3, 0.7));
+        let flip = TextureTransform {
+            offset: Vec2::new(0.0, 1.0),
+            scale: Vec2::new(1.0, -1.0),
+            ..TextureTransform::default()
+        };
+        assert!(gpu(&flip, Vec2::new(0.25, 0.1)).abs_diff_eq(Vec2::new(0.25, 0.9), 1e-6));
+        assert_eq!(gpu(&TextureTransform::default(), Vec2::new(0.3, 0.7)), Vec2::new(0.3, 0.7));
     }
 }

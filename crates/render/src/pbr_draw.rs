@@ -3,12 +3,12 @@
 //! offset of one uniform buffer.
 
 use crate::device::{RenderError, Renderer};
-use crate::pbr::AlphaMode;
 use crate::pbr_upload::{GpuPbrMaterial, GpuPbrMesh};
 use crate::pipelines::PbrKey;
 use crate::{RenderOptions, Shading};
 use glam::Mat4;
 use image::RgbaImage;
+use lodbake_scene::AlphaMode;
 use wgpu::util::DeviceExt;
 
 /// One primitive drawn with one material at one place: a glTF node's mesh primitive, with the node's

@@ -5,9 +5,7 @@
 
 use crate::RenderOptions;
 use crate::device::{RenderError, Renderer};
-use crate::pbr::{
-    AlphaMode, MagFilter, MinFilter, PbrMaterial, PbrMesh, Sampler, TextureRef, TextureTransform, Wrap,
-};
+use crate::pbr::{PbrMaterial, PbrMesh, TextureRef};
 use crate::pbr_draw::Draw;
 use crate::pbr_upload::{GpuPbrMaterial, GpuPbrMesh};
 use glam::Mat4;
@@ -108,23 +106,18 @@ impl Renderer {
     }
 }
 
-/// The renderer's view of a scene material.
+/// The renderer's view of a scene material: its texture indices resolved to the decoded images.
 fn pbr_material<'a>(scene: &'a Scene, material: &lodbake_scene::Material) -> Result<PbrMaterial<'a>, String> {
     let texture = |slot: &Option<lodbake_scene::TextureRef>| -> Result<Option<TextureRef<'a>>, String> {
         let Some(reference) = slot else { return Ok(None) };
         let texture = scene.textures.get(reference.texture).ok_or("a texture index out of range")?;
         let image = scene.images.get(texture.image).ok_or("an image index out of range")?;
         let pixels = image.pixels.as_ref().ok_or("an image that was not decoded")?;
-        let transform = reference.transform;
         Ok(Some(TextureRef {
             image: pixels,
-            sampler: sampler(&texture.sampler),
-            tex_coord: transform.and_then(|t| t.tex_coord).unwrap_or(reference.tex_coord),
-            transform: transform.map(|t| TextureTransform {
-                offset: t.offset,
-                rotation: t.rotation,
-                scale: t.scale,
-            }),
+            sampler: texture.sampler,
+            tex_coord: reference.tex_coord,
+            transform: reference.transform,
         }))
     };
     Ok(PbrMaterial {
@@ -139,36 +132,8 @@ fn pbr_material<'a>(scene: &'a Scene, material: &lodbake_scene::Material) -> Res
         occlusion_strength: material.occlusion_strength,
         emissive_factor: material.emissive_factor,
         emissive_texture: texture(&material.emissive_texture)?,
-        alpha_mode: match material.alpha_mode {
-            lodbake_scene::AlphaMode::Opaque => AlphaMode::Opaque,
-            lodbake_scene::AlphaMode::Mask => AlphaMode::Mask { cutoff: material.alpha_cutoff },
-            lodbake_scene::AlphaMode::Blend => AlphaMode::Blend,
-        },
+        alpha_mode: material.alpha_mode,
+        alpha_cutoff: material.alpha_cutoff,
         double_sided: material.double_sided,
     })
-}
-
-/// A scene sampler; filters the file leaves open get glTF viewers' usual linear and trilinear.
-fn sampler(sampler: &lodbake_scene::Sampler) -> Sampler {
-    let wrap = |wrap: lodbake_scene::Wrap| match wrap {
-        lodbake_scene::Wrap::Repeat => Wrap::Repeat,
-        lodbake_scene::Wrap::MirroredRepeat => Wrap::MirroredRepeat,
-        lodbake_scene::Wrap::ClampToEdge => Wrap::ClampToEdge,
-    };
-    Sampler {
-        wrap_u: wrap(sampler.wrap_s),
-        wrap_v: wrap(sampler.wrap_t),
-        mag_filter: match sampler.mag_filter {
-            Some(lodbake_scene::MagFilter::Nearest) => MagFilter::Nearest,
-            Some(lodbake_scene::MagFilter::Linear) | None => MagFilter::Linear,
-        },
-        min_filter: match sampler.min_filter {
-            Some(lodbake_scene::MinFilter::Nearest) => MinFilter::Nearest,
-            Some(lodbake_scene::MinFilter::Linear) => MinFilter::Linear,
-            Some(lodbake_scene::MinFilter::NearestMipmapNearest) => MinFilter::NearestMipmapNearest,
-            Some(lodbake_scene::MinFilter::LinearMipmapNearest) => MinFilter::LinearMipmapNearest,
-            Some(lodbake_scene::MinFilter::NearestMipmapLinear) => MinFilter::NearestMipmapLinear,
-            Some(lodbake_scene::MinFilter::LinearMipmapLinear) | None => MinFilter::LinearMipmapLinear,
-        },
-    }
 }

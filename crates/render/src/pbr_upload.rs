@@ -5,12 +5,13 @@
 //! when its material has a normal map and the mesh no TANGENT (as glTF prescribes).
 
 use crate::device::{RenderError, Renderer};
-use crate::pbr::{AlphaMode, MagFilter, MinFilter, PbrMaterial, PbrMesh, Sampler, TextureRef, Wrap};
+use crate::pbr::{PbrMaterial, PbrMesh, TextureRef, apply_rows, transform_rows};
 use crate::pipelines::PBR_TEXTURES;
 use crate::textures::{normal_map_mips, rgba8_mips};
 use crate::upload::GpuMesh;
 use image::DynamicImage;
 use lodbake_mesh::{Aabb, Mesh, Vec2, Vec4};
+use lodbake_scene::{AlphaMode, MagFilter, MinFilter, Sampler, Wrap};
 use lodbake_tangent::{TangentMode, generate_tangents};
 use std::collections::HashMap;
 use wgpu::util::DeviceExt;
@@ -91,10 +92,10 @@ impl Renderer {
                         "material {index}: the {name} texture is {w}x{h}, outside 1..={max_size} pixels on this adapter"
                     )));
                 }
-                if texture.tex_coord > 1 {
+                if texture.uv_set() > 1 {
                     return Err(RenderError::BadInput(format!(
                         "material {index}: the {name} texture reads TEXCOORD_{}; only 0 and 1 are drawn",
-                        texture.tex_coord
+                        texture.uv_set()
                     )));
                 }
             }
@@ -126,8 +127,8 @@ impl Renderer {
                             .entry(texture.sampler)
                             .or_insert_with(|| self.pbr_sampler(texture.sampler));
                         bound_samplers.push(sampler.clone());
-                        let [row0, row1] = texture.transform.unwrap_or_default().rows();
-                        uniforms.slots[2 * k] = row0.extend(texture.tex_coord as f32).to_array();
+                        let [row0, row1] = transform_rows(&texture.transform.unwrap_or_default());
+                        uniforms.slots[2 * k] = row0.extend(texture.uv_set() as f32).to_array();
                         uniforms.slots[2 * k + 1] = row1.extend(0.0).to_array();
                     }
                     let buffer = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -181,11 +182,11 @@ impl Renderer {
         }
         for (name, texture, _) in slots(material) {
             if let Some(texture) = texture
-                && uv_set(mesh, texture.tex_coord).is_none()
+                && uv_set(mesh, texture.uv_set()).is_none()
             {
                 return Err(RenderError::BadInput(format!(
                     "the {name} texture reads TEXCOORD_{}, which the mesh lacks",
-                    texture.tex_coord
+                    texture.uv_set()
                 )));
             }
         }
@@ -275,16 +276,19 @@ impl Renderer {
             Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
         };
         let filter = |linear| if linear { wgpu::FilterMode::Linear } else { wgpu::FilterMode::Nearest };
+        // Filters the file leaves open get glTF viewers' usual linear and trilinear.
+        let mag_filter = sampler.mag_filter.unwrap_or(MagFilter::Linear);
+        let min_filter = sampler.min_filter.unwrap_or(MinFilter::LinearMipmapLinear);
         use MinFilter::*;
-        let min_linear = matches!(sampler.min_filter, Linear | LinearMipmapNearest | LinearMipmapLinear);
-        let mip_linear = matches!(sampler.min_filter, NearestMipmapLinear | LinearMipmapLinear);
+        let min_linear = matches!(min_filter, Linear | LinearMipmapNearest | LinearMipmapLinear);
+        let mip_linear = matches!(min_filter, NearestMipmapLinear | LinearMipmapLinear);
         // Filters without mipmaps read level 0 only.
-        let mipmapped = !matches!(sampler.min_filter, Nearest | Linear);
+        let mipmapped = !matches!(min_filter, Nearest | Linear);
         self.device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("pbr sampler"),
-            address_mode_u: address(sampler.wrap_u),
-            address_mode_v: address(sampler.wrap_v),
-            mag_filter: filter(sampler.mag_filter == MagFilter::Linear),
+            address_mode_u: address(sampler.wrap_s),
+            address_mode_v: address(sampler.wrap_t),
+            mag_filter: filter(mag_filter == MagFilter::Linear),
             min_filter: filter(min_linear),
             mipmap_filter: if mip_linear {
                 wgpu::MipmapFilterMode::Linear
@@ -302,7 +306,7 @@ impl MaterialUniforms {
     fn new(material: &PbrMaterial) -> MaterialUniforms {
         let (mode, cutoff) = match material.alpha_mode {
             AlphaMode::Opaque => (0.0, 0.0),
-            AlphaMode::Mask { cutoff } => (1.0, cutoff),
+            AlphaMode::Mask => (1.0, material.alpha_cutoff),
             AlphaMode::Blend => (2.0, 0.0),
         };
         let identity = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]];
@@ -334,10 +338,11 @@ fn uv_set<'a>(mesh: &PbrMesh<'a>, set: u32) -> Option<&'a [Vec2]> {
 /// point along the u the map is sampled with), TEXCOORD_0 restored, and for each output vertex the input
 /// vertex it copies (MikkTSpace splits vertices whose corners need different frames).
 fn mikktspace_tangents(mesh: &PbrMesh, normal_texture: TextureRef) -> Result<(Mesh, Vec<u32>), RenderError> {
-    let source_uvs = uv_set(mesh, normal_texture.tex_coord).expect("checked by the caller");
-    let transform = normal_texture.transform.unwrap_or_default();
+    let source_uvs = uv_set(mesh, normal_texture.uv_set()).expect("checked by the caller");
+    // The shader's rounding of the transform, so that T follows the u it samples with.
+    let rows = transform_rows(&normal_texture.transform.unwrap_or_default());
     let mut with_tangents = Mesh {
-        uvs: Some(source_uvs.iter().map(|&uv| transform.apply(uv)).collect()),
+        uvs: Some(source_uvs.iter().map(|&uv| apply_rows(rows, uv)).collect()),
         tangents: None,
         ..mesh.mesh.clone()
     };

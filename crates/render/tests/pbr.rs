@@ -118,10 +118,10 @@ fn numbered_texel(uv: Vec2, width: u32, height: u32) -> Option<Vec3> {
 }
 
 const NEAREST: Sampler = Sampler {
-    wrap_u: Wrap::Repeat,
-    wrap_v: Wrap::Repeat,
-    mag_filter: MagFilter::Nearest,
-    min_filter: MinFilter::Nearest,
+    wrap_s: Wrap::Repeat,
+    wrap_t: Wrap::Repeat,
+    mag_filter: Some(MagFilter::Nearest),
+    min_filter: Some(MinFilter::Nearest),
 };
 
 fn texture(image: &DynamicImage) -> TextureRef<'_> {
@@ -273,9 +273,19 @@ fn texture_transform_moves_texels_where_the_extension_says() {
     let tex = numbered_texture(4, 4);
     let transforms = [
         // The extension's example: the image's lower-left quadrant, turned clockwise by 90 degrees.
-        TextureTransform { offset: Vec2::new(0.0, 1.0), rotation: PI / 2.0, scale: Vec2::splat(0.5) },
+        TextureTransform {
+            offset: Vec2::new(0.0, 1.0),
+            rotation: PI / 2.0,
+            scale: Vec2::splat(0.5),
+            tex_coord: None,
+        },
         // TextureTransformTest's "All" quad (repeat wrapping here).
-        TextureTransform { offset: Vec2::new(-0.2, -0.1), rotation: 0.3, scale: Vec2::splat(1.5) },
+        TextureTransform {
+            offset: Vec2::new(-0.2, -0.1),
+            rotation: 0.3,
+            scale: Vec2::splat(1.5),
+            tex_coord: None,
+        },
         TextureTransform { offset: Vec2::new(0.5, 0.0), ..TextureTransform::default() },
     ];
     for transform in transforms {
@@ -341,14 +351,13 @@ fn alpha_mask_discards_below_the_cutoff_and_blend_keeps_the_coverage() {
     let tex = DynamicImage::ImageRgba8(RgbaImage::from_fn(2, 1, |x, _| {
         Rgba([200, 200, 200, [64, 191][x as usize]])
     }));
-    for (mode, left, right) in [
-        (AlphaMode::Mask { cutoff: 0.5 }, 0, 255),
-        (AlphaMode::Opaque, 255, 255),
-        (AlphaMode::Blend, 64, 191),
-    ] {
+    for (mode, left, right) in
+        [(AlphaMode::Mask, 0, 255), (AlphaMode::Opaque, 255, 255), (AlphaMode::Blend, 64, 191)]
+    {
         let material = PbrMaterial {
             base_colour_texture: Some(texture(&tex)),
             alpha_mode: mode,
+            alpha_cutoff: 0.5,
             ..PbrMaterial::default()
         };
         let image = render_one(&renderer, &PbrMesh::new(&quad(false)), &material, &o);

@@ -366,7 +366,7 @@ pub struct Texture {
 }
 
 /// Texture wrapping (glTF's WebGL enums).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Wrap {
     #[default]
     Repeat,
@@ -375,14 +375,14 @@ pub enum Wrap {
 }
 
 /// Magnification filter.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MagFilter {
     Nearest,
     Linear,
 }
 
 /// Minification filter, with the mipmap choice.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MinFilter {
     Nearest,
     Linear,
@@ -393,7 +393,8 @@ pub enum MinFilter {
 }
 
 /// How a texture is filtered and wrapped; `None` filters leave the choice to the viewer.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+// Hash: the renderer shares one GPU sampler between the textures that use the same one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Sampler {
     pub mag_filter: Option<MagFilter>,
     pub min_filter: Option<MinFilter>,
