@@ -172,28 +172,17 @@ pub fn assert_one_line_error(run: &Run, code: i32, file: &Path, what: &str) {
     assert!(line.contains(&name), "{what}: error does not name {name}: {line}");
 }
 
-/// Runs tests/gltf-validator/validate.mjs on `files`. Returns None (after saying why) when the validator
-/// is not installed and this is not CI; in CI a missing validator fails the test.
+/// The glTF validator's report on `files`. None (after saying why) when the validator is not installed
+/// and this is not CI; in CI a missing validator fails the test.
 pub fn validate_gltf(files: &[&Path]) -> Option<String> {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/gltf-validator");
-    if !folder.join("node_modules/gltf-validator").is_dir() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but the glTF validator is not installed: run `npm ci` in {}",
-            folder.display()
-        );
-        eprintln!("skipped: the glTF validator is not installed (run `npm ci` in {})", folder.display());
-        return None;
+    match lodbake_gltf_validate::validate_gltf(files) {
+        Ok(text) => Some(text),
+        Err(missing) => {
+            assert!(std::env::var_os("CI").is_none(), "CI is set but {missing}");
+            eprintln!("skipped: {missing}");
+            None
+        }
     }
-    let output = Command::new("node")
-        .arg(folder.join("validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node runs (install nodejs)");
-    let text =
-        String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "the glTF validator reports errors:\n{text}");
-    Some(text)
 }
 
 /// The `.gltf` file of the bundled Khronos sample `name` (`assets/gltf-samples`, see its README).

@@ -3,7 +3,6 @@
 #![allow(dead_code)] // each test file uses its own subset
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// A fresh empty folder for one test.
 pub fn temp_dir(test: &str) -> PathBuf {
@@ -37,22 +36,8 @@ pub fn sample_names() -> Vec<String> {
     names
 }
 
-/// Runs tests/gltf-validator/validate.mjs on `files` and returns its output; the validator must be
-/// installed (`npm ci` in tests/gltf-validator), or the test fails saying so.
+/// The glTF validator's report on `files`; the validator must be installed (`npm ci` in
+/// tests/gltf-validator), or the test fails saying so.
 pub fn validate_gltf(files: &[PathBuf]) -> String {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/gltf-validator");
-    assert!(
-        folder.join("node_modules/gltf-validator").is_dir(),
-        "the glTF validator is not installed: run `npm ci` in {}",
-        folder.display()
-    );
-    let output = Command::new("node")
-        .arg(folder.join("validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node runs (install nodejs)");
-    let text =
-        String::from_utf8_lossy(&output.stdout).into_owned() + &String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "the glTF validator reports errors:\n{text}");
-    text
+    lodbake_gltf_validate::validate_gltf(files).unwrap_or_else(|missing| panic!("{missing}"))
 }
