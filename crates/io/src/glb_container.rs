@@ -1,6 +1,8 @@
 //! The GLB container (glTF 2.0 binary, section 4.4): a 12-byte header, a JSON chunk and an optional
 //! BIN chunk, each 4-byte aligned.
 
+use std::path::Path;
+
 const MAGIC: &[u8; 4] = b"glTF";
 const CHUNK_JSON: u32 = 0x4E4F_534A;
 const CHUNK_BIN: u32 = 0x004E_4942;
@@ -47,6 +49,18 @@ pub(crate) fn json_chunk_end(prefix: &[u8], file_len: u64) -> Result<Option<usiz
     let declared = check_header(prefix, file_len)?;
     let (Some(length), Some(CHUNK_JSON)) = (u32_at(prefix, 12), u32_at(prefix, 16)) else { return Ok(None) };
     Ok(Some(20 + length as usize).filter(|&end| end <= declared))
+}
+
+/// Whether the bytes of the glTF file at `path` are read as a GLB: they start with its magic, or the file
+/// is named `.glb` (so that a damaged GLB is reported as one, not as invalid JSON).
+pub(crate) fn is_glb(path: &Path, bytes: &[u8]) -> bool {
+    bytes.starts_with(MAGIC) || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"))
+}
+
+/// The JSON and BIN of the glTF file at `path`: a GLB's chunks ([`parse`]), or the whole of a `.gltf`,
+/// without BIN (see [`is_glb`]).
+pub(crate) fn json_and_bin<'a>(path: &Path, bytes: &'a [u8]) -> Result<GlbChunks<'a>, String> {
+    if is_glb(path, bytes) { parse(bytes) } else { Ok(GlbChunks { json: bytes, bin: None }) }
 }
 
 /// Splits a GLB file into its chunks. Errors are one-line problems for the caller to prefix.

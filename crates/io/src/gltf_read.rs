@@ -7,11 +7,12 @@
 //! file that lies about its sizes is an error, never a panic or an out-of-bounds read. Reading accessors
 //! directly out of the BIN chunk (no copy of the chunk) keeps peak memory at file + mesh.
 
+use crate::glb_container::{self, GlbChunks};
 use crate::gltf_accessor::{
     check_position_accessors, declared_triangles, decode_image, image_bytes, read_floats_into,
     read_indices_into, resolve_buffers, strip_or_fan_triangles,
 };
-use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, glb_container, read_gltf_input};
+use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, read_gltf_input};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::mesh::{Mode, Semantic};
 use image::DynamicImage;
@@ -50,14 +51,8 @@ pub(crate) fn parse(
     limits: &LoadLimits,
 ) -> Result<Asset, FileError> {
     let err = |problem: String| FileError::new(path, problem);
-    let is_glb =
-        bytes.starts_with(b"glTF") || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    let (json, bin) = if is_glb {
-        let chunks = glb_container::parse(bytes).map_err(err)?;
-        (chunks.json, chunks.bin)
-    } else {
-        (bytes, None)
-    };
+    let is_glb = glb_container::is_glb(path, bytes);
+    let GlbChunks { json, bin } = glb_container::json_and_bin(path, bytes).map_err(err)?;
     let root = gltf::json::Root::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
     check_position_accessors(&root).map_err(err)?;
     let document = gltf::Document::from_json(root).map_err(|e| err(e.to_string()))?;

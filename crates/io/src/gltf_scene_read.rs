@@ -8,11 +8,12 @@
 //! (KHR_texture_transform, MSFT_lod, KHR_mesh_quantization's integer attributes) are read; any other,
 //! and any attribute without a place in the scene model, is a line in [`Scene::dropped`].
 
+use crate::glb_container::{self, GlbChunks};
 use crate::gltf_accessor::{
     check_position_accessors, declared_triangles, decode_image, image_bytes, read_floats_into,
     read_indices_into, resolve_buffers, strip_or_fan_triangles,
 };
-use crate::{FileError, LoadLimits, glb_container, read_gltf_input};
+use crate::{FileError, LoadLimits, read_gltf_input};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 use gltf::mesh::{Mode, Semantic};
 use lodbake_mesh::Mesh;
@@ -49,14 +50,7 @@ pub(crate) fn load(path: &Path, options: &SceneOptions) -> Result<Scene, FileErr
 /// relative URIs are looked up.
 pub(crate) fn parse(path: &Path, bytes: &[u8], options: &SceneOptions) -> Result<Scene, FileError> {
     let err = |problem: String| FileError::new(path, problem);
-    let is_glb =
-        bytes.starts_with(b"glTF") || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    let (json, bin) = if is_glb {
-        let chunks = glb_container::parse(bytes).map_err(err)?;
-        (chunks.json, chunks.bin)
-    } else {
-        (bytes, None)
-    };
+    let GlbChunks { json, bin } = glb_container::json_and_bin(path, bytes).map_err(err)?;
     let raw: Value = serde_json::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
     let mut root = gltf::json::Root::from_slice(json).map_err(|e| err(format!("invalid glTF JSON: {e}")))?;
     check_position_accessors(&root).map_err(err)?;
