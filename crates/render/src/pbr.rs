@@ -7,7 +7,7 @@
 
 use image::DynamicImage;
 use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4};
-use lodbake_scene::{AlphaMode, Sampler, TextureTransform};
+use lodbake_scene::{AlphaMode, Material, Sampler, TextureTransform};
 
 /// A glTF metallic-roughness material. Colours are linear RGB(A); a texture, when present, multiplies its
 /// factor. `PbrMaterial::default()` is glTF's default material (white, fully metallic, fully rough).
@@ -50,22 +50,31 @@ pub struct PbrMaterial<'a> {
 }
 
 impl Default for PbrMaterial<'_> {
+    /// The scene crate's default [`Material`], which is glTF's.
     fn default() -> Self {
+        PbrMaterial::untextured(&Material::default())
+    }
+}
+
+impl PbrMaterial<'_> {
+    /// `material`'s factors, alpha mode and sidedness, without textures: a scene holds those by index,
+    /// for the caller to resolve.
+    pub(crate) fn untextured(material: &Material) -> Self {
         PbrMaterial {
-            base_colour_factor: Vec4::ONE,
+            base_colour_factor: material.base_color_factor,
             base_colour_texture: None,
-            metallic_factor: 1.0,
-            roughness_factor: 1.0,
+            metallic_factor: material.metallic_factor,
+            roughness_factor: material.roughness_factor,
             metallic_roughness_texture: None,
             normal_texture: None,
-            normal_scale: 1.0,
+            normal_scale: material.normal_scale,
             occlusion_texture: None,
-            occlusion_strength: 1.0,
-            emissive_factor: Vec3::ZERO,
+            occlusion_strength: material.occlusion_strength,
+            emissive_factor: material.emissive_factor,
             emissive_texture: None,
-            alpha_mode: AlphaMode::Opaque,
-            alpha_cutoff: 0.5,
-            double_sided: false,
+            alpha_mode: material.alpha_mode,
+            alpha_cutoff: material.alpha_cutoff,
+            double_sided: material.double_sided,
         }
     }
 }

@@ -121,19 +121,11 @@ fn pbr_material<'a>(scene: &'a Scene, material: &lodbake_scene::Material) -> Res
         }))
     };
     Ok(PbrMaterial {
-        base_colour_factor: material.base_color_factor,
         base_colour_texture: texture(&material.base_color_texture)?,
-        metallic_factor: material.metallic_factor,
-        roughness_factor: material.roughness_factor,
         metallic_roughness_texture: texture(&material.metallic_roughness_texture)?,
         normal_texture: texture(&material.normal_texture)?,
-        normal_scale: material.normal_scale,
         occlusion_texture: texture(&material.occlusion_texture)?,
-        occlusion_strength: material.occlusion_strength,
-        emissive_factor: material.emissive_factor,
         emissive_texture: texture(&material.emissive_texture)?,
-        alpha_mode: material.alpha_mode,
-        alpha_cutoff: material.alpha_cutoff,
-        double_sided: material.double_sided,
+        ..PbrMaterial::untextured(material)
     })
 }
