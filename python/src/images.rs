@@ -172,12 +172,9 @@ pub(crate) fn geometric_error<'py>(
 pub(crate) fn encode_png<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
     let py = image.py();
     let image = array_image(image, "image")?;
-    let bytes = py.detach(|| {
-        let mut bytes = Vec::new();
-        image.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)?;
-        Ok::<_, image::ImageError>(bytes)
-    });
-    Ok(PyBytes::new(py, &bytes.map_err(|e| internal(format!("PNG encoding failed: {e}")))?))
+    // The CLI's one PNG writer (lodbake_io::encode_png), so that the bytes are those of its files.
+    let bytes = py.detach(|| lodbake_io::encode_png(std::path::Path::new("image"), &image));
+    Ok(PyBytes::new(py, &bytes.map_err(internal)?))
 }
 
 /// An image file (PNG, JPEG) as an array of its own sample type: (h, w) grey, (h, w, 3) or (h, w, 4),

@@ -5,14 +5,14 @@ use crate::arrays::to_image;
 use crate::mesh::{Mesh, mesh_argument};
 use crate::report::{bad_input, to_dict};
 use image::DynamicImage;
-use indicatif::ProgressBar;
-use lodbake_bake::{BakeError, BakeOptions, BakeOutput, Bits, Green, MapSet, Space};
+use lodbake_bake::{BakeError, BakeOptions, BakeOutput, Bits, Green, MapSet, Space, Which};
 use lodbake_simplify::{NormalMode, Regularization, SimplifyOptions, Target};
 use lodbake_tangent::{TangentError, TangentMode};
 use lodbake_uv::AtlasOptions;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 /// Exactly one target, parsed by the same functions as the CLI's `--target`, `--ratio` and
@@ -175,6 +175,7 @@ pub(crate) fn bake<'py>(
         maps: MapSet {
             normal: maps.iter().any(|m| m == "normal"),
             height: maps.iter().any(|m| m == "height"),
+            ..MapSet::NONE
         },
         cage,
         max_distance,
@@ -194,28 +195,59 @@ pub(crate) fn bake<'py>(
     let high_view = high.get().view(py, "high")?;
     let low_view = low.get().view(py, "low")?;
     let (high_mesh, low_mesh): (&lodbake_mesh::Mesh, &lodbake_mesh::Mesh) = (&high_view, &low_view);
-    let bar = ProgressBar::hidden();
+    let state = BakeProgress::default();
+    let work = || lodbake_bake::bake_maps(high_mesh, low_mesh, &options, &state);
     let baked = match progress.filter(|p| !p.is_none()) {
-        None => py.detach(|| lodbake_bake::bake_maps(high_mesh, low_mesh, &options, &bar)),
-        Some(callback) => baked_with_progress(py, &callback, &bar, || {
-            lodbake_bake::bake_maps(high_mesh, low_mesh, &options, &bar)
-        })?,
+        None => py.detach(work),
+        Some(callback) => baked_with_progress(py, &callback, &state, work)?,
     }
     .map_err(|e| match &e {
         BakeError::BadOption(_) => bad_input(e),
-        BakeError::InvalidMesh { mesh: "high", .. } => bad_input(format!("high: {e}")),
+        BakeError::OutOfMemory { .. } => crate::report::internal(e),
+        BakeError::InvalidMesh { mesh: Which::High, .. } => bad_input(format!("high: {e}")),
         _ => bad_input(format!("low: {e}")),
     })?;
     maps_and_report(py, baked)
 }
 
+/// What a bake has reported so far: the phase, the tiles traced and their total (0 until the ray phase
+/// starts). Written by the bake's threads, read by the progress callback's.
+#[derive(Default)]
+struct BakeProgress {
+    phase: Mutex<String>,
+    done: AtomicU64,
+    total: AtomicU64,
+}
+
+impl lodbake_bake::Progress for BakeProgress {
+    fn phase(&self, name: &str) {
+        *self.phase.lock().unwrap_or_else(|p| p.into_inner()) = name.to_string();
+    }
+    fn tiles(&self, total: u64) {
+        self.total.store(total, Ordering::Relaxed);
+        self.done.store(0, Ordering::Relaxed);
+    }
+    fn tile_done(&self) {
+        self.done.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+impl BakeProgress {
+    /// (tiles done, total or None before the ray phase, phase name).
+    fn snapshot(&self) -> (u64, Option<u64>, String) {
+        let total = self.total.load(Ordering::Relaxed);
+        let phase = self.phase.lock().unwrap_or_else(|p| p.into_inner()).clone();
+        (self.done.load(Ordering::Relaxed), (total > 0).then_some(total), phase)
+    }
+}
+
 /// Runs `work` on another thread, calling `callback(done, total, phase)` from this one (with the GIL)
-/// every [`PROGRESS_INTERVAL`] with the state of `bar`, the GIL released in between. An exception in
+/// every [`PROGRESS_INTERVAL`] with the state of `progress`, the GIL released in between. An exception in
 /// the callback stops the calls and is raised once the work is done (a bake cannot be interrupted).
 fn baked_with_progress<T: Send>(
     py: Python<'_>,
     callback: &Bound<'_, PyAny>,
-    bar: &ProgressBar,
+    progress: &BakeProgress,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
     /// Sets the flag when dropped: at the end of the work, or when it panics.
@@ -241,7 +273,7 @@ fn baked_with_progress<T: Send>(
                 finished.load(Ordering::Acquire)
             });
             if failure.is_none()
-                && let Err(e) = callback.call1((bar.position(), bar.length(), bar.message().to_string()))
+                && let Err(e) = callback.call1(progress.snapshot())
             {
                 failure = Some(e);
             }
