@@ -39,7 +39,7 @@ def big():
 def test_big_arrays_are_not_copied_on_the_way_in(big):
     positions, indices = big.positions, big.indices
     size = (positions.nbytes + indices.nbytes) / MIB
-    assert size > 70  # 2M vertices x 12 bytes + 4M triangles x 12 bytes
+    assert size > 65  # 2M vertices x 12 bytes + 4M triangles x 12 bytes: 68.6 MiB
     made = []
     # Making a Mesh checks every value (finite, indices in range) in place: the copy it does not make
     # would show as ~72 MiB more resident memory.

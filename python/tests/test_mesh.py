@@ -102,7 +102,7 @@ def test_file_errors_are_the_cli_messages(tmp_path):
 
 
 def test_the_sample_asset_loads(high):
-    assert high.triangle_count == 20000 and high.positions.dtype == np.float32
+    assert (high.vertex_count, high.triangle_count) == (10088, 20172) and high.positions.dtype == np.float32
     assert high.indices.max() < high.vertex_count
 
 

@@ -26,17 +26,21 @@ def assert_same_mesh(a: lodbake.Mesh, b: lodbake.Mesh):
 
 def test_simplify_equals_the_cli(tmp_path, asset, high, cli):
     report = cli("simplify", asset, "-o", tmp_path / "low.ply", "--target", 500)
-    low, mine = lodbake.simplify(high.positions, high.indices, target=500)
-    from_mesh, _ = lodbake.simplify(high, target=500)
+    low, mine = lodbake.simplify(high, target=500)
+    from_arrays, arrays_report = lodbake.simplify(high.positions, high.indices, target=500)
     assert_same_mesh(low, lodbake.load(tmp_path / "low.ply"))
-    assert_same_mesh(low, from_mesh)
+    # The CLI's input (the .ply) has normals; the same report only differs by the warning about them.
     assert without_clock(mine) == without_clock(report["levels"][0]["simplify"])
+    assert mine["warnings"] == ["input normals replaced by normals of the simplified surface"]
+    assert without_clock({**arrays_report, "warnings": mine["warnings"]}) == without_clock(mine)
+    # Normals are recomputed on the simplified surface either way: the same mesh.
+    assert_same_mesh(from_arrays, low)
     assert 450 <= mine["output_triangles"] <= 500 == mine["target_triangles"]
 
 
 def test_simplify_ratio_and_error_targets(high):
     low, report = lodbake.simplify(high, ratio=0.1)
-    assert report["target_triangles"] == 2000 and low.triangle_count <= 2000
+    assert report["target_triangles"] == 2017 and low.triangle_count <= 2017  # 10% of 20172
     low, report = lodbake.simplify(high, max_error=0.01)
     assert report["error_rel_meshopt"] <= 0.01 and low.triangle_count < high.triangle_count
 
@@ -102,7 +106,8 @@ def test_bake_equals_the_cli_byte_for_byte(tmp_path, asset, high, lod, cli):
     assert lodbake.encode_png(maps["normal"]) == (tmp_path / "baked_normal.png").read_bytes()
     assert lodbake.encode_png(maps["height"]) == (tmp_path / "baked_height.png").read_bytes()
     assert np.array_equal(lodbake.load_image(tmp_path / "baked_normal.png"), maps["normal"])
-    assert maps["height_range"] == pytest.approx((mine["height_min"], mine["height_max"]), abs=0)
+    # The report's JSON holds the f32 range as its shortest decimal: equal as float32.
+    assert np.array_equal(np.float32(maps["height_range"]), np.float32([mine["height_min"], mine["height_max"]]))
     assert without_clock(mine) == without_clock(report["bake"])
     assert mine["coverage_fraction"] > 0.3 and mine["unresolved"] == 0
 
@@ -114,13 +119,13 @@ def test_bake_options(high, lod):
     for kwargs, message in [
         ({"size": 0}, "size must be 1..=16384 texels, got 0"),
         ({"samples": 0}, "samples must be 1..=256 per texel, got 0"),
-        ({"maps": []}, "no map to bake (ask for normal, height or both)"),
+        ({"maps": []}, "no map to bake (ask for at least one)"),
         ({"maps": ["albedo"]}, 'maps: unknown map "albedo" (expected normal or height)'),
         ({"bits": 12}, "bits: expected 8 or 16, got 12"),
         ({"cage": -1.0}, "cage must be a finite distance >= 0, got -1"),
     ]:
         with pytest.raises(ValueError) as raised:
-            lodbake.bake(high, low_t, size=32, samples=1, **kwargs)
+            lodbake.bake(high, low_t, **{"size": 32, "samples": 1, **kwargs})
         assert str(raised.value) == message
     with pytest.raises(ValueError, match="^low: low mesh has no"):
         lodbake.bake(high, high, size=32, samples=1)

@@ -141,8 +141,13 @@ def _run_cli(what: str, arguments: Sequence[str]) -> Dict[str, Any]:
     command = [_cli(what), "--json", "--quiet", *arguments]
     done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if done.returncode != 0:
-        message = done.stderr.strip().splitlines()[-1] if done.stderr.strip() else f"exit {done.returncode}"
-        message = message.removeprefix("lodbake: error: ")
+        # The CLI's one-line message: its `lodbake: error: ...` line (clap's usage errors add more lines).
+        lines = done.stderr.strip().splitlines()
+        errors = [line for line in lines if line.startswith(("lodbake: error: ", "error: "))]
+        message = (errors or lines or [f"exit {done.returncode}"])[0]
+        for prefix in ("lodbake: error: ", "error: "):
+            if message.startswith(prefix):
+                message = message[len(prefix):]
         error = ValueError if done.returncode == 2 else RuntimeError
         raise error(message)
     return json.loads(done.stdout)
@@ -174,4 +179,4 @@ def demo(
 def run(recipe: "os.PathLike[str] | str") -> Dict[str, Any]:
     """Runs a recipe (TOML), as ``lodbake run``: returns its report as a dict. Runs the ``lodbake``
     binary ($LODBAKE_BIN or PATH) until the pipeline crate exposes it as a library."""
-    return _run_cli("run", [os.fspath(recipe)])
+    return _run_cli("run", ["run", os.fspath(recipe)])
