@@ -4,8 +4,11 @@
 # Exits non-zero on any failure. Run from anywhere: bash python/ci.sh
 #
 # Build speed on a 2-core machine: the wheel is built with the dev profile (python/Cargo.toml repeats
-# the main workspace's: dependencies and stage crates at opt-level 3) into the main target folder, so
-# whatever `cargo test --workspace` already compiled there is reused; run it after the main tests.
+# the main workspace's exactly) into the main target folder, so that what `cargo test --workspace`
+# compiled there is reused where the features agree. They do not above num-traits (numpy turns on its
+# i128 feature): meshopt, image, naga, wgpu and the stage crates are compiled once more, ~15 min the
+# first time on 2 cores, then kept in the target folder (seconds for a change to python/src).
+# Run it after the main tests.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 repo="$(dirname "$here")"
