@@ -64,8 +64,9 @@ def main() -> None:
         return
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for size in MAP_SIZES:
-        points = sorted((b, f) for t, s, b, f in rows if s == size)
-        ax.plot([b for b, _ in points], [f for _, f in points], marker="o", label=f"{size}² normal map")
+        # In triangle order: a coarser LOD's PNG can cost more bytes than a finer one's.
+        points = sorted((t, b, f) for t, s, b, f in rows if s == size)
+        ax.plot([b for _, b, _ in points], [f for _, _, f in points], marker="o", label=f"{size}² normal map")
     for triangles, size, size_bytes, flip in rows:
         if size == MAP_SIZES[0]:
             ax.annotate(f"{triangles} tris", (size_bytes, flip), fontsize=7, textcoords="offset points", xytext=(4, 4))
