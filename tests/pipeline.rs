@@ -234,3 +234,40 @@ fn a_demo_killed_at_20_points_leaves_the_old_folder_or_the_new_one_each_complete
     assert_eq!(leftovers(&dir), Vec::<String>::new(), "staging left by killed demos");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A flat asset seen edge-on shows nothing in either render (TextureTransformTest's quads from the side):
+/// the demo still completes, such a view scores as identical with no foreground, and the level's means
+/// are over the views that show something.
+#[test]
+fn a_flat_asset_seen_edge_on_is_left_out_of_the_means() {
+    let dir = scratch("edge-on");
+    let out = dir.join("demo");
+    let input = crate::common::gltf_sample("TextureTransformTest");
+    let status = command()
+        .args(["--quiet", "demo", "--input"])
+        .arg(&input)
+        .args(["--target", "500", "--size", "128", "--samples", "1", "--render-size", "64", "-o"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let level = &report["levels"][0];
+    let views = level["views"].as_array().unwrap();
+    let (empty, seen): (Vec<_>, Vec<_>) =
+        views.iter().partition(|v| v["with_map"]["detail"]["foreground_pixels"] == 0);
+    assert!(
+        !empty.is_empty() && !seen.is_empty(),
+        "{} empty, {} seen of {}",
+        empty.len(),
+        seen.len(),
+        views.len()
+    );
+    let mean =
+        seen.iter().map(|v| v["with_map"]["flip_mean"].as_f64().unwrap()).sum::<f64>() / seen.len() as f64;
+    let summary = level["summary"]["flip_mean_with_map"].as_f64().unwrap();
+    assert!((summary - mean).abs() < 1e-12, "summary {summary}, mean of the seen views {mean}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -442,6 +442,21 @@ fn score(
     let render = format!("{name}.png");
     let flip_heat_map = format!("{name}_flip.png");
     stages::add_png(set, &render, test)?;
+    let empty = |image: &image::RgbaImage| image.pixels().all(|p| p.0[3] == 0);
+    if empty(reference) && empty(test) {
+        // Seen edge-on (a flat asset from the side), neither shows anything: identical, nothing differs
+        // (the heat map is that empty render); the level's means leave such views out.
+        stages::add_png(set, &flip_heat_map, test)?;
+        let detail = serde_json::json!({ "foreground_pixels": 0 });
+        return Ok(ImageScores {
+            render,
+            flip_heat_map,
+            flip_mean: 0.0,
+            ssim: 1.0,
+            psnr_db: f64::INFINITY,
+            detail,
+        });
+    }
     let comparison = stages::compare(reference, test, &lodbake_metrics::ImageMetricsOptions::default())?;
     stages::add_png(set, &flip_heat_map, &comparison.heatmap())?;
     let m = comparison.metrics;

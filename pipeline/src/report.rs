@@ -113,11 +113,14 @@ pub struct LevelSummary {
 impl LevelSummary {
     /// Averages the per-view scores; `hausdorff_rel` and `rms_distance_rel` come from the geometric error.
     pub fn of_views(views: &[ViewReport], hausdorff_rel: f64, rms_distance_rel: f64) -> LevelSummary {
+        // A view where neither the original nor the level shows anything (a flat asset seen edge-on)
+        // scores as identical; counting it would flatter the level.
+        let seen: Vec<&ViewReport> = views.iter().filter(|v| !v.with_map.nothing_seen()).collect();
         let mean = |score: fn(&ViewReport) -> f64| {
-            if views.is_empty() {
+            if seen.is_empty() {
                 f64::NAN
             } else {
-                views.iter().map(score).sum::<f64>() / views.len() as f64
+                seen.iter().map(|v| score(v)).sum::<f64>() / seen.len() as f64
             }
         };
         let flip_without = mean(|v| v.without_map.flip_mean);
@@ -133,6 +136,13 @@ impl LevelSummary {
             hausdorff_rel,
             rms_distance_rel,
         }
+    }
+}
+
+impl ImageScores {
+    /// Whether neither render had a foreground pixel (the scores are then those of identical images).
+    pub fn nothing_seen(&self) -> bool {
+        self.detail["foreground_pixels"] == 0
     }
 }
 
