@@ -313,7 +313,7 @@ pub fn simplify_level(
     if choice.source == lodbake_proxy::LodSource::KeepTopology {
         return Ok((kept, kept_report, choice, None));
     }
-    let limit = (target_triangles as f64 * (1.0 + lodbake_proxy::TARGET_SLACK)).floor() as usize;
+    let limit = lodbake_proxy::target_limit(target_triangles);
     let mut best: Option<(Mesh, SimplifyReport, lodbake_proxy::ProxyReport)> = None;
     for resolution in PROXY_RESOLUTIONS {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };

@@ -39,6 +39,22 @@ pub struct BakeOutput {
     pub report: BakeReport,
 }
 
+impl BakeOutput {
+    /// The images baked, named as [`crate::MapSet::image_names`] names them, in that order.
+    pub fn images(&self) -> Vec<(&'static str, &DynamicImage)> {
+        [
+            ("normal", &self.normal_map),
+            ("height", &self.height_map),
+            ("base_color", &self.base_color_map),
+            ("orm", &self.orm_map),
+            ("emissive", &self.emissive_map),
+        ]
+        .into_iter()
+        .filter_map(|(name, map)| map.as_ref().map(|m| (name, m)))
+        .collect()
+    }
+}
+
 /// Bakes `high`'s detail into `low`'s UV space: normal map and/or height map, as [`BakeOptions`] says.
 ///
 /// `low` needs UVs (glTF convention), unit normals and tangents (xyz + w, B = w * cross(N, T)); `high`

@@ -75,6 +75,21 @@ impl MapSet {
         self.base_color || self.metallic_roughness || self.occlusion || self.emissive
     }
 
+    /// The names of the images this set produces, in [`crate::BakeOutput::images`]'s order: `normal`,
+    /// `height`, `base_color`, `orm` (any of its channels), `emissive`.
+    pub fn image_names(&self) -> Vec<&'static str> {
+        [
+            (self.normal, "normal"),
+            (self.height, "height"),
+            (self.base_color, "base_color"),
+            (self.orm(), "orm"),
+            (self.emissive, "emissive"),
+        ]
+        .into_iter()
+        .filter_map(|(asked, name)| asked.then_some(name))
+        .collect()
+    }
+
     /// Whether the occlusion-roughness-metallic image is produced (any of its channels is asked for).
     pub fn orm(&self) -> bool {
         self.metallic_roughness || self.occlusion || self.ao

@@ -319,6 +319,12 @@ pub struct LodChoice {
 /// How far above a triangle target the keep-topology LOD may stop and still be used (10%).
 pub const TARGET_SLACK: f64 = 0.1;
 
+/// The most triangles an LOD may have and still count as reaching `target_triangles`
+/// ([`TARGET_SLACK`] above it).
+pub fn target_limit(target_triangles: usize) -> usize {
+    (target_triangles as f64 * (1.0 + TARGET_SLACK)).floor() as usize
+}
+
 /// The rule of issue 14: keep the topology when its simplification reached `target_triangles` within
 /// [`TARGET_SLACK`] and its error (`error_rel`, relative to the diagonal: meshoptimizer's estimate from
 /// [`SimplifyReport::error_rel`] or a measured Hausdorff distance) is at most `max_error_rel`; else
@@ -329,7 +335,7 @@ pub fn choose_lod(
     error_rel: f64,
     max_error_rel: f64,
 ) -> LodChoice {
-    let limit = (target_triangles as f64 * (1.0 + TARGET_SLACK)).floor() as usize;
+    let limit = target_limit(target_triangles);
     let (source, reason) = if reached_triangles > limit {
         (
             LodSource::Proxy,

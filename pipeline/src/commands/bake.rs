@@ -127,7 +127,7 @@ impl Args {
             return Err(bad(format!("{}: the bake writes a .glb", self.output.display())));
         }
         let maps = self.map_set();
-        for suffix in map_files(&maps) {
+        for suffix in maps.image_names() {
             stages::check_png_output(&sibling(&self.output, suffix))?;
         }
         limits::MAP_SIZE.check("--size", self.size).map_err(bad)?;
@@ -183,20 +183,6 @@ impl Args {
             ao: has(MapArg::Ao),
         }
     }
-}
-
-/// The PNG suffixes `maps` produces, in the order they are written (OUT_<suffix>.png).
-fn map_files(maps: &MapSet) -> Vec<&'static str> {
-    [
-        (maps.normal, "normal"),
-        (maps.height, "height"),
-        (maps.base_color, "base_color"),
-        (maps.orm(), "orm"),
-        (maps.emissive, "emissive"),
-    ]
-    .into_iter()
-    .filter_map(|(asked, suffix)| asked.then_some(suffix))
-    .collect()
 }
 
 /// How the high asset was read.
@@ -283,16 +269,11 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
 
     let png =
         |suffix: &str, image: &image::DynamicImage| stages::png_bytes(&sibling(&args.output, suffix), image);
-    let encoded = [
-        ("normal", &baked.normal_map),
-        ("height", &baked.height_map),
-        ("base_color", &baked.base_color_map),
-        ("orm", &baked.orm_map),
-        ("emissive", &baked.emissive_map),
-    ]
-    .into_iter()
-    .filter_map(|(suffix, map)| map.as_ref().map(|m| Ok((suffix, png(suffix, m)?))))
-    .collect::<Result<Vec<(&str, Vec<u8>)>, CliError>>()?;
+    let encoded = baked
+        .images()
+        .into_iter()
+        .map(|(suffix, map)| Ok((suffix, png(suffix, map)?)))
+        .collect::<Result<Vec<(&str, Vec<u8>)>, CliError>>()?;
     let encoded_map =
         |suffix: &str| encoded.iter().find(|(s, _)| *s == suffix).map(|(_, png)| png.as_slice());
     // glTF's normalTexture is tangent space with +Y green: a DirectX map is flipped back for the .glb.
