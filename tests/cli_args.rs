@@ -269,3 +269,21 @@ fn batch_cache_and_run_depfile_check_their_arguments_first() {
     // A depfile that is a folder is refused before the recipe is read.
     refused(&["run", &manifest, "--depfile", path(&dir)], "not a regular file", &[]);
 }
+
+#[test]
+fn view_checks_the_window_size_then_the_display_first() {
+    let dir = scratch("args-view");
+    let high = dir.join("none.ply");
+    refused(&["view", path(&high), "--size", "10x720"], "window width 10 is outside 64..=8192", &[]);
+    // Without a display: one line, exit 2, before the (missing) input is read.
+    let run = command()
+        .args(["view", path(&high)])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("run lodbake");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    let line = stderr.trim_end();
+    assert!(!line.contains('\n') && line.contains("view: no display") && line.contains("xvfb-run"), "{line}");
+}

@@ -99,6 +99,8 @@ enum Command {
     Run(commands::run::Args),
     /// Sweep triangle counts and map sizes, write a CSV and a plot.
     Sweep(commands::sweep::Args),
+    /// Interactive window comparing the original with its LODs (needs an X11 display).
+    View(commands::view::Args),
     /// Run a batch manifest: many inputs by glob, incremental, in parallel under a memory budget.
     Batch(commands::batch::Args),
     /// Manage the cache of `lodbake batch`.
@@ -134,6 +136,7 @@ pub fn run_cli() -> i32 {
         Command::Demo(a) => commands::demo::run(a, &out),
         Command::Run(a) => commands::run::run(a, &out),
         Command::Sweep(a) => commands::sweep::run(a, &out),
+        Command::View(a) => commands::view::run(a, &out),
         Command::Batch(a) => commands::batch::run(a, &out),
         Command::Cache(a) => commands::cache::run(a, &out),
         Command::BatchWorker(a) => commands::run::run_worker(a, &out),

@@ -159,10 +159,10 @@ pub(crate) fn geometric_error<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let py = reference.py();
     let (a, b) = (reference.get().view(py, "reference")?, test.get().view(py, "test")?);
-    let (a, b): (&lodbake_mesh::Mesh, &lodbake_mesh::Mesh) = (&a, &b);
+    let (a, b) = (a.mesh(), b.mesh());
     let options = GeometricErrorOptions { samples_per_side: samples, seed };
     let error = py
-        .detach(|| lodbake_metrics::geometric_error(a, b, &options))
+        .detach(|| lodbake_metrics::geometric_error(&a.to_mesh(), &b.to_mesh(), &options))
         .map_err(|e| bad_input(format!("reference vs test: {e}")))?;
     to_dict(py, &error)
 }
@@ -248,10 +248,10 @@ pub(crate) fn render<'py>(
     }
     let view_mesh = mesh.get().view(py, "mesh")?;
     let bounds = match frame {
-        Some(f) => f.get().view(py, "frame")?.bounds(),
-        None => view_mesh.bounds(),
+        Some(f) => f.get().view(py, "frame")?.mesh().bounds(),
+        None => view_mesh.mesh().bounds(),
     };
-    let stage_mesh: &lodbake_mesh::Mesh = &view_mesh;
+    let stage_mesh = view_mesh.mesh();
     let options = RenderOptions {
         shading,
         width: size,
@@ -270,7 +270,7 @@ pub(crate) fn render<'py>(
         let height_map =
             height_image.as_ref().zip(height_range).map(|(image, (min, max))| HeightMap { image, min, max });
         let material = Material { normal_map: normal_map.as_ref(), normal_map_space, height_map };
-        renderer.render_mesh(stage_mesh, &material, &options)
+        renderer.render_mesh(&stage_mesh.to_mesh(), &material, &options)
     });
     let image = image.map_err(|e| match e {
         RenderError::BadInput(problem) => bad_input(format!("mesh: {problem}")),

@@ -4,7 +4,8 @@
 //! In: meshes as float32 (n, 3) positions and uint32 (m, 3) triangles (optional normals, UVs, colours,
 //! tangents), images as uint8 / uint16 / float32 arrays, file paths. Out: meshes as arrays that own the
 //! stages' buffers, maps and renders as image arrays, reports as dicts with the CLI's `--json` keys.
-//! Arrays are read in place (no copy) and must already be C-contiguous and of the exact dtype; every
+//! Arrays are read in place (no copy; the stages that take an owned mesh get one copy while they work)
+//! and must already be C-contiguous and of the exact dtype; every
 //! bad input is a `ValueError` with a one-line message (the CLI's, where the CLI has one), never a
 //! crash. The GIL is released while a stage works.
 

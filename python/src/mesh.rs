@@ -1,4 +1,4 @@
-//! The Python `Mesh`: NumPy arrays held as given, and the stage crates' [`lodbake_mesh::Mesh`] seen
+//! The Python `Mesh`: NumPy arrays held as given, and the stage crates' [`lodbake_mesh::MeshRef`] seen
 //! through them without a copy ([`MeshView`]); files in and out; the procedural meshes.
 
 use crate::arrays::{as_values, rows, to_rows};
@@ -7,7 +7,6 @@ use glam::{Vec2, Vec3, Vec4};
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::mem::ManuallyDrop;
 use std::path::PathBuf;
 
 /// An indexed triangle mesh as NumPy arrays, in glTF's conventions (right-handed, +Y up,
@@ -29,39 +28,15 @@ pub(crate) struct Mesh {
     tangents: Option<Py<PyArray2<f32>>>,
 }
 
-/// A [`lodbake_mesh::Mesh`] whose vectors are the buffers of a [`Mesh`]'s NumPy arrays, borrowed
-/// read-only for as long as the view lives. Only `&Mesh` is ever handed out.
+/// A [`lodbake_mesh::MeshRef`] over a [`Mesh`]'s NumPy arrays, borrowed read-only (no copy) for as
+/// long as the view lives: [`MeshView::mesh`]. The stages that only read their input (simplify) take
+/// it as it is; the others take an owned [`lodbake_mesh::Mesh`] ([`MeshView::to_mesh`], one copy).
 pub(crate) struct MeshView<'py> {
-    // SAFETY: every Vec in here aliases the buffer of one of the borrowed arrays below (never the global
-    // allocator's memory), so it must never be dropped, grown or written: the `ManuallyDrop` keeps it
-    // from being freed, and only shared references to it leave this type. The arrays are kept alive and
-    // borrowed read-only (no Rust code can write them) by the guards, which outlive every use of `mesh`.
-    mesh: ManuallyDrop<lodbake_mesh::Mesh>,
-    _positions: PyReadonlyArray2<'py, f32>,
-    _indices: PyReadonlyArray2<'py, u32>,
-    _normals: Option<PyReadonlyArray2<'py, f32>>,
-    _uvs: Option<PyReadonlyArray2<'py, f32>>,
-    _tangents: Option<PyReadonlyArray2<'py, f32>>,
-}
-
-impl std::ops::Deref for MeshView<'_> {
-    type Target = lodbake_mesh::Mesh;
-    fn deref(&self) -> &lodbake_mesh::Mesh {
-        &self.mesh
-    }
-}
-
-/// A `Vec` over `values` without copying them; see the SAFETY note of [`MeshView`].
-///
-/// # Safety
-/// The result must never be dropped, resized or written, and must not outlive `values`.
-unsafe fn alias<V>(values: &[V]) -> Vec<V> {
-    if values.is_empty() {
-        return Vec::new();
-    }
-    // SAFETY: the pointer is non-null, aligned for V and valid for `len` reads (it comes from a slice);
-    // the caller upholds the rest.
-    unsafe { Vec::from_raw_parts(values.as_ptr().cast_mut(), values.len(), values.len()) }
+    positions: PyReadonlyArray2<'py, f32>,
+    indices: PyReadonlyArray2<'py, u32>,
+    normals: Option<PyReadonlyArray2<'py, f32>>,
+    uvs: Option<PyReadonlyArray2<'py, f32>>,
+    tangents: Option<PyReadonlyArray2<'py, f32>>,
 }
 
 /// A point (x, y, z) as Python receives it: a tuple.
@@ -80,7 +55,7 @@ fn optional<'py>(
 }
 
 impl<'py> MeshView<'py> {
-    /// The arrays seen as a stage mesh, checked by [`lodbake_mesh::Mesh::check_structure`] (lengths,
+    /// The arrays seen as a stage mesh, checked by [`lodbake_mesh::MeshRef::check_structure`] (lengths,
     /// finite values, index range: O(n), no allocation); `name` prefixes the error.
     fn new(
         name: &str,
@@ -91,32 +66,37 @@ impl<'py> MeshView<'py> {
         tangents: Option<PyReadonlyArray2<'py, f32>>,
     ) -> PyResult<MeshView<'py>> {
         let py = positions.py();
-        let position_values = as_values::<f32, Vec3>(&positions, "positions")?;
-        let normal_values = normals.as_ref().map(|a| as_values::<f32, Vec3>(a, "normals")).transpose()?;
-        let uv_values = uvs.as_ref().map(|a| as_values::<f32, Vec2>(a, "uvs")).transpose()?;
-        let tangent_values = tangents.as_ref().map(|a| as_values::<f32, Vec4>(a, "tangents")).transpose()?;
-        let index_values = as_values::<u32, u32>(&indices, "indices")?;
-        // SAFETY: see the note on `MeshView::mesh`: the guards move into the view with the Vecs.
-        let mesh = unsafe {
-            ManuallyDrop::new(lodbake_mesh::Mesh {
-                positions: alias(position_values),
-                normals: normal_values.map(|v| alias(v)),
-                uvs: uv_values.map(|v| alias(v)),
-                tangents: tangent_values.map(|v| alias(v)),
-                indices: alias(index_values),
-            })
-        };
-        let view = MeshView {
-            mesh,
-            _positions: positions,
-            _indices: indices,
-            _normals: normals,
-            _uvs: uvs,
-            _tangents: tangents,
-        };
-        let checked: &lodbake_mesh::Mesh = &view;
-        py.detach(|| checked.check_structure()).map_err(|e| bad_input(format!("{name}: {e}")))?;
+        // The element types' alignment (glam's Vec4 needs 16 bytes) is checked here, once.
+        as_values::<f32, Vec3>(&positions, "positions")?;
+        normals.as_ref().map(|a| as_values::<f32, Vec3>(a, "normals")).transpose()?;
+        uvs.as_ref().map(|a| as_values::<f32, Vec2>(a, "uvs")).transpose()?;
+        tangents.as_ref().map(|a| as_values::<f32, Vec4>(a, "tangents")).transpose()?;
+        as_values::<u32, u32>(&indices, "indices")?;
+        let view = MeshView { positions, indices, normals, uvs, tangents };
+        let mesh = view.mesh();
+        py.detach(|| mesh.check_structure()).map_err(|e| bad_input(format!("{name}: {e}")))?;
         Ok(view)
+    }
+
+    /// The arrays as a borrowed stage mesh.
+    pub(crate) fn mesh(&self) -> lodbake_mesh::MeshRef<'_> {
+        fn values<'a, T: numpy::Element + bytemuck::Pod, V: bytemuck::Pod>(
+            array: &'a PyReadonlyArray2<'_, T>,
+        ) -> &'a [V] {
+            as_values(array, "").expect("shape and alignment checked by MeshView::new")
+        }
+        lodbake_mesh::MeshRef {
+            positions: values(&self.positions),
+            normals: self.normals.as_ref().map(values),
+            uvs: self.uvs.as_ref().map(values),
+            tangents: self.tangents.as_ref().map(values),
+            indices: values(&self.indices),
+        }
+    }
+
+    /// An owned copy of the arrays, for the stages that take a [`lodbake_mesh::Mesh`].
+    pub(crate) fn to_mesh(&self) -> lodbake_mesh::Mesh {
+        self.mesh().to_mesh()
     }
 }
 
@@ -247,8 +227,7 @@ impl Mesh {
 
     /// Axis-aligned bounding box ((min x, y, z), (max x, y, z)), object units.
     fn bounds(&self, py: Python<'_>) -> PyResult<(Point, Point)> {
-        let view = self.view(py, "mesh")?;
-        let b = view.bounds();
+        let b = self.view(py, "mesh")?.mesh().bounds();
         Ok((b.min.into(), b.max.into()))
     }
 
@@ -293,10 +272,9 @@ pub(crate) fn save<'py>(
     mesh: &Bound<'py, Mesh>,
 ) -> PyResult<Bound<'py, PyDict>> {
     lodbake_io::Format::from_path(&path).map_err(bad_input)?;
-    let view = mesh.get().view(py, "mesh")?;
-    let stage: &lodbake_mesh::Mesh = &view;
+    let stage = mesh.get().view(py, "mesh")?.to_mesh();
     let report = py
-        .detach(|| lodbake_io::save(&path, stage))
+        .detach(|| lodbake_io::save(&path, &stage))
         .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
     to_dict(py, &report)
 }

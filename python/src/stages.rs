@@ -80,7 +80,8 @@ pub(crate) fn simplify<'py>(
     };
     options.check().map_err(bad_input)?;
     let view = mesh_argument(positions, indices)?;
-    let mesh: &lodbake_mesh::Mesh = &view;
+    // Read in place: simplify takes a borrowed mesh.
+    let mesh = view.mesh();
     let (low, report) = py
         .detach(|| lodbake_simplify::simplify(mesh, target, &options))
         .map_err(|e| bad_input(format!("mesh: {e}")))?;
@@ -101,9 +102,9 @@ pub(crate) fn atlas<'py>(
     let options =
         AtlasOptions { resolution, padding_texels: padding, force, max_chart_angle_deg: max_chart_angle };
     let view = mesh.get().view(py, "mesh")?;
-    let input: &lodbake_mesh::Mesh = &view;
+    let input = view.mesh();
     let (out, report) = py
-        .detach(|| lodbake_uv::build_atlas(input, &options))
+        .detach(|| lodbake_uv::build_atlas(&input.to_mesh(), &options))
         .map_err(|e| bad_input(format!("mesh: {e}")))?;
     Ok((Mesh::from_stage(py, out), to_dict(py, &report)?))
 }
@@ -119,11 +120,11 @@ pub(crate) fn tangents<'py>(mesh: &Bound<'py, Mesh>, mode: String) -> PyResult<(
         other => return Err(bad_input(format!("mode: expected mikktspace or per-vertex, got {other:?}"))),
     };
     let view = mesh.get().view(py, "mesh")?;
-    let input: &lodbake_mesh::Mesh = &view;
+    let input = view.mesh();
     let (out, report) = py
         .detach(|| {
             // The stage writes tangents into the mesh and splits vertices: it works on a copy.
-            let mut out = input.clone();
+            let mut out = input.to_mesh();
             lodbake_tangent::generate_tangents(&mut out, mode).map(|report| (out, report))
         })
         .map_err(|e| {
@@ -194,9 +195,9 @@ pub(crate) fn bake<'py>(
     };
     let high_view = high.get().view(py, "high")?;
     let low_view = low.get().view(py, "low")?;
-    let (high_mesh, low_mesh): (&lodbake_mesh::Mesh, &lodbake_mesh::Mesh) = (&high_view, &low_view);
+    let (high_mesh, low_mesh) = (high_view.mesh(), low_view.mesh());
     let state = BakeProgress::default();
-    let work = || lodbake_bake::bake_maps(high_mesh, low_mesh, &options, &state);
+    let work = || lodbake_bake::bake_maps(&high_mesh.to_mesh(), &low_mesh.to_mesh(), &options, &state);
     let baked = match progress.filter(|p| !p.is_none()) {
         None => py.detach(work),
         Some(callback) => baked_with_progress(py, &callback, &state, work)?,

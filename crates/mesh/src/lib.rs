@@ -1,18 +1,20 @@
 //! lodbake-mesh: the one indexed triangle mesh type every lodbake stage passes along.
 //!
 //! In: positions, u32 triangle indices and optional per-vertex attributes (normals, glTF TEXCOORD_0 UVs,
-//! tangents as xyz + handedness w), as loaded or generated. Out: the same mesh checked ([`Mesh::validate`]),
+//! tangents as xyz + handedness w), as loaded or generated, owned ([`Mesh`]) or borrowed ([`MeshRef`]). Out: the same mesh checked ([`Mesh::validate`]),
 //! welded ([`Mesh::weld`]), with vertex normals ([`Mesh::compute_normals`]) and topology statistics
 //! ([`Mesh::topology`]).
 //!
 //! Conventions are those of `docs/CONVENTIONS.md` (glTF's): right-handed, +Y up, counter-clockwise
 //! front faces, UV origin at the top-left of the image, `B = w * cross(N, T)`.
 
+mod borrowed;
 mod normals;
 mod topology;
 mod validate;
 mod weld;
 
+pub use borrowed::MeshRef;
 pub use glam::{Vec2, Vec3, Vec4};
 pub use normals::NormalWeighting;
 pub use topology::TopologyStats;

@@ -1,6 +1,6 @@
 //! Structural checks: what makes a mesh unusable is an error, what a stage can live with is counted.
 
-use crate::Mesh;
+use crate::{Mesh, MeshRef};
 
 /// A mesh no stage can work on. Messages are one line and say what is wrong, for the caller to prefix
 /// with the file name.
@@ -33,9 +33,8 @@ pub struct ValidationReport {
     pub unreferenced_vertices: usize,
 }
 
-impl Mesh {
-    /// The O(n) part of [`Mesh::validate`]: index count and range, attribute lengths, finite values.
-    /// For stages that need a usable mesh but not the counts (which cost a sort of every triangle).
+impl MeshRef<'_> {
+    /// [`Mesh::check_structure`] of a borrowed mesh.
     pub fn check_structure(&self) -> Result<(), MeshError> {
         let n = self.positions.len();
         if !self.indices.len().is_multiple_of(3) {
@@ -51,23 +50,23 @@ impl Mesh {
                 Ok(())
             }
         };
-        if let Some(v) = &self.normals {
+        if let Some(v) = self.normals {
             check_len("NORMAL", v.len())?;
         }
-        if let Some(v) = &self.uvs {
+        if let Some(v) = self.uvs {
             check_len("TEXCOORD_0", v.len())?;
         }
-        if let Some(v) = &self.tangents {
+        if let Some(v) = self.tangents {
             check_len("TANGENT", v.len())?;
         }
-        check_finite("POSITION", &self.positions, |p| p.is_finite())?;
-        if let Some(v) = &self.normals {
+        check_finite("POSITION", self.positions, |p| p.is_finite())?;
+        if let Some(v) = self.normals {
             check_finite("NORMAL", v, |n| n.is_finite())?;
         }
-        if let Some(v) = &self.uvs {
+        if let Some(v) = self.uvs {
             check_finite("TEXCOORD_0", v, |uv| uv.is_finite())?;
         }
-        if let Some(v) = &self.tangents {
+        if let Some(v) = self.tangents {
             check_finite("TANGENT", v, |t| t.is_finite())?;
         }
         if let Some(corner) = self.indices.iter().position(|&i| i as usize >= n) {
@@ -75,6 +74,14 @@ impl Mesh {
             return Err(MeshError::IndexOutOfRange { triangle: corner / 3, index, vertex_count: n });
         }
         Ok(())
+    }
+}
+
+impl Mesh {
+    /// The O(n) part of [`Mesh::validate`]: index count and range, attribute lengths, finite values.
+    /// For stages that need a usable mesh but not the counts (which cost a sort of every triangle).
+    pub fn check_structure(&self) -> Result<(), MeshError> {
+        MeshRef::from(self).check_structure()
     }
 
     /// [`Mesh::check_structure`], then counts degenerate and duplicate triangles and unused vertices.

@@ -229,7 +229,7 @@ impl Renderer {
         })
     }
 
-    /// Copies the resolved image into a mappable buffer whose rows are padded to wgpu's alignment.
+    /// Copies an RGBA8 or BGRA8 image into a mappable buffer whose rows are padded to wgpu's alignment.
     fn copy_to_buffer(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -261,6 +261,37 @@ impl Renderer {
 
     /// Waits for the GPU, strips the row padding and un-premultiplies silhouette pixels.
     fn read_image(&self, buffer: &wgpu::Buffer, width: u32, height: u32) -> Result<RgbaImage, RenderError> {
+        let mut image = self.read_rows(buffer, width, height)?;
+        for pixel in image.pixels_mut() {
+            unpremultiply(&mut pixel.0);
+        }
+        Ok(image)
+    }
+
+    /// The pixels of an 8-bit RGBA or BGRA `texture` made with `COPY_SRC` usage, as RGBA and as
+    /// stored (no colour conversion): a window surface's image, for screenshots of what it shows.
+    pub fn read_texture(&self, texture: &wgpu::Texture) -> Result<RgbaImage, RenderError> {
+        use wgpu::TextureFormat as F;
+        let bgra = match texture.format() {
+            F::Bgra8Unorm | F::Bgra8UnormSrgb => true,
+            F::Rgba8Unorm | F::Rgba8UnormSrgb => false,
+            other => return Err(RenderError::Gpu(format!("cannot read a {other:?} texture back"))),
+        };
+        let size = texture.size();
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        let buffer = self.copy_to_buffer(&mut encoder, texture, size.width, size.height);
+        self.queue.submit([encoder.finish()]);
+        let mut image = self.read_rows(&buffer, size.width, size.height)?;
+        if bgra {
+            for pixel in image.pixels_mut() {
+                pixel.0.swap(0, 2);
+            }
+        }
+        Ok(image)
+    }
+
+    /// Waits for the GPU and strips the row padding of a buffer that `copy_to_buffer` filled.
+    fn read_rows(&self, buffer: &wgpu::Buffer, width: u32, height: u32) -> Result<RgbaImage, RenderError> {
         let (sender, receiver) = std::sync::mpsc::channel();
         buffer.map_async(wgpu::MapMode::Read, .., move |result| {
             let _ = sender.send(result);
@@ -280,9 +311,6 @@ impl Renderer {
             }
         }
         buffer.unmap();
-        for pixel in pixels.chunks_exact_mut(4) {
-            unpremultiply(pixel);
-        }
         Ok(RgbaImage::from_raw(width, height, pixels).expect("width * height * 4 bytes"))
     }
 }

@@ -55,7 +55,7 @@ pub fn simplify_lod_chain_with(
                 let budget = bound - accumulated;
                 if budget > 0.0 {
                     simplify_level(
-                        previous,
+                        previous.into(),
                         None,
                         Target::MaxError { value: budget, absolute: true },
                         options,
@@ -64,10 +64,10 @@ pub fn simplify_lod_chain_with(
                     )?
                 } else {
                     let warning = format!("error bound {bound} already spent by the previous levels");
-                    pass_through(previous, target, warning, Instant::now())
+                    pass_through(previous.into(), target, warning, Instant::now())
                 }
             }
-            step_target => simplify_level(previous, None, step_target, options, extras, first)?,
+            step_target => simplify_level(previous.into(), None, step_target, options, extras, first)?,
         };
         report.target = target;
         accumulated += report.error_object_units;

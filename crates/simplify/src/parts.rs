@@ -76,7 +76,8 @@ pub fn simplify_parts(
     extras: &SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
     let merged = merge_parts(parts)?;
-    let Traced { mesh, mut report, .. } = simplify_level(&merged, None, target, options, extras, true)?;
+    let Traced { mesh, mut report, .. } =
+        simplify_level((&merged).into(), None, target, options, extras, true)?;
     let some_uvs = parts.iter().any(|p| p.mesh.uvs.is_some());
     if some_uvs && merged.uvs.is_none() && !report.dropped_attributes.contains(&"TEXCOORD_0") {
         report.dropped_attributes.push("TEXCOORD_0");

@@ -7,7 +7,7 @@ use crate::normals::compute_seamless_normals;
 use crate::partition::{auto_partition_count, presimplify, stitched_target};
 use crate::repair::{prune_small_parts, repair};
 use crate::{NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport, Target};
-use lodbake_mesh::{Mesh, MeshError, Vec2, Vec3, WeldOptions};
+use lodbake_mesh::{Mesh, MeshRef, Vec2, Vec3, WeldOptions};
 use meshopt::{SimplifyOptions as Flags, SimplifyVertex};
 use std::time::Instant;
 
@@ -21,8 +21,8 @@ const FIT_MIN_REACH_REL: f32 = 0.005;
 /// options, a mesh with invalid indices or non-finite values, or a result with no triangle left; a
 /// target at or above the input's size returns the input unchanged with a warning (one recipe can run
 /// over assets of every size).
-pub fn simplify(
-    mesh: &Mesh,
+pub fn simplify<'a>(
+    mesh: impl Into<MeshRef<'a>>,
     target: Target,
     options: &SimplifyOptions,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
@@ -30,13 +30,13 @@ pub fn simplify(
 }
 
 /// [`simplify`] with the settings of [`SimplifyExtras`].
-pub fn simplify_with(
-    mesh: &Mesh,
+pub fn simplify_with<'a>(
+    mesh: impl Into<MeshRef<'a>>,
     target: Target,
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
-    let traced = simplify_level(mesh, None, target, options, extras, true)?;
+    let traced = simplify_level(mesh.into(), None, target, options, extras, true)?;
     Ok((traced.mesh, traced.report))
 }
 
@@ -54,20 +54,20 @@ pub struct Traced {
 /// [`simplify_with`], also telling where each output vertex came from ([`Traced::sources`]).
 /// `seam_keys` (one per input vertex, or `None`) keeps apart vertices that the caller's own data tells
 /// apart, as UV seams are kept: two vertices at one position with different keys are never welded.
-pub fn simplify_traced(
-    mesh: &Mesh,
+pub fn simplify_traced<'a>(
+    mesh: impl Into<MeshRef<'a>>,
     seam_keys: Option<&[u32]>,
     target: Target,
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
 ) -> Result<Traced, SimplifyError> {
-    simplify_level(mesh, seam_keys, target, options, extras, true)
+    simplify_level(mesh.into(), seam_keys, target, options, extras, true)
 }
 
 /// [`simplify_traced`]; `given_normals` says whether `mesh`'s normals came from the caller (worth a
 /// warning when they are replaced) rather than from the previous level of an LOD chain.
 pub(crate) fn simplify_level(
-    mesh: &Mesh,
+    mesh: MeshRef<'_>,
     seam_keys: Option<&[u32]>,
     target: Target,
     options: &SimplifyOptions,
@@ -78,7 +78,7 @@ pub(crate) fn simplify_level(
     target.check()?;
     options.check()?;
     extras.check()?;
-    check_mesh(mesh)?;
+    mesh.check_structure().map_err(|e| SimplifyError::InvalidMesh(e.to_string()))?;
     if let Some(keys) = seam_keys.filter(|k| k.len() != mesh.vertex_count()) {
         return Err(SimplifyError::InvalidMesh(format!(
             "{} seam keys for {} vertices",
@@ -98,11 +98,11 @@ pub(crate) fn simplify_level(
         options.normals == NormalMode::Carry && mesh.normals.is_some() && !extras.geometry_only;
     // Tangents describe the input's surface and UV frame; the tangent stage recomputes them.
     let mut work = Mesh {
-        positions: mesh.positions.clone(),
-        normals: if carry_normals { mesh.normals.clone() } else { None },
-        uvs: if extras.geometry_only { None } else { mesh.uvs.clone() },
+        positions: mesh.positions.to_vec(),
+        normals: if carry_normals { mesh.normals.map(<[Vec3]>::to_vec) } else { None },
+        uvs: if extras.geometry_only { None } else { mesh.uvs.map(<[Vec2]>::to_vec) },
         tangents: None,
-        indices: mesh.indices.clone(),
+        indices: mesh.indices.to_vec(),
     };
     if mesh.tangents.is_some() {
         report.dropped_attributes.push("TANGENT");
@@ -243,7 +243,7 @@ pub(crate) fn simplify_level(
             if options.lock_border { border_vertices(&work) } else { vec![false; work.vertex_count()] };
         // Samples farther than this belong to pieces pruned or collapsed away: not the result's to fit.
         let reach = (2.0 * error).max(FIT_MIN_REACH_REL * diagonal);
-        let fit = fit_to_samples(&mut work, &mesh.positions, &fixed, extras.fit_passes, reach);
+        let fit = fit_to_samples(&mut work, mesh.positions, &fixed, extras.fit_passes, reach);
         report.fit_rms_before_rel = (fit.rms_before / diagonal as f64) as f32;
         report.fit_rms_after_rel = (fit.rms_after / diagonal as f64) as f32;
         report.fit_seconds = fit_start.elapsed().as_secs_f64();
@@ -270,7 +270,7 @@ pub(crate) fn simplify_level(
 }
 
 /// The input unchanged, with `warning` in its report.
-pub(crate) fn pass_through(mesh: &Mesh, target: Target, warning: String, start: Instant) -> Traced {
+pub(crate) fn pass_through(mesh: MeshRef<'_>, target: Target, warning: String, start: Instant) -> Traced {
     let target_triangles = target.triangles_for(mesh.triangle_count()).ok().flatten();
     let mut report = empty_report(mesh, target, target_triangles);
     report.output_triangles = mesh.triangle_count();
@@ -279,10 +279,10 @@ pub(crate) fn pass_through(mesh: &Mesh, target: Target, warning: String, start: 
     report.target_reached = true;
     report.warnings.push(format!("{warning}: mesh passed through unchanged"));
     report.seconds = start.elapsed().as_secs_f64();
-    Traced { mesh: mesh.clone(), sources: (0..mesh.vertex_count() as u32).collect(), report }
+    Traced { mesh: mesh.to_mesh(), sources: (0..mesh.vertex_count() as u32).collect(), report }
 }
 
-fn empty_report(mesh: &Mesh, target: Target, target_triangles: Option<usize>) -> SimplifyReport {
+fn empty_report(mesh: MeshRef<'_>, target: Target, target_triangles: Option<usize>) -> SimplifyReport {
     SimplifyReport {
         target,
         target_triangles,
@@ -490,53 +490,4 @@ impl AttributeLayout {
 pub(crate) fn position_adapter(positions: &[Vec3]) -> meshopt::VertexDataAdapter<'_> {
     meshopt::VertexDataAdapter::new(meshopt::typed_to_bytes(positions), std::mem::size_of::<Vec3>(), 0)
         .expect("Vec3 positions are 12-byte vertices")
-}
-
-/// The checks meshoptimizer needs for memory safety and meaningful output, in one pass over the
-/// indices and positions. (`Mesh::validate` also sorts every triangle to count duplicates: on 4M
-/// triangles that would cost about a tenth of the whole stage.)
-fn check_mesh(mesh: &Mesh) -> Result<(), SimplifyError> {
-    let invalid = |e: MeshError| Err(SimplifyError::InvalidMesh(e.to_string()));
-    let n = mesh.vertex_count();
-    if !mesh.indices.len().is_multiple_of(3) {
-        return invalid(MeshError::IndexCountNotTriangles(mesh.indices.len()));
-    }
-    if mesh.indices.is_empty() {
-        return invalid(MeshError::Empty);
-    }
-    if let Some(position) = mesh.indices.iter().position(|&i| i as usize >= n) {
-        let index = mesh.indices[position];
-        return invalid(MeshError::IndexOutOfRange { triangle: position / 3, index, vertex_count: n });
-    }
-    check_finite("POSITION", &mesh.positions, |p| p.is_finite())?;
-    let lengths = [
-        ("NORMAL", mesh.normals.as_ref().map(Vec::len)),
-        ("TEXCOORD_0", mesh.uvs.as_ref().map(Vec::len)),
-        ("TANGENT", mesh.tangents.as_ref().map(Vec::len)),
-    ];
-    for (attribute, len) in lengths {
-        if let Some(len) = len.filter(|&len| len != n) {
-            return invalid(MeshError::AttributeLength { attribute, len, vertex_count: n });
-        }
-    }
-    if let Some(uvs) = &mesh.uvs {
-        check_finite("TEXCOORD_0", uvs, |uv| uv.is_finite())?;
-    }
-    if let Some(normals) = &mesh.normals {
-        check_finite("NORMAL", normals, |n| n.is_finite())?;
-    }
-    Ok(())
-}
-
-fn check_finite<T: std::fmt::Display>(
-    attribute: &'static str,
-    values: &[T],
-    is_finite: impl Fn(&T) -> bool,
-) -> Result<(), SimplifyError> {
-    match values.iter().position(|v| !is_finite(v)) {
-        Some(vertex) => Err(SimplifyError::InvalidMesh(
-            MeshError::NonFinite { attribute, vertex, value: values[vertex].to_string() }.to_string(),
-        )),
-        None => Ok(()),
-    }
 }

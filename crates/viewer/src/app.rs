@@ -281,7 +281,10 @@ impl App<'_> {
             .get_default_config(&adapter, size.width.max(1), size.height.max(1))
             .ok_or_else(|| ViewerError::Display("the adapter cannot present to this window".into()))?;
         surface_config.format = format;
-        surface_config.usage = wgpu::TextureUsages::COPY_DST;
+        // COPY_SRC where the surface allows it: screenshots are then read back from the window's own
+        // image, so they show what the window shows (format, channel order and all).
+        surface_config.usage =
+            wgpu::TextureUsages::COPY_DST | (capabilities.usages & wgpu::TextureUsages::COPY_SRC);
         // Frame times are the renderer's, not the display's refresh.
         surface_config.present_mode = wgpu::PresentMode::AutoNoVsync;
         surface.configure(renderer.device(), &surface_config);
@@ -515,10 +518,13 @@ impl App<'_> {
         let compose_ms = compose_start.elapsed().as_secs_f64() * 1e3;
 
         let present_start = Instant::now();
-        present(gpu, &canvas)?;
+        let shown = present(gpu, &canvas, !screenshots.is_empty())?;
         let present_ms = present_start.elapsed().as_secs_f64() * 1e3;
+        if !screenshots.is_empty() {
+            self.report.screenshots_from_surface = shown.is_some();
+        }
         for path in &screenshots {
-            write_png(path, &canvas)?;
+            write_png(path, shown.as_ref().unwrap_or(&canvas))?;
             self.state.note = Some(format!("wrote {}", path.display()));
             self.report.screenshots.push(path.clone());
         }
@@ -607,6 +613,7 @@ fn shading_name(shading: Shading) -> &'static str {
         Shading::Phong => "phong",
         Shading::NormalMap => "normal-map",
         Shading::Bump => "bump",
+        Shading::Pbr => "pbr",
     }
 }
 
@@ -628,21 +635,22 @@ fn render(
     Ok(renderer.render(mesh, material, &options)?)
 }
 
-/// Copies `canvas` into the next surface texture and presents it.
-fn present(gpu: &mut Gpu, canvas: &RgbaImage) -> Result<(), ViewerError> {
+/// Copies `canvas` into the next surface texture and presents it; with `read_back`, also returns the
+/// surface texture's pixels as presented (None where the surface cannot be copied from).
+fn present(gpu: &mut Gpu, canvas: &RgbaImage, read_back: bool) -> Result<Option<RgbaImage>, ViewerError> {
     let texture = match gpu.surface.get_current_texture() {
         wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-        wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
+        wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(None),
         wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
             // The window changed under us: configure again, show the next frame.
             gpu.surface.configure(gpu.renderer.device(), &gpu.surface_config);
-            return Ok(());
+            return Ok(None);
         }
         other => return Err(ViewerError::Internal(format!("window surface: {other:?}"))),
     };
     let size = texture.texture.size();
     if (size.width, size.height) != canvas.dimensions() {
-        return Ok(());
+        return Ok(None);
     }
     let bgra = matches!(
         texture.texture.format(),
@@ -664,9 +672,13 @@ fn present(gpu: &mut Gpu, canvas: &RgbaImage) -> Result<(), ViewerError> {
         size,
     );
     gpu.renderer.queue().submit([]);
+    let shown = match read_back && gpu.surface_config.usage.contains(wgpu::TextureUsages::COPY_SRC) {
+        true => Some(gpu.renderer.read_texture(&texture.texture)?),
+        false => None,
+    };
     gpu.window.pre_present_notify();
-    texture.present();
-    Ok(())
+    gpu.renderer.queue().present(texture);
+    Ok(shown)
 }
 
 fn write_png(path: &Path, image: &RgbaImage) -> Result<(), ViewerError> {

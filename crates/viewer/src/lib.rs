@@ -37,23 +37,17 @@
 //! | `p`, F12 | screenshot: `lodbake-view-NNNN.png` in [`ViewerConfig::screenshot_dir`] |
 //! | `q`, Escape | quit |
 //!
-//! Status: the window (`app.rs`, cargo feature `window`, off by default) is written but was not yet
-//! compiled or run: enabling winit rebuilt the whole dependency tree, which did not fit the session.
-//! The input, state, script and composition logic is built and unit-tested without it.
+//! Screenshots (the `--screenshot` option, the script's `screenshot` event, the `p` key) are read
+//! back from the window's surface after the frame is copied in, so they are what the window shows;
+//! `tests/window.rs` runs a scripted session under Xvfb and compares them with headless renders.
 //!
 //! Reading order: [`run`], `input.rs` (the meshes), `app.rs` (window, event loop, one frame),
 //! `state.rs` (what input does), `compose.rs` (the window's pixels), `script.rs` (the `--script` format).
 
-#[cfg(feature = "window")]
 mod app;
-// Without the window only the state, script and composition logic (and its tests) is built.
-#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod compose;
-#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod input;
-#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod script;
-#[cfg_attr(not(feature = "window"), allow(dead_code))]
 mod state;
 
 pub use compose::{BACKGROUND, Geometry, over_background};
@@ -170,32 +164,30 @@ pub struct ViewerReport {
     /// Which frames drew the stand-in.
     pub stand_in_frames: Vec<u32>,
     pub screenshots: Vec<PathBuf>,
+    /// The screenshots were read back from the window's surface (what it showed), not taken from the
+    /// image copied into it (the fallback where the surface cannot be copied from).
+    pub screenshots_from_surface: bool,
     /// The last FLIP mean shown, if the heat map was computed.
     pub last_flip: Option<f64>,
 }
 
 /// Opens the window and runs until it is closed (or the script, `after_frames`, quits). Fails in
-/// well under a second with [`ViewerError::NoDisplay`] when there is no display, before reading any
-/// input. winit allows one event loop per process: a second call in the same process fails.
+/// well under a second with [`ViewerError::NoDisplay`] when there is no display, after checking the
+/// window size and before reading any input. winit allows one event loop per process: a second call in the same process fails.
 pub fn run(config: &ViewerConfig) -> Result<ViewerReport, ViewerError> {
-    check_display()?;
+    // The options first, as every lodbake command checks them before anything else.
     for (name, value) in [("width", config.width), ("height", config.height)] {
         if !(64..=8192).contains(&value) {
             return Err(ViewerError::BadInput(format!("window {name} {value} is outside 64..=8192 pixels")));
         }
     }
+    check_display()?;
     let script = match &config.script {
         Some(path) => script::Script::load(path)?,
         None => script::Script::default(),
     };
     let scene = input::load(&config.inputs)?;
-    #[cfg(feature = "window")]
-    return app::run_window(config, scene, script);
-    #[cfg(not(feature = "window"))]
-    {
-        let _ = (scene, script);
-        Err(ViewerError::Internal("lodbake-viewer was built without its `window` feature".into()))
-    }
+    app::run_window(config, scene, script)
 }
 
 /// This build talks X11 (Xvfb, Xorg, XWayland): it needs `DISPLAY`.

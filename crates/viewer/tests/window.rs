@@ -128,6 +128,8 @@ fn scripted_session_matches_the_headless_renders() {
     let report = lodbake_viewer::run(&config).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(report.frames, 12);
     assert_eq!(report.screenshots.len(), 4);
+    // lavapipe's X11 swapchain images can be copied from: the screenshots are the window's pixels.
+    assert!(report.screenshots_from_surface);
 
     let orbited = START_AZIMUTH_DEG - 90.0;
     let start_light = START_LIGHT.normalize();

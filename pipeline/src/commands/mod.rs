@@ -15,3 +15,4 @@ pub mod simplify;
 pub mod sweep;
 pub mod tangents;
 pub mod uv;
+pub mod view;
