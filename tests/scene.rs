@@ -347,6 +347,96 @@ fn lods_are_an_msft_lod_chain_with_instancing_kept_at_every_level() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// FLIP between the `--shading pbr` renders of `a` and `b` (files written into `dir`).
+fn pbr_flip(dir: &Path, a: &Path, b: &Path) -> f64 {
+    let (a_png, b_png) = (dir.join("flip-a.png"), dir.join("flip-b.png"));
+    render_pbr(a, &a_png);
+    render_pbr(b, &b_png);
+    json(&lodbake_ok(&["--json", "compare", path(&a_png), path(&b_png)]))["flip_mean"].as_f64().unwrap()
+}
+
+/// Issue 12's `--merge`: the engine's 115 placed primitives (29 meshes, instanced, under 82 nodes)
+/// become one mesh of one primitive per material in world space, placed by one new node, drawn as the
+/// input is; a count target is then shared by error across the parts, which at 1,500 triangles more
+/// than halves the Hausdorff distance (9.3% of the diagonal part by part, 5.2% merged, measured).
+/// The truck's animated wheels and BrainStem's skinned mesh stay as they are.
+#[test]
+fn merge_unions_the_parts_per_material_in_world_space() {
+    let dir = scratch("scene-merge");
+    let engine = gltf_sample("2CylinderEngine");
+    let merged = dir.join("engine-merged.glb");
+    let report = json(&lodbake_ok(&[
+        "--json",
+        "simplify",
+        path(&engine),
+        "-o",
+        path(&merged),
+        "--ratio",
+        "1",
+        "--merge",
+    ]));
+    let groups = report["merge"]["primitives"].as_array().unwrap();
+    assert_eq!(groups.len(), 34, "one primitive per material");
+    let sum = |key: &str| groups.iter().map(|g| g[key].as_u64().unwrap()).sum::<u64>();
+    // Every instance placed: more triangles than the meshes hold (75,730).
+    assert_eq!((sum("primitives_merged"), sum("triangles")), (115, 121_496));
+    let after = scene_info(&merged);
+    let c = counts(&after);
+    assert_eq!((c[0], c[1], c[2], c[3]), (83, 1, 34, 34), "nodes, meshes, primitives, materials");
+    assert_eq!(after["meshes"][0]["instances"], 1);
+    let flip = pbr_flip(&dir, &engine, &merged);
+    assert!(flip < 0.01, "the merged engine draws as the input: FLIP {flip}");
+    validate_output(&merged);
+
+    let hausdorff = |extra: &[&str]| {
+        let out = dir.join("engine-1500.glb");
+        let mut args = vec!["--json", "simplify", path(&engine), "-o", path(&out), "--target", "1500"];
+        args.extend(extra);
+        lodbake_ok(&args);
+        let error = json(&lodbake_ok(&["--json", "compare", "--meshes", path(&engine), path(&out)]));
+        error["hausdorff_rel"].as_f64().unwrap()
+    };
+    let (apart, together) = (hausdorff(&[]), hausdorff(&["--merge"]));
+    assert!(together < 0.7 * apart, "Hausdorff {together} merged, {apart} part by part");
+
+    let truck = gltf_sample("CesiumMilkTruck");
+    let merged_truck = dir.join("truck-merged.glb");
+    let report = json(&lodbake_ok(&[
+        "--json",
+        "simplify",
+        path(&truck),
+        "-o",
+        path(&merged_truck),
+        "--ratio",
+        "1",
+        "--merge",
+    ]));
+    // The wheels' mesh (1), placed by the two animated wheel nodes, is kept; the body's 3 primitives
+    // are merged.
+    assert_eq!(report["merge"]["meshes_kept"], serde_json::json!([1]));
+    assert_eq!(report["merge"]["primitives"].as_array().unwrap().len(), 3);
+    let after = scene_info(&merged_truck);
+    assert_eq!(counts(&after), [6, 2, 4, 4, 2, 0, 1]);
+    let flip = pbr_flip(&dir, &truck, &merged_truck);
+    assert!(flip < 0.01, "the merged truck draws as the input: FLIP {flip}");
+    validate_output(&merged_truck);
+
+    let brain = gltf_sample("BrainStem");
+    let report = json(&lodbake_ok(&[
+        "--json",
+        "simplify",
+        path(&brain),
+        "-o",
+        path(&dir.join("brain.glb")),
+        "--ratio",
+        "0.5",
+        "--merge",
+    ]));
+    assert_eq!(report["merge"]["meshes_kept"], serde_json::json!([0]), "the skinned mesh is kept");
+    assert!(report["merge"]["primitives"].as_array().unwrap().is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Renders `file` with its materials (`--shading pbr`) at 128 px from one view into `png`.
 fn render_pbr(file: &Path, png: &Path) {
     lodbake_ok(&["render", path(file), "--shading", "pbr", "--size", "128", "-o", path(png)]);

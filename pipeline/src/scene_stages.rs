@@ -100,11 +100,13 @@ pub struct SimplifiedScene {
 /// simplified from the previous one (a ratio or a count is of the input's triangles, shared as
 /// [`Target::shares`] does; an error bound applies to each step, so errors add up). A mesh placed by
 /// several nodes has one mesh per level, placed by each node's level node. Screen coverage: level `i`
-/// is shown down to 2^-(i+1) of the screen height.
+/// is shown down to 2^-(i+1) of the screen height. The primitives of mesh `joint` (the merged mesh of
+/// `--merge`) are simplified together ([`simplify_scene`]).
 pub fn simplify_scene_lods(
     scene: &Scene,
     targets: &[Target],
     options: &SimplifyOptions,
+    joint: Option<usize>,
 ) -> Result<SimplifiedScene, CliError> {
     let triangles = primitive_triangles(scene);
     let mut levels: Vec<Scene> = Vec::with_capacity(targets.len());
@@ -112,7 +114,7 @@ pub fn simplify_scene_lods(
     let mut dropped = Vec::new();
     for target in targets {
         let mut level = levels.last().unwrap_or(scene).clone();
-        let (primitives, lost) = simplify_scene(&mut level, &target.shares(&triangles), options)?;
+        let (primitives, lost) = simplify_scene(&mut level, &target.shares(&triangles), options, joint)?;
         levels.push(level);
         reports.push(primitives);
         dropped.extend(lost);
@@ -150,14 +152,10 @@ pub fn simplify_scene_lods(
         }
     }
     // The copies made for the later instances are placed by no node: drop them, renumbering the rest.
-    let mut used: Vec<bool> = (0..chain.meshes.len()).map(|m| m < base_meshes).collect();
-    for m in chain.nodes.iter().filter_map(|n| n.mesh) {
-        used[m] = true;
-    }
-    let renumbered = retain_renumbered(&mut chain.meshes, &used);
-    for node in &mut chain.nodes {
-        node.mesh = node.mesh.map(|m| renumbered[m]);
-    }
+    let keep: Vec<bool> = (chain.placed_meshes().into_iter().enumerate())
+        .map(|(m, placed)| placed || m < base_meshes)
+        .collect();
+    chain.retain_meshes(&keep);
     Ok(SimplifiedScene { scene: chain, levels: reports, dropped })
 }
 
@@ -166,6 +164,10 @@ pub fn simplify_scene_lods(
 pub struct SimplifiedPrimitive {
     #[serde(flatten)]
     pub at: PrimitiveIndex,
+    /// The other primitives of the same mesh simplified together with this one (`--merge`), as they
+    /// were numbered before: `simplify` is of them all.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub with: Vec<usize>,
     pub simplify: SimplifyReport,
     /// MikkTSpace tangents recomputed on the result, for a primitive that had TANGENT (the simplifier
     /// cannot carry them: they follow the surface it changes).
@@ -181,25 +183,37 @@ pub fn primitive_triangles(scene: &Scene) -> Vec<usize> {
 /// Simplifies every primitive of `scene` in place, primitive `i` (mesh by mesh) to `shares[i]` (from
 /// [`Target::shares`]: a ratio or an error bound for each, a count split in proportion to their
 /// triangles). Skinned primitives keep their vertices where they are (`keep_input_positions`): a
-/// moved vertex would be deformed by the weights of another point. Returns each primitive's report
-/// and what was dropped.
+/// moved vertex would be deformed by the weights of another point. The primitives of mesh `joint` are
+/// simplified together instead ([`simplify_jointly`]), and those left without a triangle are removed.
+/// Returns the report of each simplification and what was dropped.
 pub fn simplify_scene(
     scene: &mut Scene,
     shares: &[Target],
     options: &SimplifyOptions,
+    joint: Option<usize>,
 ) -> Result<(Vec<SimplifiedPrimitive>, Vec<String>), CliError> {
     let at = primitive_indices(scene);
+    let (together, alone): (Vec<usize>, Vec<usize>) = (0..at.len()).partition(|&i| Some(at[i].mesh) == joint);
     let source: &Scene = scene;
     // In parallel, collected in order: the same result whatever the thread count.
-    let results: Vec<Result<(Primitive, SimplifiedPrimitive), CliError>> = (at.par_iter().zip(shares))
-        .map(|(&a, &share)| {
-            simplify_primitive(primitive(source, a), a, share, options).map_err(|e| e.about(a))
+    let results: Vec<Result<(Primitive, SimplifiedPrimitive), CliError>> = (alone.par_iter())
+        .map(|&i| {
+            simplify_primitive(primitive(source, at[i]), at[i], shares[i], options)
+                .map_err(|e| e.about(at[i]))
         })
         .collect();
-    let mut reports = Vec::with_capacity(results.len());
+    let jointly = match joint {
+        Some(m) => {
+            let shares: Vec<Target> = together.iter().map(|&i| shares[i]).collect();
+            simplify_jointly(&source.meshes[m].primitives, m, &shares, options)?
+        }
+        None => (Vec::new(), Vec::new()),
+    };
+    let mut reports = Vec::with_capacity(results.len() + jointly.1.len());
     let mut lost_targets = Vec::new();
-    for (&a, result) in at.iter().zip(results) {
+    for (&i, result) in alone.iter().zip(results) {
         let (simplified, report) = result?;
+        let a = at[i];
         let slot = &mut scene.meshes[a.mesh].primitives[a.primitive];
         if !report.simplify.passed_through && !slot.targets.is_empty() && !lost_targets.contains(&a.mesh) {
             lost_targets.push(a.mesh);
@@ -207,7 +221,18 @@ pub fn simplify_scene(
         *slot = simplified;
         reports.push(report);
     }
-    let dropped = lost_targets.into_iter().flat_map(|m| drop_morph_targets(scene, m)).collect();
+    let mut dropped: Vec<String> =
+        lost_targets.into_iter().flat_map(|m| drop_morph_targets(scene, m)).collect();
+    if let Some(m) = joint {
+        let (primitives, joint_reports) = jointly;
+        let gone: Vec<String> = (primitives.iter().enumerate())
+            .filter(|(_, p)| p.mesh.indices.is_empty())
+            .map(|(k, p)| format!("primitive {k} of mesh {m} (material {:?}): simplified away", p.material))
+            .collect();
+        dropped.extend(gone);
+        scene.meshes[m].primitives = primitives.into_iter().filter(|p| !p.mesh.indices.is_empty()).collect();
+        reports.extend(joint_reports);
+    }
     Ok((reports, dropped))
 }
 
@@ -224,20 +249,146 @@ fn simplify_primitive(
     let seam_keys = input.extra_attribute_keys();
     let Traced { mesh, sources, report } =
         stages::simplify_part(&input.mesh, seam_keys.as_deref(), target, &options)?;
-    let mut output = Primitive { mesh, ..input.gather_extra_attributes(&sources) };
-    let mut tangents = None;
-    if !report.passed_through {
-        if input.mesh.normals.is_none() {
-            // The simplifier computes smooth normals; a primitive without stays flat-shaded, as it was.
-            output.mesh.normals = None;
-        }
-        if input.mesh.tangents.is_some() && output.mesh.uvs.is_some() {
-            let (with_tangents, report) = stages::tangents(&output.mesh, TangentMode::MikkTSpace)?;
-            output = with_split_vertices(&output, with_tangents);
-            tangents = Some(report);
+    let output = Primitive { mesh, ..input.gather_extra_attributes(&sources) };
+    let (output, tangents) = finish_primitive(input, output, report.passed_through)?;
+    Ok((output, SimplifiedPrimitive { at, with: Vec::new(), simplify: report, tangents }))
+}
+
+/// A simplified primitive as its input was: flat-shaded (no normals) if it was, with MikkTSpace
+/// tangents recomputed if it had tangents (the simplifier cannot carry them: they follow the surface
+/// it changes).
+fn finish_primitive(
+    input: &Primitive,
+    mut output: Primitive,
+    passed_through: bool,
+) -> Result<(Primitive, Option<TangentReport>), CliError> {
+    if passed_through {
+        return Ok((output, None));
+    }
+    if input.mesh.normals.is_none() {
+        // The simplifier computes smooth normals; a primitive without stays flat-shaded, as it was.
+        output.mesh.normals = None;
+    }
+    if input.mesh.tangents.is_some() && output.mesh.uvs.is_some() {
+        let (with_tangents, report) = stages::tangents(&output.mesh, TangentMode::MikkTSpace)?;
+        return Ok((with_split_vertices(&output, with_tangents), Some(report)));
+    }
+    Ok((output, None))
+}
+
+/// Simplifies `primitives` (those of mesh `m`, `shares[k]` the share of primitive `k`) together, as
+/// one surface with one budget (`simplify --merge`): one simplification per set of attributes, in
+/// which the primitives are told apart as seams are (their vertices never weld), so that the
+/// triangles go where the error is across materials and every result triangle stays in its
+/// primitive. Returns the primitives in their order (a primitive may be left with no triangle) and
+/// one report per simplification.
+fn simplify_jointly(
+    primitives: &[Primitive],
+    m: usize,
+    shares: &[Target],
+    options: &SimplifyOptions,
+) -> Result<(Vec<Primitive>, Vec<SimplifiedPrimitive>), CliError> {
+    let mut batches: Vec<(Vec<&'static str>, Vec<usize>)> = Vec::new();
+    for (k, p) in primitives.iter().enumerate() {
+        let names = p.attribute_names();
+        match batches.iter_mut().find(|(known, _)| *known == names) {
+            Some((_, members)) => members.push(k),
+            None => batches.push((names, vec![k])),
         }
     }
-    Ok((output, SimplifiedPrimitive { at, simplify: report, tangents }))
+    let mut out: Vec<Primitive> = primitives.to_vec();
+    let mut reports = Vec::with_capacity(batches.len());
+    for (_, members) in &batches {
+        let target = match shares[members[0]] {
+            Target::Triangles(_) => Target::Triangles(
+                members.iter().map(|&k| if let Target::Triangles(n) = shares[k] { n } else { 0 }).sum(),
+            ),
+            other => other,
+        };
+        let (joined, member_of, first_vertex) = join_primitives(primitives, members);
+        let keys = member_seam_keys(&joined, &member_of);
+        let Traced { mesh, sources, report } =
+            stages::simplify_part(&joined.mesh, Some(&keys), target, options)
+                .map_err(|e| e.about(format!("mesh {m}")))?;
+        let mut tangent_reports = Vec::new();
+        for (g, &k) in members.iter().enumerate() {
+            let mut part = mesh.clone();
+            part.indices = (mesh.indices.chunks_exact(3))
+                .filter(|t| member_of[sources[t[0] as usize] as usize] as usize == g)
+                .flatten()
+                .copied()
+                .collect();
+            let mut origins = sources.clone();
+            part.remove_unreferenced_vertices_traced(&mut origins);
+            let local: Vec<u32> = origins.iter().map(|&v| v - first_vertex[g]).collect();
+            let output = Primitive { mesh: part, ..primitives[k].gather_extra_attributes(&local) };
+            let (output, tangents) = finish_primitive(&primitives[k], output, report.passed_through)?;
+            if let Some(tangents) = tangents {
+                tangent_reports
+                    .push(PrimitiveTangents { at: PrimitiveIndex { mesh: m, primitive: k }, tangents });
+            }
+            out[k] = output;
+        }
+        reports.push(SimplifiedPrimitive {
+            at: PrimitiveIndex { mesh: m, primitive: members[0] },
+            with: members[1..].to_vec(),
+            simplify: report,
+            tangents: (!tangent_reports.is_empty())
+                .then(|| tangent_totals(TangentMode::MikkTSpace, &tangent_reports)),
+        });
+    }
+    Ok((out, reports))
+}
+
+/// `members` of `primitives` (all with the same attributes) as one primitive, with the member each
+/// vertex came from and each member's first vertex.
+fn join_primitives(primitives: &[Primitive], members: &[usize]) -> (Primitive, Vec<u32>, Vec<u32>) {
+    fn extend<T: Copy>(to: &mut Option<Vec<T>>, from: &Option<Vec<T>>) {
+        if let (Some(to), Some(from)) = (to, from) {
+            to.extend_from_slice(from);
+        }
+    }
+    let like = &primitives[members[0]];
+    let mut joined = Primitive {
+        mesh: lodbake_scene::Mesh {
+            normals: like.mesh.normals.as_ref().map(|_| Vec::new()),
+            uvs: like.mesh.uvs.as_ref().map(|_| Vec::new()),
+            tangents: like.mesh.tangents.as_ref().map(|_| Vec::new()),
+            ..lodbake_scene::Mesh::default()
+        },
+        uvs1: like.uvs1.as_ref().map(|_| Vec::new()),
+        colors: like.colors.as_ref().map(|_| Vec::new()),
+        ..Primitive::default()
+    };
+    let (mut member_of, mut first_vertex) = (Vec::new(), Vec::with_capacity(members.len()));
+    for (g, &k) in members.iter().enumerate() {
+        let p = &primitives[k];
+        let base = joined.mesh.positions.len() as u32;
+        first_vertex.push(base);
+        joined.mesh.positions.extend_from_slice(&p.mesh.positions);
+        extend(&mut joined.mesh.normals, &p.mesh.normals);
+        extend(&mut joined.mesh.uvs, &p.mesh.uvs);
+        extend(&mut joined.mesh.tangents, &p.mesh.tangents);
+        extend(&mut joined.uvs1, &p.uvs1);
+        extend(&mut joined.colors, &p.colors);
+        joined.mesh.indices.extend(p.mesh.indices.iter().map(|&i| i + base));
+        member_of.resize(joined.mesh.positions.len(), g as u32);
+    }
+    (joined, member_of, first_vertex)
+}
+
+/// One key per vertex of `joined`: vertices of different members, or whose attributes outside the mesh
+/// differ ([`Primitive::extra_attribute_keys`]), never weld. Numbered in order of first appearance.
+fn member_seam_keys(joined: &Primitive, member_of: &[u32]) -> Vec<u32> {
+    let extra = joined.extra_attribute_keys();
+    let mut ids = std::collections::HashMap::new();
+    (0..member_of.len())
+        .map(|v| {
+            let key = (member_of[v], extra.as_ref().map_or(0, |e| e[v]));
+            let next = ids.len() as u32;
+            *ids.entry(key).or_insert(next)
+        })
+        .collect()
 }
 
 /// `primitive` with its mesh replaced by `split`, the same triangles over vertices the tangent stage
@@ -278,7 +429,7 @@ fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
         for c in &animation.channels {
             used[c.sampler] = true;
         }
-        let renumbered = retain_renumbered(&mut animation.samplers, &used);
+        let renumbered = lodbake_scene::retain_renumbered(&mut animation.samplers, &used);
         for c in &mut animation.channels {
             c.sampler = renumbered[c.sampler];
         }
@@ -292,24 +443,6 @@ fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
         ));
     }
     lines
-}
-
-/// Keeps the items whose `keep` entry is set, in order; returns each old index's new one (meaningful
-/// for the kept items only).
-fn retain_renumbered<T>(items: &mut Vec<T>, keep: &[bool]) -> Vec<usize> {
-    let renumbered = (keep.iter())
-        .scan(0, |next, &k| {
-            let n = *next;
-            *next += usize::from(k);
-            Some(n)
-        })
-        .collect();
-    let mut i = 0;
-    items.retain(|_| {
-        i += 1;
-        keep[i - 1]
-    });
-    renumbered
 }
 
 /// The figures of every primitive's simplification as one report, for the command's summary and for
@@ -521,12 +654,12 @@ mod tests {
         let scene = Scene::single_mesh("sphere", vec![sphere], Vec::new());
         let options = SimplifyOptions::default();
         let mut kept = scene.clone();
-        let (_, dropped) = simplify_scene(&mut kept, &[Target::Ratio(1.0)], &options).unwrap();
+        let (_, dropped) = simplify_scene(&mut kept, &[Target::Ratio(1.0)], &options, None).unwrap();
         assert!(dropped.is_empty());
         assert_eq!(kept.meshes[0].primitives[0].targets.len(), 1);
         let mut simplified = scene.clone();
         let (reports, dropped) =
-            simplify_scene(&mut simplified, &[Target::Triangles(200)], &options).unwrap();
+            simplify_scene(&mut simplified, &[Target::Triangles(200)], &options, None).unwrap();
         assert_eq!(dropped.len(), 1, "{dropped:?}");
         let primitive = &simplified.meshes[0].primitives[0];
         assert!(primitive.targets.is_empty());

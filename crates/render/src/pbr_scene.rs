@@ -46,7 +46,7 @@ impl Renderer {
         let placed = scene.placed_primitives(which).map_err(|e| RenderError::BadInput(e.to_string()))?;
         let mut uploaded: HashMap<*const Primitive, usize> = HashMap::new();
         let (mut meshes, mut placements) = (Vec::new(), Vec::new());
-        let mut corners = Vec::new();
+        let mut bounds = Aabb::EMPTY;
         let mut triangle_count = 0;
         for (primitive, transform) in placed {
             let material = primitive.material.unwrap_or(default_material);
@@ -63,20 +63,15 @@ impl Renderer {
                     meshes.len() - 1
                 }
             };
-            let Aabb { min, max } = meshes[mesh].bounds;
-            corners.extend((0..8).map(|k| {
-                let pick = |bit: u32, lo: f32, hi: f32| if k & bit == 0 { lo } else { hi };
-                transform.transform_point3(glam::Vec3::new(
-                    pick(1, min.x, max.x),
-                    pick(2, min.y, max.y),
-                    pick(4, min.z, max.z),
-                ))
-            }));
+            // The placed vertices' own box, not the placed box of the mesh's box (larger under a
+            // rotation): views frame the scene exactly as they frame its flattened mesh.
+            bounds = (primitive.mesh.positions.iter())
+                .map(|&p| transform.transform_point3(p))
+                .fold(bounds, |b, p| Aabb { min: b.min.min(p), max: b.max.max(p) });
             triangle_count += meshes[mesh].triangle_count;
             placements.push((mesh, material, transform));
         }
         let tangents_generated = meshes.iter().any(|m| m.tangents_generated);
-        let bounds = Aabb::from_points(&corners);
         Ok(GpuScene {
             materials: gpu_materials,
             meshes,

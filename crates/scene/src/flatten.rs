@@ -1,5 +1,5 @@
-//! One world-space mesh from a scene: what the single-mesh stages (simplify with `--merge`, bake,
-//! metrics) take.
+//! One world-space mesh from a scene: what the single-mesh stages (bake, metrics, the pipeline's
+//! levels) take.
 
 use crate::{Mat4, Primitive, Scene, SceneError};
 use glam::Mat3;
@@ -52,31 +52,7 @@ impl Scene {
         };
         let mut materials = Vec::new();
         for (primitive, world) in primitives() {
-            let mesh = &primitive.mesh;
-            let base = out.mesh.positions.len() as u32;
-            let linear = Mat3::from_mat4(world);
-            let normal_matrix = linear.inverse().transpose();
-            let mirrored = linear.determinant() < 0.0;
-            out.mesh.positions.extend(mesh.positions.iter().map(|&p| world.transform_point3(p)));
-            if let (Some(dst), Some(src)) = (&mut out.mesh.normals, &mesh.normals) {
-                dst.extend(src.iter().map(|&n| (normal_matrix * n).normalize_or_zero()));
-            }
-            if let (Some(dst), Some(src)) = (&mut out.mesh.uvs, &mesh.uvs) {
-                dst.extend_from_slice(src);
-            }
-            if let (Some(dst), Some(src)) = (&mut out.mesh.tangents, &mesh.tangents) {
-                let sign = if mirrored { -1.0 } else { 1.0 };
-                dst.extend(
-                    src.iter().map(|t| (linear * t.truncate()).normalize_or_zero().extend(t.w * sign)),
-                );
-            }
-            let first = out.mesh.indices.len();
-            out.mesh.indices.extend(mesh.indices.iter().map(|&i| i + base));
-            if mirrored {
-                for t in out.mesh.indices[first..].chunks_exact_mut(3) {
-                    t.swap(1, 2);
-                }
-            }
+            append_transformed(&mut out.mesh, &primitive.mesh, world);
             out.primitives_merged += 1;
             if !materials.contains(&primitive.material) {
                 materials.push(primitive.material);
@@ -100,6 +76,35 @@ impl Scene {
             out.dropped.push(format!("{} animations", self.animations.len()));
         }
         Ok(out)
+    }
+}
+
+/// Appends `mesh`, transformed by `world`, to `out`: positions, and each of normals, UVs and tangents
+/// that `out` has (`mesh` must have them too). Normals transform by the inverse transpose and are
+/// renormalised; a mirroring `world` flips tangent handedness and triangle winding, so faces keep
+/// facing outwards.
+pub(crate) fn append_transformed(out: &mut Mesh, mesh: &Mesh, world: Mat4) {
+    let base = out.positions.len() as u32;
+    let linear = Mat3::from_mat4(world);
+    let normal_matrix = linear.inverse().transpose();
+    let mirrored = linear.determinant() < 0.0;
+    out.positions.extend(mesh.positions.iter().map(|&p| world.transform_point3(p)));
+    if let (Some(dst), Some(src)) = (&mut out.normals, &mesh.normals) {
+        dst.extend(src.iter().map(|&n| (normal_matrix * n).normalize_or_zero()));
+    }
+    if let (Some(dst), Some(src)) = (&mut out.uvs, &mesh.uvs) {
+        dst.extend_from_slice(src);
+    }
+    if let (Some(dst), Some(src)) = (&mut out.tangents, &mesh.tangents) {
+        let sign = if mirrored { -1.0 } else { 1.0 };
+        dst.extend(src.iter().map(|t| (linear * t.truncate()).normalize_or_zero().extend(t.w * sign)));
+    }
+    let first = out.indices.len();
+    out.indices.extend(mesh.indices.iter().map(|&i| i + base));
+    if mirrored {
+        for t in out.indices[first..].chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
     }
 }
 

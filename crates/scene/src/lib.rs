@@ -5,7 +5,8 @@
 //! pixels plus the original encoded bytes), skins, animations, cameras, and the `extras` of each object.
 //! Out: the same data checked ([`Scene::validate`]), with world transforms
 //! ([`Scene::world_transforms`]), flattened to one world-space [`Mesh`] ([`Scene::flatten`], what a
-//! single-mesh stage takes), its textures read at a UV as a renderer reads them ([`TextureLookup`]), and
+//! single-mesh stage takes) or merged into one world-space primitive per material
+//! ([`Scene::merged_by_material`]), its textures read at a UV as a renderer reads them ([`TextureLookup`]), and
 //! with LOD chains attached to nodes ([`Scene::add_lod_chain`], written
 //! as glTF's `MSFT_lod`).
 //!
@@ -21,6 +22,7 @@
 
 mod flatten;
 mod lod;
+mod merge;
 mod sample;
 mod validate;
 
@@ -28,6 +30,7 @@ pub use flatten::Flattened;
 pub use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 pub use lod::LodChain;
 pub use lodbake_mesh::Mesh;
+pub use merge::{Merged, MergedGroup};
 pub use sample::TextureLookup;
 pub use validate::SceneError;
 
@@ -582,6 +585,24 @@ impl Scene {
         self.meshes.iter().map(|m| m.primitives.len()).sum()
     }
 
+    /// Keeps the meshes whose `keep` entry is set, in order, and renumbers the nodes' references to
+    /// them; a node placing a removed mesh places none.
+    pub fn retain_meshes(&mut self, keep: &[bool]) {
+        let renumbered = retain_renumbered(&mut self.meshes, keep);
+        for node in &mut self.nodes {
+            node.mesh = node.mesh.filter(|&m| keep[m]).map(|m| renumbered[m]);
+        }
+    }
+
+    /// Whether some node places each mesh.
+    pub fn placed_meshes(&self) -> Vec<bool> {
+        let mut placed = vec![false; self.meshes.len()];
+        for m in self.nodes.iter().filter_map(|n| n.mesh) {
+            placed[m] = true;
+        }
+        placed
+    }
+
     /// The nodes with no parent, in index order: the roots when the file has no scene.
     pub fn parentless_nodes(&self) -> Vec<usize> {
         let mut has_parent = vec![false; self.nodes.len()];
@@ -622,6 +643,24 @@ impl Scene {
         }
         Ok(world)
     }
+}
+
+/// Keeps the items whose `keep` entry is set, in order; returns each old index's new one (meaningful
+/// for the kept items only).
+pub fn retain_renumbered<T>(items: &mut Vec<T>, keep: &[bool]) -> Vec<usize> {
+    let renumbered = (keep.iter())
+        .scan(0, |next, &k| {
+            let n = *next;
+            *next += usize::from(k);
+            Some(n)
+        })
+        .collect();
+    let mut i = 0;
+    items.retain(|_| {
+        i += 1;
+        keep[i - 1]
+    });
+    renumbered
 }
 
 #[cfg(test)]

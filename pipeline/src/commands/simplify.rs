@@ -10,7 +10,9 @@
 //! What cannot be carried (a morph target of a simplified primitive, what the reader could not read)
 //! is a warning on stderr and an entry in the report's `dropped`; `--strict` refuses the run instead.
 //! With `--lods`, the levels are an `MSFT_lod` chain ([`scene_stages::simplify_scene_lods`]): level 0
-//! replaces the meshes, each node lists its lower levels. OBJ and PLY outputs are one merged mesh.
+//! replaces the meshes, each node lists its lower levels. With `--merge`, the parts are first merged in
+//! world space into one primitive per material ([`lodbake_scene::Scene::merged_by_material`]), placed
+//! by one new node. OBJ and PLY outputs are one merged mesh.
 //!
 //! With `--lods 0.25,0.05,500` (an entry with a decimal point is a ratio of the input, a whole number a
 //! triangle count) each level is simplified from the previous one; a `.glb` output holds the chain as
@@ -108,6 +110,12 @@ pub struct Args {
     /// remeshing proxy, at the finest resolution (128, 64, 32) that reaches the target. One --target.
     #[arg(long, conflicts_with_all = ["proxy", "lods", "ratio", "max_error"], requires = "target")]
     pub auto_proxy: bool,
+    /// For a .glb output: merge the asset's parts in world space into one primitive per material
+    /// (instances expanded, materials and textures kept) and simplify those, so that a count target
+    /// goes where the error is rather than part by part, and parts that touch simplify as one surface.
+    /// Skinned and morphing meshes stay as they are. (OBJ and PLY outputs are one merged mesh anyway.)
+    #[arg(long)]
+    pub merge: bool,
     /// Refuse (exit 2, nothing written) instead of warning when something of the input cannot be
     /// carried to the output: a morph target of a simplified primitive, data the reader could not read.
     #[arg(long)]
@@ -148,11 +156,32 @@ struct SceneReport<'a> {
     /// One entry per LOD level (one without `--lods`): the figures of every primitive together
     /// ([`scene_stages::simplify_totals`]) and each primitive's.
     levels: Vec<LevelReport>,
+    /// With `--merge`: the primitives the parts were merged into.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    merge: Option<MergeReport>,
     /// What the input had and the output does not, one line each (also warned on stderr).
     dropped: Vec<String>,
     save: SaveReport,
     load_seconds: f64,
     save_seconds: f64,
+}
+
+/// What `--merge` made of the asset's parts.
+#[derive(serde::Serialize)]
+struct MergeReport {
+    /// One entry per merged primitive (one per material and set of attributes), in the output's order.
+    primitives: Vec<MergedPrimitive>,
+    /// Input meshes left unmerged because they deform (skinned, or with morph targets).
+    meshes_kept: Vec<usize>,
+}
+
+#[derive(serde::Serialize)]
+struct MergedPrimitive {
+    material: Option<usize>,
+    /// Placed primitives merged into it (a mesh placed by two nodes counts twice).
+    primitives_merged: usize,
+    /// Its triangles before simplification.
+    triangles: usize,
 }
 
 #[derive(serde::Serialize)]
@@ -317,7 +346,25 @@ fn run_on_scene(
     let load_seconds = start.elapsed().as_secs_f64();
     scene_stages::check_primitives(&args.input, &scene)?;
     let mut dropped = std::mem::take(&mut scene.dropped);
-    let simplified = scene_stages::simplify_scene_lods(&scene, targets, &options).map_err(about_input)?;
+    let (mut merge, mut joint) = (None, None);
+    if args.merge {
+        let merged = scene
+            .merged_by_material()
+            .map_err(|e| CliError::bad_input(format!("{}: --merge: {e}", args.input.display())))?;
+        scene = merged.scene;
+        joint = merged.mesh;
+        dropped.extend(merged.dropped);
+        let primitives = (merged.groups.iter())
+            .map(|g| MergedPrimitive {
+                material: g.material,
+                primitives_merged: g.primitives_merged,
+                triangles: g.triangles,
+            })
+            .collect();
+        merge = Some(MergeReport { primitives, meshes_kept: merged.meshes_kept });
+    }
+    let simplified =
+        scene_stages::simplify_scene_lods(&scene, targets, &options, joint).map_err(about_input)?;
     dropped.extend(simplified.dropped);
     scene_stages::check_dropped(&args.input, &dropped, args.strict)?;
 
@@ -334,14 +381,27 @@ fn run_on_scene(
         input: &args.input,
         options,
         levels,
+        merge,
         dropped,
         save,
         load_seconds,
         save_seconds: start.elapsed().as_secs_f64(),
     };
     out.report(&report, || {
+        let merged = match &report.merge {
+            Some(m) => format!(
+                "merged {} placed primitives into {} (one per material){}\n",
+                m.primitives.iter().map(|p| p.primitives_merged).sum::<usize>(),
+                m.primitives.len(),
+                match m.meshes_kept.len() {
+                    0 => String::new(),
+                    n => format!("; {n} meshes kept as they were (skinned, morphing or animated)"),
+                }
+            ),
+            None => String::new(),
+        };
         format!(
-            "{} meshes, {} primitives, {} materials, {} textures, {} skins, {} animations kept\n{}",
+            "{merged}{} meshes, {} primitives, {} materials, {} textures, {} skins, {} animations kept\n{}",
             scene.meshes.len(),
             scene.primitive_count(),
             scene.materials.len(),
