@@ -347,11 +347,23 @@ fn lods_are_an_msft_lod_chain_with_instancing_kept_at_every_level() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// FLIP between the `--shading pbr` renders of `a` and `b` (files written into `dir`).
+/// FLIP between the `--shading pbr` renders of `a` and `b`, both framed on `a` (files written into
+/// `dir`).
 fn pbr_flip(dir: &Path, a: &Path, b: &Path) -> f64 {
     let (a_png, b_png) = (dir.join("flip-a.png"), dir.join("flip-b.png"));
     render_pbr(a, &a_png);
-    render_pbr(b, &b_png);
+    lodbake_ok(&[
+        "render",
+        path(b),
+        "--shading",
+        "pbr",
+        "--size",
+        "128",
+        "--frame-from",
+        path(a),
+        "-o",
+        path(&b_png),
+    ]);
     json(&lodbake_ok(&["--json", "compare", path(&a_png), path(&b_png)]))["flip_mean"].as_f64().unwrap()
 }
 
@@ -434,6 +446,32 @@ fn merge_unions_the_parts_per_material_in_world_space() {
     ]));
     assert_eq!(report["merge"]["meshes_kept"], serde_json::json!([0]), "the skinned mesh is kept");
     assert!(report["merge"]["primitives"].as_array().unwrap().is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A `.glb` output carries the normals (the asset keeps its shading); where their hard edges stop the
+/// simplifier above a count, that primitive is simplified again with normals recomputed and split at
+/// 30-degree creases. The engine at a quarter: the count within 10%, and a render closer to the input's
+/// than with `--recompute-normals`, which smooths the hard edges away (FLIP 0.11 and 0.28 in the
+/// gltfpack benchmark, gltfpack 0.075).
+#[test]
+fn a_glb_keeps_its_hard_edges_and_reaches_its_count() {
+    let dir = scratch("scene-normals");
+    let engine = gltf_sample("2CylinderEngine");
+    let simplified = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let mut args = vec!["--json", "simplify", path(&engine), "-o", path(&out), "--ratio", "0.25"];
+        args.extend(extra);
+        let report = json(&lodbake_ok(&args));
+        (out, report["levels"][0]["simplify"].clone())
+    };
+    let (kept, report) = simplified("kept.glb", &[]);
+    let reached = report["output_triangles"].as_u64().unwrap();
+    assert!(reached.abs_diff(18_921) * 10 <= 18_921, "{reached}");
+    assert!(report["warnings"].to_string().contains("split at creases over 30 degrees"), "{report}");
+    let (smoothed, _) = simplified("smoothed.glb", &["--recompute-normals"]);
+    let (kept_flip, smoothed_flip) = (pbr_flip(&dir, &engine, &kept), pbr_flip(&dir, &engine, &smoothed));
+    assert!(kept_flip < 0.75 * smoothed_flip, "FLIP {kept_flip} carried, {smoothed_flip} recomputed");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

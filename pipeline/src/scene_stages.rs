@@ -10,7 +10,7 @@ use crate::cli::{self, CliError};
 use crate::stages;
 use lodbake_io::Format;
 use lodbake_scene::{AnimationPath, Primitive, Scene};
-use lodbake_simplify::{SimplifyOptions, SimplifyReport, Target, Traced};
+use lodbake_simplify::{NormalMode, SimplifyExtras, SimplifyOptions, SimplifyReport, Target, Traced};
 use lodbake_tangent::{TangentMode, TangentReport};
 use rayon::prelude::*;
 use std::path::Path;
@@ -248,10 +248,46 @@ fn simplify_primitive(
     };
     let seam_keys = input.extra_attribute_keys();
     let Traced { mesh, sources, report } =
-        stages::simplify_part(&input.mesh, seam_keys.as_deref(), target, &options)?;
+        simplify_part_reaching(&input.mesh, seam_keys.as_deref(), target, &options)?;
     let output = Primitive { mesh, ..input.gather_extra_attributes(&sources) };
     let (output, tangents) = finish_primitive(input, output, report.passed_through)?;
     Ok((output, SimplifiedPrimitive { at, with: Vec::new(), simplify: report, tangents }))
+}
+
+/// Where a primitive simplified again with recomputed normals keeps its hard edges
+/// ([`SimplifyExtras::crease_angle_deg`]): faces meeting at more than this many degrees.
+const RECOMPUTED_CREASE_ANGLE_DEG: f32 = 30.0;
+
+/// [`stages::simplify_part`]; when carried normals stop it more than 10% above a count target (their
+/// hard edges are seams the simplifier keeps), simplified again with the normals recomputed on the
+/// result, split at creases sharper than [`RECOMPUTED_CREASE_ANGLE_DEG`], if that gets closer: a count
+/// is what a build asked for, and a warning says what it cost.
+fn simplify_part_reaching(
+    mesh: &lodbake_scene::Mesh,
+    seam_keys: Option<&[u32]>,
+    target: Target,
+    options: &SimplifyOptions,
+) -> Result<Traced, CliError> {
+    let carried = stages::simplify_part(mesh, seam_keys, target, options, &SimplifyExtras::default())?;
+    let reached = carried.report.output_triangles;
+    let (Target::Triangles(n), NormalMode::Carry, Some(_)) = (target, options.normals, &mesh.normals) else {
+        return Ok(carried);
+    };
+    if reached * 10 <= n * 11 {
+        return Ok(carried);
+    }
+    let recompute = SimplifyOptions { normals: NormalMode::Recompute, ..options.clone() };
+    let creases =
+        SimplifyExtras { crease_angle_deg: RECOMPUTED_CREASE_ANGLE_DEG, ..SimplifyExtras::default() };
+    let mut retry = stages::simplify_part(mesh, seam_keys, target, &recompute, &creases)?;
+    if retry.report.output_triangles >= reached {
+        return Ok(carried);
+    }
+    retry.report.warnings.push(format!(
+        "the carried normals' hard edges stopped the simplifier at {reached} triangles: normals recomputed \
+         (split at creases over {RECOMPUTED_CREASE_ANGLE_DEG} degrees)"
+    ));
+    Ok(retry)
 }
 
 /// A simplified primitive as its input was: flat-shaded (no normals) if it was, with MikkTSpace
@@ -308,7 +344,7 @@ fn simplify_jointly(
         let (joined, member_of, first_vertex) = join_primitives(primitives, members);
         let keys = member_seam_keys(&joined, &member_of);
         let Traced { mesh, sources, report } =
-            stages::simplify_part(&joined.mesh, Some(&keys), target, options)
+            simplify_part_reaching(&joined.mesh, Some(&keys), target, options)
                 .map_err(|e| e.about(format!("mesh {m}")))?;
         let mut tangent_reports = Vec::new();
         for (g, &k) in members.iter().enumerate() {

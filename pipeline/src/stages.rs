@@ -361,9 +361,9 @@ pub fn simplify_part(
     seam_keys: Option<&[u32]>,
     target: Target,
     options: &SimplifyOptions,
+    extras: &lodbake_simplify::SimplifyExtras,
 ) -> Result<lodbake_simplify::Traced, CliError> {
-    let extras = lodbake_simplify::SimplifyExtras::default();
-    let run = |target| lodbake_simplify::simplify_traced(part, seam_keys, target, options, &extras);
+    let run = |target| lodbake_simplify::simplify_traced(part, seam_keys, target, options, extras);
     let mut result = run(target);
     let mut fallback = match target {
         Target::Triangles(n) => n.max(2) * 2,

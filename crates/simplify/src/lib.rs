@@ -160,6 +160,12 @@ pub struct SimplifyExtras {
     /// and 0.997%); off by default until measured on more inputs. Borders stay put with `lock_border`; nothing moves with
     /// `keep_input_positions`. The report gives the RMS before and after.
     pub fit_passes: usize,
+    /// With recomputed normals ([`NormalMode::Recompute`], or `Carry` on an input without normals):
+    /// where the faces around a vertex meet at more than this angle, in degrees (0 to 180), the vertex
+    /// is split and each side gets its own normal, so a hard edge stays hard. 0 (the default): smooth
+    /// everywhere, one normal per position. What a CAD part or a hard-surface asset needs when its own
+    /// hard edges (split normals) cannot be kept as seams.
+    pub crease_angle_deg: f32,
 }
 
 impl Default for SimplifyExtras {
@@ -170,17 +176,24 @@ impl Default for SimplifyExtras {
             prune_smaller_than: 0.0,
             repair: true,
             fit_passes: 0,
+            crease_angle_deg: 0.0,
         }
     }
 }
 
 impl SimplifyExtras {
-    /// Rejects a prune size that is negative or not finite.
+    /// Rejects a prune size that is negative or not finite, and a crease angle outside 0 to 180.
     pub fn check(&self) -> Result<(), SimplifyError> {
         let size = self.prune_smaller_than;
         if !(size.is_finite() && size >= 0.0) {
             return Err(SimplifyError::InvalidOptions(format!(
                 "prune size must be a finite number of at least 0 (got {size})"
+            )));
+        }
+        let crease = self.crease_angle_deg;
+        if !(0.0..=180.0).contains(&crease) {
+            return Err(SimplifyError::InvalidOptions(format!(
+                "crease angle must be 0 to 180 degrees (got {crease})"
             )));
         }
         Ok(())

@@ -6,7 +6,7 @@
 //! vertex at that position gives each point one normal.
 
 use crate::repair::position_remap;
-use lodbake_mesh::{Mesh, NormalWeighting};
+use lodbake_mesh::{Mesh, NormalWeighting, Vec2, Vec3};
 
 /// Sets `mesh.normals` to angle-weighted normals shared by all vertices at one position (+Z where all
 /// faces around a position have zero area).
@@ -19,10 +19,79 @@ pub(crate) fn compute_seamless_normals(mesh: &mut Mesh) {
     mesh.normals = Some(remap.iter().map(|&r| welded_normals[r as usize]).collect());
 }
 
+/// Sets `mesh.normals` to angle-weighted normals that are smooth across UV seams and split where the
+/// faces around a position meet at more than `crease_deg` degrees: each corner of a triangle takes the
+/// faces around its position whose normal is within `crease_deg` of its own face's, and a vertex whose
+/// corners disagree becomes one vertex per normal (its other attributes copied, `sources` extended to
+/// match). Tangents are dropped (they follow the normals; the tangent stage recomputes them).
+/// Deterministic: new vertices are numbered in corner order.
+pub(crate) fn split_at_creases(mesh: &mut Mesh, sources: &mut Vec<u32>, crease_deg: f32) {
+    let remap = position_remap(&mesh.positions);
+    let triangles = mesh.triangle_count();
+    let face: Vec<Vec3> = (0..triangles)
+        .map(|t| {
+            let [a, b, c] = mesh.triangle_positions(t);
+            (b - a).cross(c - a).normalize_or_zero()
+        })
+        .collect();
+    // The corners at each welded position, as (triangle, corner) pairs.
+    let mut start = vec![0u32; mesh.vertex_count() + 1];
+    for &i in &mesh.indices {
+        start[remap[i as usize] as usize + 1] += 1;
+    }
+    for k in 1..start.len() {
+        start[k] += start[k - 1];
+    }
+    let mut fill = start.clone();
+    let mut corners = vec![0u32; mesh.indices.len()];
+    for (c, &i) in mesh.indices.iter().enumerate() {
+        let w = remap[i as usize] as usize;
+        corners[fill[w] as usize] = c as u32;
+        fill[w] += 1;
+    }
+    let corner_angle = |c: usize| {
+        let (t, k) = (c / 3, c % 3);
+        let p = mesh.triangle_positions(t);
+        let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+        e1.angle_between(e2)
+    };
+    let cos_crease = crease_deg.to_radians().cos();
+    let corner_normal = |c: usize| {
+        let w = remap[mesh.indices[c] as usize] as usize;
+        let own = face[c / 3];
+        let around = &corners[start[w] as usize..start[w + 1] as usize];
+        let sum: Vec3 = (around.iter().map(|&o| o as usize))
+            .filter(|&o| face[o / 3].dot(own) >= cos_crease)
+            .map(|o| face[o / 3] * corner_angle(o))
+            .sum();
+        sum.try_normalize().unwrap_or(if own == Vec3::ZERO { Vec3::Z } else { own })
+    };
+    let mut ids: std::collections::HashMap<(u32, [u32; 3]), u32> = std::collections::HashMap::new();
+    let mut origin: Vec<u32> = Vec::new();
+    let mut normals: Vec<Vec3> = Vec::new();
+    let indices: Vec<u32> = (0..mesh.indices.len())
+        .map(|c| {
+            let v = mesh.indices[c];
+            let n = corner_normal(c);
+            *ids.entry((v, n.to_array().map(f32::to_bits))).or_insert_with(|| {
+                origin.push(v);
+                normals.push(n);
+                origin.len() as u32 - 1
+            })
+        })
+        .collect();
+    let gather = |values: &[Vec2]| origin.iter().map(|&v| values[v as usize]).collect::<Vec<_>>();
+    mesh.uvs = mesh.uvs.as_deref().map(gather);
+    mesh.positions = origin.iter().map(|&v| mesh.positions[v as usize]).collect();
+    mesh.tangents = None;
+    mesh.normals = Some(normals);
+    mesh.indices = indices;
+    *sources = origin.iter().map(|&v| sources[v as usize]).collect();
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lodbake_mesh::{Vec2, Vec3};
 
     #[test]
     fn split_vertices_of_a_fold_get_one_normal() {
@@ -38,5 +107,53 @@ mod tests {
         }
         assert!((normals[2] - Vec3::Z).length() < 1e-6);
         assert!((normals[5] - Vec3::Y).length() < 1e-6);
+    }
+
+    /// A closed cube of 8 vertices: with a 45-degree crease every corner takes its face's normal (24
+    /// vertices, 4 a face, each pointing along an axis); with 100 degrees it stays smooth (8).
+    fn cube() -> Mesh {
+        let positions =
+            (0..8).map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, (i >> 2) as f32)).collect();
+        #[rustfmt::skip]
+        let indices = vec![
+            0, 2, 1, 1, 2, 3, // z = 0, outwards -z
+            4, 5, 6, 5, 7, 6, // z = 1
+            0, 1, 4, 1, 5, 4, // y = 0
+            2, 6, 3, 3, 6, 7, // y = 1
+            0, 4, 2, 2, 4, 6, // x = 0
+            1, 3, 5, 3, 7, 5, // x = 1
+        ];
+        Mesh::new(positions, indices)
+    }
+
+    #[test]
+    fn a_crease_splits_the_cube_into_its_faces_and_a_wide_angle_keeps_it_smooth() {
+        let mut mesh = cube();
+        let mut sources: Vec<u32> = (10..18).collect();
+        split_at_creases(&mut mesh, &mut sources, 45.0);
+        assert_eq!((mesh.vertex_count(), mesh.triangle_count()), (24, 12));
+        let normals = mesh.normals.as_ref().unwrap();
+        for t in 0..12 {
+            let [a, b, c] = mesh.triangle_positions(t);
+            let face = (b - a).cross(c - a).normalize();
+            for v in mesh.triangle(t) {
+                assert!(
+                    (normals[v as usize] - face).length() < 1e-6,
+                    "triangle {t}: {}",
+                    normals[v as usize]
+                );
+            }
+        }
+        // Each new vertex comes from the input vertex at its position.
+        for (v, &s) in sources.iter().enumerate() {
+            assert_eq!(cube().positions[s as usize - 10], mesh.positions[v]);
+        }
+
+        let mut smooth = cube();
+        let mut sources: Vec<u32> = (0..8).collect();
+        split_at_creases(&mut smooth, &mut sources, 100.0);
+        assert_eq!(smooth.vertex_count(), 8);
+        let corner = smooth.normals.as_ref().unwrap()[7];
+        assert!((corner - Vec3::ONE.normalize()).length() < 1e-5, "{corner}");
     }
 }

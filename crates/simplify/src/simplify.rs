@@ -3,7 +3,7 @@
 
 use crate::SimplifyExtras;
 use crate::fit::{border_vertices, fit_to_samples};
-use crate::normals::compute_seamless_normals;
+use crate::normals::{compute_seamless_normals, split_at_creases};
 use crate::partition::{auto_partition_count, presimplify, stitched_target};
 use crate::repair::{prune_small_parts, repair};
 use crate::{NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport, Target};
@@ -248,7 +248,7 @@ pub(crate) fn simplify_level(
         report.fit_rms_after_rel = (fit.rms_after / diagonal as f64) as f32;
         report.fit_seconds = fit_start.elapsed().as_secs_f64();
     }
-    finish_normals(&mut work, carry_normals);
+    finish_normals(&mut work, &mut sources, carry_normals, extras.crease_angle_deg);
     if let Some(before) = components_before {
         report.pruned_components = Some(before.saturating_sub(work.connected_components().1));
     }
@@ -347,8 +347,13 @@ fn stall_reason(stalled_at: usize, options: &SimplifyOptions, has_uvs: bool) -> 
 }
 
 /// Vertex normals of the result: carried ones renormalised (meshoptimizer interpolates them), else
-/// recomputed. A carried normal that interpolated to zero takes the recomputed one.
-fn finish_normals(mesh: &mut Mesh, carried: bool) {
+/// recomputed, split at creases sharper than `crease_deg` (0: none; `sources` follows the split). A
+/// carried normal that interpolated to zero takes the recomputed one.
+fn finish_normals(mesh: &mut Mesh, sources: &mut Vec<u32>, carried: bool, crease_deg: f32) {
+    if !carried && crease_deg > 0.0 {
+        split_at_creases(mesh, sources, crease_deg);
+        return;
+    }
     let carried_normals = if carried { mesh.normals.take() } else { None };
     compute_seamless_normals(mesh);
     if let (Some(carried), Some(computed)) = (carried_normals, mesh.normals.as_mut()) {

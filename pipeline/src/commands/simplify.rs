@@ -64,9 +64,13 @@ pub struct Args {
     #[arg(long)]
     pub allow_sloppy: bool,
     /// Carry the input's normals (weighted in the metric, hard edges kept) instead of recomputing them
-    /// on the simplified surface.
-    #[arg(long)]
+    /// on the simplified surface: the default for a .glb output, so the asset keeps its shading (a
+    /// CAD part's hard edges, a game asset's authored normals); for .ply and .obj with this option.
+    #[arg(long, conflicts_with = "recompute_normals")]
     pub carry_normals: bool,
+    /// Recompute the normals on the simplified surface (smooth, angle-weighted) for a .glb output too.
+    #[arg(long)]
+    pub recompute_normals: bool,
     /// Weight of UVs in the error metric: a UV change of 0.01 costs as much as moving a vertex by 1% of
     /// the extent. 0 leaves them out (seams are kept either way).
     #[arg(long, default_value_t = SimplifyOptions::default().uv_weight)]
@@ -221,9 +225,9 @@ impl Args {
     /// or a target out of range should not cost a 4M-triangle simplification.
     pub fn config(&self) -> Result<Config, CliError> {
         let targets = targets(self)?;
-        let options = options(self);
-        options.check().map_err(CliError::bad_input)?;
         let format = stages::mesh_output_format(&self.output)?;
+        let options = options(self, scene_stages::whole_scene(format));
+        options.check().map_err(CliError::bad_input)?;
         let chain = self.lods.is_some();
         let extras = SimplifyExtras {
             geometry_only: self.geometry_only,
@@ -449,13 +453,16 @@ fn targets(args: &Args) -> Result<Vec<Target>, CliError> {
     Ok(targets)
 }
 
-fn options(args: &Args) -> SimplifyOptions {
+/// The options of `args`; `whole_scene`: the output is a whole asset (`.glb`), whose normals are
+/// carried unless `--recompute-normals`.
+fn options(args: &Args, whole_scene: bool) -> SimplifyOptions {
+    let carry = args.carry_normals || (whole_scene && !args.recompute_normals);
     SimplifyOptions {
         weld_tolerance_rel: args.weld_tolerance,
         lock_border: args.lock_border,
         prune: args.prune,
         allow_sloppy: args.allow_sloppy,
-        normals: if args.carry_normals { NormalMode::Carry } else { NormalMode::Recompute },
+        normals: if carry { NormalMode::Carry } else { NormalMode::Recompute },
         uv_weight: args.uv_weight,
         normal_weight: args.normal_weight,
         regularize: match args.regularize {
