@@ -270,7 +270,7 @@ pub(crate) fn render<'py>(
         let height_map =
             height_image.as_ref().zip(height_range).map(|(image, (min, max))| HeightMap { image, min, max });
         let material = Material { normal_map: normal_map.as_ref(), normal_map_space, height_map };
-        renderer.render_mesh(&stage_mesh.to_mesh(), &material, &options)
+        renderer.render_mesh(stage_mesh, &material, &options)
     });
     let image = image.map_err(|e| match e {
         RenderError::BadInput(problem) => bad_input(format!("mesh: {problem}")),

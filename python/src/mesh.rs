@@ -29,8 +29,9 @@ pub(crate) struct Mesh {
 }
 
 /// A [`lodbake_mesh::MeshRef`] over a [`Mesh`]'s NumPy arrays, borrowed read-only (no copy) for as
-/// long as the view lives: [`MeshView::mesh`]. The stages that only read their input (simplify) take
-/// it as it is; the others take an owned [`lodbake_mesh::Mesh`] ([`MeshView::to_mesh`], one copy).
+/// long as the view lives: [`MeshView::mesh`]. The stages that only read their input (simplify,
+/// render) take it as it is; the others take an owned [`lodbake_mesh::Mesh`] ([`MeshView::to_mesh`],
+/// one copy).
 pub(crate) struct MeshView<'py> {
     positions: PyReadonlyArray2<'py, f32>,
     indices: PyReadonlyArray2<'py, u32>,

@@ -7,7 +7,7 @@ use crate::pipelines::{Attribute, COLOUR_FORMAT, DEPTH_FORMAT, program};
 use crate::upload::{GpuMaterial, GpuMesh};
 use crate::{Material, RenderOptions, Shading};
 use image::RgbaImage;
-use lodbake_mesh::Mesh;
+use lodbake_mesh::MeshRef;
 use wgpu::util::DeviceExt;
 
 /// The `Frame` uniform block of `common.wgsl`, field for field.
@@ -25,9 +25,9 @@ struct FrameUniforms {
 impl Renderer {
     /// Uploads `mesh` and `material`, renders one image. To render a mesh several times (views, modes),
     /// upload it once with [`Renderer::upload_mesh`] and call [`Renderer::render`].
-    pub fn render_mesh(
+    pub fn render_mesh<'a>(
         &self,
-        mesh: &Mesh,
+        mesh: impl Into<MeshRef<'a>>,
         material: &Material,
         options: &RenderOptions,
     ) -> Result<RgbaImage, RenderError> {

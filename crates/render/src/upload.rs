@@ -5,7 +5,7 @@
 use crate::device::{RenderError, Renderer};
 use crate::textures::{MipLevel, height_gradient_mips, normal_map_mips};
 use crate::{Material, NormalMapSpace};
-use lodbake_mesh::{Aabb, Mesh, NormalWeighting};
+use lodbake_mesh::{Aabb, Mesh, MeshRef, NormalWeighting};
 use wgpu::util::DeviceExt;
 
 /// A mesh uploaded once and rendered any number of times.
@@ -47,8 +47,10 @@ fn indices_per_chunk(max_bytes: u64) -> usize {
 
 impl Renderer {
     /// Uploads positions, normals (area-weighted ones are computed if the mesh has none), and the UVs and
-    /// tangents when present.
-    pub fn upload_mesh(&self, mesh: &Mesh) -> Result<GpuMesh, RenderError> {
+    /// tangents when present. Takes a [`Mesh`] or a borrowed [`MeshRef`]: the arrays are read where
+    /// they are.
+    pub fn upload_mesh<'a>(&self, mesh: impl Into<MeshRef<'a>>) -> Result<GpuMesh, RenderError> {
+        let mesh: MeshRef = mesh.into();
         if mesh.indices.is_empty() {
             return Err(RenderError::BadInput("the mesh has no triangles".into()));
         }
@@ -59,23 +61,22 @@ impl Renderer {
             )));
         }
         let computed;
-        let (normals, normals_computed) = match &mesh.normals {
+        let (normals, normals_computed) = match mesh.normals {
             Some(normals) => (normals, false),
             None => {
-                let mut with_normals = Mesh::new(mesh.positions.clone(), mesh.indices.clone());
+                let mut with_normals = Mesh::new(mesh.positions.to_vec(), mesh.indices.to_vec());
                 with_normals.compute_normals(NormalWeighting::Area);
                 computed = with_normals.normals.expect("just computed");
-                (&computed, true)
+                (computed.as_slice(), true)
             }
         };
         let max_bytes = self.device.limits().max_buffer_size;
         self.checked(|| {
             let vertex = |label: &str, bytes: &[u8]| self.vertex_buffer(label, bytes);
-            let positions = vertex("positions", bytemuck::cast_slice(&mesh.positions))?;
+            let positions = vertex("positions", bytemuck::cast_slice(mesh.positions))?;
             let normals = vertex("normals", bytemuck::cast_slice(normals))?;
-            let uvs = mesh.uvs.as_ref().map(|uvs| vertex("uvs", bytemuck::cast_slice(uvs))).transpose()?;
-            let tangents =
-                mesh.tangents.as_ref().map(|t| vertex("tangents", bytemuck::cast_slice(t))).transpose()?;
+            let uvs = mesh.uvs.map(|uvs| vertex("uvs", bytemuck::cast_slice(uvs))).transpose()?;
+            let tangents = mesh.tangents.map(|t| vertex("tangents", bytemuck::cast_slice(t))).transpose()?;
             let index_chunks = mesh
                 .indices
                 .chunks(indices_per_chunk(max_bytes))
