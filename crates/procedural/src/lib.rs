@@ -4,14 +4,17 @@
 //! In: a triangle budget. Out: a [`lodbake_mesh::Mesh`] (positions, analytic vertex normals, and UVs for
 //! the plane) plus the analytic surface itself, so that later stages can be checked against ground
 //! truth: [`BumpySphere::normal_at`] and [`ReliefPlane::normal_at`] give the true normal anywhere.
+//! Also [`unit_cube`], the smallest closed mesh of hard creases.
 //!
 //! Both surfaces are sums of sine waves ("ridges") of several frequencies: smooth, so the analytic normal
 //! is exact everywhere, and detailed enough that a 500-triangle version visibly loses them.
 
 mod bumpy_sphere;
+mod cube;
 mod relief_plane;
 
 pub use bumpy_sphere::BumpySphere;
+pub use cube::unit_cube;
 pub use relief_plane::ReliefPlane;
 
 use glam::Vec3;

@@ -109,25 +109,11 @@ mod tests {
         assert!((normals[5] - Vec3::Y).length() < 1e-6);
     }
 
-    /// A closed cube of 8 vertices: with a 45-degree crease every corner takes its face's normal (24
-    /// vertices, 4 a face, each pointing along an axis); with 100 degrees it stays smooth (8).
-    fn cube() -> Mesh {
-        let positions =
-            (0..8).map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, (i >> 2) as f32)).collect();
-        #[rustfmt::skip]
-        let indices = vec![
-            0, 2, 1, 1, 2, 3, // z = 0, outwards -z
-            4, 5, 6, 5, 7, 6, // z = 1
-            0, 1, 4, 1, 5, 4, // y = 0
-            2, 6, 3, 3, 6, 7, // y = 1
-            0, 4, 2, 2, 4, 6, // x = 0
-            1, 3, 5, 3, 7, 5, // x = 1
-        ];
-        Mesh::new(positions, indices)
-    }
-
+    /// The unit cube's 8 corners: with a 45-degree crease every corner takes its face's normal (24
+    /// vertices, 4 a face, each along an axis); with 100 degrees it stays smooth (8).
     #[test]
     fn a_crease_splits_the_cube_into_its_faces_and_a_wide_angle_keeps_it_smooth() {
+        use lodbake_procedural::unit_cube as cube;
         let mut mesh = cube();
         let mut sources: Vec<u32> = (10..18).collect();
         split_at_creases(&mut mesh, &mut sources, 45.0);
@@ -153,7 +139,9 @@ mod tests {
         let mut sources: Vec<u32> = (0..8).collect();
         split_at_creases(&mut smooth, &mut sources, 100.0);
         assert_eq!(smooth.vertex_count(), 8);
-        let corner = smooth.normals.as_ref().unwrap()[7];
+        // New vertices are numbered in corner order: find the corner at (1, 1, 1).
+        let far = smooth.positions.iter().position(|&p| p == Vec3::ONE).unwrap();
+        let corner = smooth.normals.as_ref().unwrap()[far];
         assert!((corner - Vec3::ONE.normalize()).length() < 1e-5, "{corner}");
     }
 }

@@ -9,22 +9,6 @@ use lodbake_mesh::{Mesh, Vec3};
 use lodbake_uv::{AtlasOptions, AtlasReport, build_atlas};
 use std::path::PathBuf;
 
-/// A unit cube of 8 shared corners and 12 triangles, counter-clockwise from outside: 90° creases.
-fn cube() -> Mesh {
-    let positions =
-        (0..8).map(|i| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2 & 1) as f32)).collect();
-    #[rustfmt::skip]
-    let indices = vec![
-        0, 2, 3, 0, 3, 1, // z = 0, normal -z
-        4, 5, 7, 4, 7, 6, // z = 1
-        0, 1, 5, 0, 5, 4, // y = 0
-        2, 6, 7, 2, 7, 3, // y = 1
-        0, 4, 6, 0, 6, 2, // x = 0
-        1, 3, 7, 1, 7, 5, // x = 1
-    ];
-    Mesh::new(positions, indices)
-}
-
 /// A test mesh of the repository (`tests/data/README.md`, `assets/README.md`); a missing one fails.
 fn repo_mesh(folder: &str, name: &str) -> PathBuf {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(folder).join(name);
@@ -137,7 +121,7 @@ fn relief_plane_with_an_open_border() {
 
 #[test]
 fn cube_is_cut_at_its_creases_into_six_unstretched_charts() {
-    let input = cube();
+    let input = lodbake_procedural::unit_cube();
     let options = AtlasOptions { resolution: 512, padding_texels: 8, ..Default::default() };
     let (out, report) = build_atlas(&input, &options).unwrap();
     assert_valid_atlas("cube", &input, &out, &report, &options);
