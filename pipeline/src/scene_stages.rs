@@ -384,18 +384,7 @@ fn join_primitives(primitives: &[Primitive], members: &[usize]) -> (Primitive, V
             to.extend_from_slice(from);
         }
     }
-    let like = &primitives[members[0]];
-    let mut joined = Primitive {
-        mesh: lodbake_scene::Mesh {
-            normals: like.mesh.normals.as_ref().map(|_| Vec::new()),
-            uvs: like.mesh.uvs.as_ref().map(|_| Vec::new()),
-            tangents: like.mesh.tangents.as_ref().map(|_| Vec::new()),
-            ..lodbake_scene::Mesh::default()
-        },
-        uvs1: like.uvs1.as_ref().map(|_| Vec::new()),
-        colors: like.colors.as_ref().map(|_| Vec::new()),
-        ..Primitive::default()
-    };
+    let mut joined = primitives[members[0]].empty_like();
     let (mut member_of, mut first_vertex) = (Vec::new(), Vec::with_capacity(members.len()));
     for (g, &k) in members.iter().enumerate() {
         let p = &primitives[k];

@@ -165,6 +165,25 @@ impl Primitive {
         Primitive { mesh, ..Primitive::default() }
     }
 
+    /// A primitive with no vertices, this one's material and the same set of attributes (each empty):
+    /// what primitives of one kind are appended to.
+    pub fn empty_like(&self) -> Primitive {
+        let m = &self.mesh;
+        Primitive {
+            mesh: Mesh {
+                positions: Vec::new(),
+                normals: m.normals.as_ref().map(|_| Vec::new()),
+                uvs: m.uvs.as_ref().map(|_| Vec::new()),
+                tangents: m.tangents.as_ref().map(|_| Vec::new()),
+                indices: Vec::new(),
+            },
+            uvs1: self.uvs1.as_ref().map(|_| Vec::new()),
+            colors: self.colors.as_ref().map(|_| Vec::new()),
+            material: self.material,
+            ..Primitive::default()
+        }
+    }
+
     /// The names of its attributes besides POSITION and indices, in glTF's spelling.
     pub fn attribute_names(&self) -> Vec<&'static str> {
         let mut names = self.mesh.attribute_names();

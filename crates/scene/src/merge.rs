@@ -97,7 +97,7 @@ impl Scene {
                     Some(g) => g,
                     None => {
                         keys.push(k);
-                        merged.push(empty_like(primitive));
+                        merged.push(primitive.empty_like());
                         groups.push(MergedGroup { material: k.material, primitives_merged: 0, triangles: 0 });
                         keys.len() - 1
                     }
@@ -144,24 +144,6 @@ impl Scene {
         let mesh = keep[..merged_mesh].iter().filter(|&&k| k).count();
         out.retain_meshes(&keep);
         Ok(Merged { scene: out, mesh: Some(mesh), groups, meshes_kept, dropped })
-    }
-}
-
-/// A primitive with no vertices and `like`'s material and set of attributes.
-fn empty_like(like: &Primitive) -> Primitive {
-    let m = &like.mesh;
-    Primitive {
-        mesh: crate::Mesh {
-            positions: Vec::new(),
-            normals: m.normals.as_ref().map(|_| Vec::new()),
-            uvs: m.uvs.as_ref().map(|_| Vec::new()),
-            tangents: m.tangents.as_ref().map(|_| Vec::new()),
-            indices: Vec::new(),
-        },
-        uvs1: like.uvs1.as_ref().map(|_| Vec::new()),
-        colors: like.colors.as_ref().map(|_| Vec::new()),
-        material: like.material,
-        ..Primitive::default()
     }
 }
 

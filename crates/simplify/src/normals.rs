@@ -49,12 +49,14 @@ pub(crate) fn split_at_creases(mesh: &mut Mesh, sources: &mut Vec<u32>, crease_d
         corners[fill[w] as usize] = c as u32;
         fill[w] += 1;
     }
-    let corner_angle = |c: usize| {
-        let (t, k) = (c / 3, c % 3);
-        let p = mesh.triangle_positions(t);
-        let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-        e1.angle_between(e2)
-    };
+    // Each corner's angle, its weight in the normals of the corners around its position.
+    let corner_angle: Vec<f32> = (0..mesh.indices.len())
+        .map(|c| {
+            let (t, k) = (c / 3, c % 3);
+            let p = mesh.triangle_positions(t);
+            (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k])
+        })
+        .collect();
     let cos_crease = crease_deg.to_radians().cos();
     let corner_normal = |c: usize| {
         let w = remap[mesh.indices[c] as usize] as usize;
@@ -62,7 +64,7 @@ pub(crate) fn split_at_creases(mesh: &mut Mesh, sources: &mut Vec<u32>, crease_d
         let around = &corners[start[w] as usize..start[w + 1] as usize];
         let sum: Vec3 = (around.iter().map(|&o| o as usize))
             .filter(|&o| face[o / 3].dot(own) >= cos_crease)
-            .map(|o| face[o / 3] * corner_angle(o))
+            .map(|o| face[o / 3] * corner_angle[o])
             .sum();
         sum.try_normalize().unwrap_or(if own == Vec3::ZERO { Vec3::Z } else { own })
     };
