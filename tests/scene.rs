@@ -86,7 +86,9 @@ fn every_sample_keeps_its_lists_through_simplify_and_passes_the_validator() {
                 (level["output_triangles"].as_u64().unwrap(), level["target_triangles"].as_u64().unwrap());
             if ratio == "1" {
                 assert_eq!(level["passed_through"], true, "{what}: {level}");
-                assert_eq!(reached, after["counts"]["triangles"].as_u64().unwrap());
+                // What the asset draws, instances counted, as the report counts.
+                let drawn = json(&lodbake_ok(&["--json", "info", path(&output)]))["triangles"].as_u64();
+                assert_eq!(Some(reached), drawn, "{what}");
             }
             outputs.push((what, reached, target));
             validate_output(&output);
@@ -115,7 +117,7 @@ fn validate_output(file: &Path) {
 fn a_quarter_of_the_engine_and_the_truck_reach_their_counts() {
     let dir = scratch("scene-counts");
     for (name, input_triangles, reached) in
-        [("2CylinderEngine", 75_730, 18_921), ("CesiumMilkTruck", 2_856, 714)]
+        [("2CylinderEngine", 121_496, 30_374), ("CesiumMilkTruck", 3_624, 906)]
     {
         let output = dir.join(format!("{name}.glb"));
         let input = gltf_sample(name);
@@ -130,7 +132,9 @@ fn a_quarter_of_the_engine_and_the_truck_reach_their_counts() {
             SAMPLES.iter().find(|s| s.0 == name).unwrap().1[2]
         );
     }
-    // A count is shared among the primitives in proportion: the total stays at the count.
+    // The counts are of what the asset draws, instances counted (the engine's 29 meshes hold 75,730
+    // triangles, its 82 nodes draw 121,496). A count is shared among the primitives by error: the
+    // total stays at the count.
     let output = dir.join("engine-target.glb");
     let report = json(&lodbake_ok(&[
         "--json",
@@ -331,7 +335,8 @@ fn lods_are_an_msft_lod_chain_with_instancing_kept_at_every_level() {
     let reached: Vec<u64> =
         levels.iter().map(|l| l["simplify"]["output_triangles"].as_u64().unwrap()).collect();
     assert_eq!(levels.len(), 2);
-    assert!(reached[0].abs_diff(1428) * 10 <= 1428 && reached[1].abs_diff(714) * 10 <= 714, "{reached:?}");
+    // Of the 3,624 triangles drawn (the wheels' twice).
+    assert!(reached[0].abs_diff(1812) * 10 <= 1812 && reached[1].abs_diff(906) * 10 <= 906, "{reached:?}");
     let after = scene_info(&output);
     // 2 meshes a level (the wheels placed by two nodes at each), a level node for each of the 3 nodes
     // placing a mesh.
@@ -451,27 +456,54 @@ fn merge_unions_the_parts_per_material_in_world_space() {
 
 /// A `.glb` output carries the normals (the asset keeps its shading); where their hard edges stop the
 /// simplifier above a count, that primitive is simplified again with normals recomputed and split at
-/// 30-degree creases. The engine at a quarter: the count within 10%, and a render closer to the input's
-/// than with `--recompute-normals`, which smooths the hard edges away (FLIP 0.11 and 0.28 in the
-/// gltfpack benchmark, gltfpack 0.075).
+/// 30-degree creases. The engine at 15,000 of the 121,496 triangles it draws: the count within 10%,
+/// and a render closer to the input's than with `--recompute-normals`, which smooths the hard edges
+/// away.
 #[test]
 fn a_glb_keeps_its_hard_edges_and_reaches_its_count() {
     let dir = scratch("scene-normals");
     let engine = gltf_sample("2CylinderEngine");
     let simplified = |name: &str, extra: &[&str]| {
         let out = dir.join(name);
-        let mut args = vec!["--json", "simplify", path(&engine), "-o", path(&out), "--ratio", "0.25"];
+        let mut args = vec!["--json", "simplify", path(&engine), "-o", path(&out), "--target", "15000"];
         args.extend(extra);
         let report = json(&lodbake_ok(&args));
         (out, report["levels"][0]["simplify"].clone())
     };
     let (kept, report) = simplified("kept.glb", &[]);
     let reached = report["output_triangles"].as_u64().unwrap();
-    assert!(reached.abs_diff(18_921) * 10 <= 18_921, "{reached}");
+    assert!(reached.abs_diff(15_000) * 10 <= 15_000, "{reached}");
     assert!(report["warnings"].to_string().contains("split at creases over 30 degrees"), "{report}");
     let (smoothed, _) = simplified("smoothed.glb", &["--recompute-normals"]);
     let (kept_flip, smoothed_flip) = (pbr_flip(&dir, &engine, &kept), pbr_flip(&dir, &engine, &smoothed));
     assert!(kept_flip < 0.75 * smoothed_flip, "FLIP {kept_flip} carried, {smoothed_flip} recomputed");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A count target on a whole asset is shared by error, not in proportion to each primitive's size
+/// (issue 12's gltfpack benchmark: the truck's FLIP went from 1.77x gltfpack's to 0.75x). At 906 of
+/// the truck's 3,624 drawn triangles, the window frame (288 triangles over large flat panels, each
+/// needed) keeps nearly all of them and the densely tessellated wheels, drawn twice, give up more than
+/// three quarters; the total is the count.
+#[test]
+fn a_count_goes_where_the_error_is() {
+    let dir = scratch("scene-balance");
+    let (input, output) = (gltf_sample("CesiumMilkTruck"), dir.join("truck.glb"));
+    let args = ["--json", "simplify", path(&input), "-o", path(&output), "--ratio", "0.25"];
+    let report = json(&lodbake_ok(&args));
+    let level = &report["levels"][0];
+    let reached = level["simplify"]["output_triangles"].as_u64().unwrap();
+    assert!(reached <= 906 && reached * 10 >= 906 * 9, "{reached}");
+    let triangles = |mesh: u64, primitive: u64| {
+        let p = (level["primitives"].as_array().unwrap().iter())
+            .find(|p| p["mesh"] == mesh && p["primitive"] == primitive)
+            .unwrap();
+        (p["simplify"]["output_triangles"].as_u64().unwrap(), p["instances"].as_u64().unwrap())
+    };
+    let (frame, frame_instances) = triangles(0, 2);
+    assert!(frame * 10 >= 288 * 9 && frame_instances == 1, "window frame: {frame} of 288");
+    let (wheels, wheel_instances) = triangles(1, 0);
+    assert!(wheels * 4 < 768 && wheel_instances == 2, "wheels: {wheels} of 768");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

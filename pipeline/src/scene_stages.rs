@@ -97,8 +97,9 @@ pub struct SimplifiedScene {
 
 /// An LOD chain of `scene` in glTF's convention (`MSFT_lod`): level 0 simplified to `targets[0]`
 /// replaces the meshes, and each node placing a mesh lists the nodes of the lower levels, each level
-/// simplified from the previous one (a ratio or a count is of the input's triangles, shared as
-/// [`Target::shares`] does; an error bound applies to each step, so errors add up). A mesh placed by
+/// simplified from the previous one (a ratio or a count is of the triangles the input draws,
+/// instances counted, and is shared over the primitives by error, [`shares_by_error`]; an error bound
+/// applies to each step, so errors add up). A mesh placed by
 /// several nodes has one mesh per level, placed by each node's level node. Screen coverage: level `i`
 /// is shown down to 2^-(i+1) of the screen height. The primitives of mesh `joint` (the merged mesh of
 /// `--merge`) are simplified together ([`simplify_scene`]).
@@ -109,12 +110,33 @@ pub fn simplify_scene_lods(
     joint: Option<usize>,
 ) -> Result<SimplifiedScene, CliError> {
     let triangles = primitive_triangles(scene);
+    let placements = scene.mesh_placements(None).map_err(CliError::internal)?;
+    let placed_input = placed_triangles(scene, &placements);
     let mut levels: Vec<Scene> = Vec::with_capacity(targets.len());
     let mut reports = Vec::with_capacity(targets.len());
     let mut dropped = Vec::new();
     for target in targets {
         let mut level = levels.last().unwrap_or(scene).clone();
-        let (primitives, lost) = simplify_scene(&mut level, &target.shares(&triangles), options, joint)?;
+        let budget = match *target {
+            Target::Triangles(n) => Some(n),
+            Target::Ratio(r) => Some(((r * placed_input as f64).floor() as usize).max(1)),
+            Target::MaxError { .. } => None,
+        };
+        let balanced = match budget {
+            Some(budget) if budget < placed_triangles(&level, &placements) => {
+                shares_by_error(&level, &placements, budget, options, joint)?
+            }
+            _ => None,
+        };
+        let shares = match (balanced, budget) {
+            (Some(shares), _) => shares,
+            (None, Some(budget)) => shares_in_proportion(&level, &placements, budget),
+            (None, None) => target.shares(&triangles),
+        };
+        let (mut primitives, lost) = simplify_scene(&mut level, &shares, options, joint)?;
+        for p in &mut primitives {
+            p.instances = placements[p.at.mesh].nodes.max(1);
+        }
         levels.push(level);
         reports.push(primitives);
         dropped.extend(lost);
@@ -169,6 +191,9 @@ pub struct SimplifiedPrimitive {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub with: Vec<usize>,
     pub simplify: SimplifyReport,
+    /// Nodes placing the primitive's mesh (at least 1): what each of its triangles counts for in the
+    /// level's totals ([`simplify_totals`]) and in a count target.
+    pub instances: usize,
     /// MikkTSpace tangents recomputed on the result, for a primitive that had TANGENT (the simplifier
     /// cannot carry them: they follow the surface it changes).
     pub tangents: Option<TangentReport>,
@@ -180,10 +205,186 @@ pub fn primitive_triangles(scene: &Scene) -> Vec<usize> {
     primitive_indices(scene).into_iter().map(|a| primitive(scene, a).mesh.triangle_count()).collect()
 }
 
+/// The triangles `scene` draws: each mesh's times the nodes placing it (`placements`, from
+/// [`Scene::mesh_placements`]; the meshes are those of the input, which simplification keeps); a
+/// mesh no node places counts once.
+fn placed_triangles(scene: &Scene, placements: &[lodbake_scene::Placement]) -> usize {
+    (scene.meshes.iter().zip(placements))
+        .map(|(m, p)| p.nodes.max(1) * m.primitives.iter().map(|p| p.mesh.triangle_count()).sum::<usize>())
+        .sum()
+}
+
+/// A set of primitives simplified in one run, as the probes of [`shares_by_error`] see it: one
+/// primitive (the indices are into [`primitive_indices`]), or one batch of the joint mesh.
+struct ProbeRun<'a> {
+    members: Vec<usize>,
+    mesh: std::borrow::Cow<'a, lodbake_scene::Mesh>,
+    seam_keys: Option<Vec<u32>>,
+    options: SimplifyOptions,
+    placement: lodbake_scene::Placement,
+    /// Probed with the normals recomputed and split at creases, as [`simplify_part_reaching`] retries
+    /// a primitive whose carried normals stop it.
+    recomputed: bool,
+}
+
+impl ProbeRun<'_> {
+    /// The triangles this run keeps within `world_error` (world units).
+    fn triangles_within(&self, world_error: f32) -> Result<usize, CliError> {
+        let value = world_error / self.placement.max_scale.max(f32::MIN_POSITIVE);
+        let target = Target::MaxError { value, absolute: true };
+        let (options, extras) = match self.recomputed {
+            true => recomputed_with_creases(&self.options),
+            false => (self.options.clone(), SimplifyExtras::default()),
+        };
+        let traced = stages::simplify_part(&self.mesh, self.seam_keys.as_deref(), target, &options, &extras)?;
+        Ok(traced.report.output_triangles)
+    }
+}
+
+/// Bisection steps of [`shares_by_error`] at most, over an error range of 10^7: each halves its
+/// logarithm, so 24 leave it within 0.0001% of the error the budget needs.
+const ERROR_SEARCH_STEPS: usize = 24;
+
+/// The largest asset (triangles of its meshes) whose count is shared by error: the search simplifies
+/// the asset up to 25 times, about 0.4 s for the 75,730-triangle engine on this 2-core machine, so a
+/// multi-million-triangle asset would wait minutes; above this it is shared in proportion.
+const BALANCED_TRIANGLES_MAX: usize = 2_000_000;
+
+/// Count targets for every primitive of `scene` (in [`primitive_indices`] order) that together draw
+/// at most `budget` triangles, and at least 98% of it, with the same error everywhere in world units:
+/// the triangles go where the asset needs them, as one mesh's own simplification spends them, not
+/// in proportion to each primitive's size (a window frame of few, large triangles keeps them; a
+/// densely tessellated wheel gives them up). A triangle of a mesh placed by n nodes costs n, and a
+/// mesh's error in world units is its error in object units times its placements' largest scale.
+///
+/// The error is found by bisection, each step simplifying every run (a primitive, or a batch of the
+/// joint mesh, as [`simplify_scene`] will) to an error bound and counting what it keeps; the counts
+/// of the last step within the budget are the shares. `None` when there is nothing to balance (one
+/// run), when the asset is over [`BALANCED_TRIANGLES_MAX`], or when even the largest error leaves more than `budget` (topology stops the simplifier:
+/// then the count is shared in proportion, and the count target's own fallbacks apply).
+fn shares_by_error(
+    scene: &Scene,
+    placements: &[lodbake_scene::Placement],
+    budget: usize,
+    options: &SimplifyOptions,
+    joint: Option<usize>,
+) -> Result<Option<Vec<Target>>, CliError> {
+    let at = primitive_indices(scene);
+    let mut runs: Vec<ProbeRun> = Vec::new();
+    for (i, &a) in at.iter().enumerate().filter(|(_, a)| Some(a.mesh) != joint) {
+        let p = primitive(scene, a);
+        runs.push(ProbeRun {
+            members: vec![i],
+            mesh: std::borrow::Cow::Borrowed(&p.mesh),
+            seam_keys: p.extra_attribute_keys(),
+            options: primitive_options(p, options),
+            placement: placements[a.mesh],
+            recomputed: false,
+        });
+    }
+    if let Some(m) = joint {
+        let primitives = &scene.meshes[m].primitives;
+        let first = at.iter().position(|a| a.mesh == m).unwrap_or(0);
+        for members in joint_batches(primitives) {
+            let (joined, member_of, _) = join_primitives(primitives, &members);
+            let seam_keys = Some(member_seam_keys(&joined, &member_of));
+            runs.push(ProbeRun {
+                members: members.iter().map(|&k| first + k).collect(),
+                mesh: std::borrow::Cow::Owned(joined.mesh),
+                seam_keys,
+                options: options.clone(),
+                placement: placements[m],
+                recomputed: false,
+            });
+        }
+    }
+    let triangles: usize = runs.iter().map(|r| r.mesh.triangle_count()).sum();
+    if runs.len() < 2 || triangles > BALANCED_TRIANGLES_MAX {
+        return Ok(None);
+    }
+    let instances: Vec<usize> = runs.iter().map(|r| r.placement.nodes.max(1)).collect();
+    let placed = |counts: &[usize]| -> usize { counts.iter().zip(&instances).map(|(&n, &i)| n * i).sum() };
+    let counts_at = |runs: &[ProbeRun], world_error: f32| -> Result<Vec<usize>, CliError> {
+        runs.par_iter().map(|r| r.triangles_within(world_error)).collect()
+    };
+    let extent =
+        (runs.iter()).map(|r| r.mesh.bounds().diagonal() * r.placement.max_scale).fold(0.0f32, f32::max);
+    let (mut low, mut high) = (extent * 1e-7, extent);
+    let mut best = counts_at(&runs, high)?;
+    if placed(&best) > budget {
+        // Carried hard edges may be what holds the runs back: probe those that get more than 10%
+        // further with recomputed normals that way, as the count target will simplify them.
+        for (k, run) in runs.iter_mut().enumerate() {
+            if run.options.normals != NormalMode::Carry || run.mesh.normals.is_none() {
+                continue;
+            }
+            run.recomputed = true;
+            let recomputed = run.triangles_within(high)?;
+            run.recomputed = recomputed * 11 < best[k] * 10;
+            if run.recomputed {
+                best[k] = recomputed;
+            }
+        }
+        if placed(&best) > budget {
+            return Ok(None);
+        }
+    }
+    for _ in 0..ERROR_SEARCH_STEPS {
+        let middle = (low * high).sqrt();
+        let counts = counts_at(&runs, middle)?;
+        if placed(&counts) > budget {
+            low = middle;
+            continue;
+        }
+        high = middle;
+        best = counts;
+        if placed(&best) * 50 >= budget * 49 {
+            break;
+        }
+    }
+    let mut shares = vec![Target::Triangles(1); at.len()];
+    for (run, &count) in runs.iter().zip(&best) {
+        let sizes: Vec<usize> =
+            run.members.iter().map(|&i| primitive(scene, at[i]).mesh.triangle_count()).collect();
+        for (&i, share) in run.members.iter().zip(Target::Triangles(count.max(1)).shares(&sizes)) {
+            shares[i] = share;
+        }
+    }
+    Ok(Some(shares))
+}
+
+/// Count targets for every primitive of `scene` (in [`primitive_indices`] order) that together draw
+/// `budget` triangles, each primitive's share in proportion to the triangles it draws (its mesh's
+/// placements from [`Scene::mesh_placements`]), at least 1: where [`shares_by_error`] does not apply.
+fn shares_in_proportion(
+    scene: &Scene,
+    placements: &[lodbake_scene::Placement],
+    budget: usize,
+) -> Vec<Target> {
+    let at = primitive_indices(scene);
+    let instances = |a: PrimitiveIndex| placements[a.mesh].nodes.max(1);
+    let drawn: Vec<usize> =
+        at.iter().map(|&a| primitive(scene, a).mesh.triangle_count() * instances(a)).collect();
+    (Target::Triangles(budget).shares(&drawn).into_iter().zip(&at))
+        .map(|(share, &a)| match share {
+            Target::Triangles(n) => Target::Triangles((n / instances(a)).max(1)),
+            other => other,
+        })
+        .collect()
+}
+
+/// The options a primitive is simplified with: skinned primitives keep their vertices where they are
+/// (`keep_input_positions`), since a moved vertex would be deformed by the weights of another point.
+fn primitive_options(input: &Primitive, options: &SimplifyOptions) -> SimplifyOptions {
+    SimplifyOptions {
+        keep_input_positions: options.keep_input_positions || input.joints.is_some(),
+        ..options.clone()
+    }
+}
+
 /// Simplifies every primitive of `scene` in place, primitive `i` (mesh by mesh) to `shares[i]` (from
-/// [`Target::shares`]: a ratio or an error bound for each, a count split in proportion to their
-/// triangles). Skinned primitives keep their vertices where they are (`keep_input_positions`): a
-/// moved vertex would be deformed by the weights of another point. The primitives of mesh `joint` are
+/// [`shares_by_error`] or [`Target::shares`]). Skinned primitives keep their vertices where they are
+/// ([`primitive_options`]). The primitives of mesh `joint` are
 /// simplified together instead ([`simplify_jointly`]), and those left without a triangle are removed.
 /// Returns the report of each simplification and what was dropped.
 pub fn simplify_scene(
@@ -242,16 +443,13 @@ fn simplify_primitive(
     target: Target,
     options: &SimplifyOptions,
 ) -> Result<(Primitive, SimplifiedPrimitive), CliError> {
-    let options = SimplifyOptions {
-        keep_input_positions: options.keep_input_positions || input.joints.is_some(),
-        ..options.clone()
-    };
+    let options = primitive_options(input, options);
     let seam_keys = input.extra_attribute_keys();
     let Traced { mesh, sources, report } =
         simplify_part_reaching(&input.mesh, seam_keys.as_deref(), target, &options)?;
     let output = Primitive { mesh, ..input.gather_extra_attributes(&sources) };
     let (output, tangents) = finish_primitive(input, output, report.passed_through)?;
-    Ok((output, SimplifiedPrimitive { at, with: Vec::new(), simplify: report, tangents }))
+    Ok((output, SimplifiedPrimitive { at, with: Vec::new(), simplify: report, instances: 1, tangents }))
 }
 
 /// Where a primitive simplified again with recomputed normals keeps its hard edges
@@ -276,9 +474,7 @@ fn simplify_part_reaching(
     if reached * 10 <= n * 11 {
         return Ok(carried);
     }
-    let recompute = SimplifyOptions { normals: NormalMode::Recompute, ..options.clone() };
-    let creases =
-        SimplifyExtras { crease_angle_deg: RECOMPUTED_CREASE_ANGLE_DEG, ..SimplifyExtras::default() };
+    let (recompute, creases) = recomputed_with_creases(options);
     let mut retry = stages::simplify_part(mesh, seam_keys, target, &recompute, &creases)?;
     if retry.report.output_triangles >= reached {
         return Ok(carried);
@@ -288,6 +484,15 @@ fn simplify_part_reaching(
          (split at creases over {RECOMPUTED_CREASE_ANGLE_DEG} degrees)"
     ));
     Ok(retry)
+}
+
+/// `options` with the normals recomputed on the result and split at creases sharper than
+/// [`RECOMPUTED_CREASE_ANGLE_DEG`]: how a primitive whose carried normals stop it is simplified.
+fn recomputed_with_creases(options: &SimplifyOptions) -> (SimplifyOptions, SimplifyExtras) {
+    let recompute = SimplifyOptions { normals: NormalMode::Recompute, ..options.clone() };
+    let creases =
+        SimplifyExtras { crease_angle_deg: RECOMPUTED_CREASE_ANGLE_DEG, ..SimplifyExtras::default() };
+    (recompute, creases)
 }
 
 /// A simplified primitive as its input was: flat-shaded (no normals) if it was, with MikkTSpace
@@ -324,17 +529,10 @@ fn simplify_jointly(
     shares: &[Target],
     options: &SimplifyOptions,
 ) -> Result<(Vec<Primitive>, Vec<SimplifiedPrimitive>), CliError> {
-    let mut batches: Vec<(Vec<&'static str>, Vec<usize>)> = Vec::new();
-    for (k, p) in primitives.iter().enumerate() {
-        let names = p.attribute_names();
-        match batches.iter_mut().find(|(known, _)| *known == names) {
-            Some((_, members)) => members.push(k),
-            None => batches.push((names, vec![k])),
-        }
-    }
+    let batches = joint_batches(primitives);
     let mut out: Vec<Primitive> = primitives.to_vec();
     let mut reports = Vec::with_capacity(batches.len());
-    for (_, members) in &batches {
+    for members in &batches {
         let target = match shares[members[0]] {
             Target::Triangles(_) => Target::Triangles(
                 members.iter().map(|&k| if let Target::Triangles(n) = shares[k] { n } else { 0 }).sum(),
@@ -369,11 +567,26 @@ fn simplify_jointly(
             at: PrimitiveIndex { mesh: m, primitive: members[0] },
             with: members[1..].to_vec(),
             simplify: report,
+            instances: 1,
             tangents: (!tangent_reports.is_empty())
                 .then(|| tangent_totals(TangentMode::MikkTSpace, &tangent_reports)),
         });
     }
     Ok((out, reports))
+}
+
+/// The primitives of the joint mesh simplified together: those with the same attributes, in order of
+/// first appearance.
+fn joint_batches(primitives: &[Primitive]) -> Vec<Vec<usize>> {
+    let mut batches: Vec<(Vec<&'static str>, Vec<usize>)> = Vec::new();
+    for (k, p) in primitives.iter().enumerate() {
+        let names = p.attribute_names();
+        match batches.iter_mut().find(|(known, _)| *known == names) {
+            Some((_, members)) => members.push(k),
+            None => batches.push((names, vec![k])),
+        }
+    }
+    batches.into_iter().map(|(_, members)| members).collect()
 }
 
 /// `members` of `primitives` (all with the same attributes) as one primitive, with the member each
@@ -471,12 +684,15 @@ fn drop_morph_targets(scene: &mut Scene, m: usize) -> Vec<String> {
 }
 
 /// The figures of every primitive's simplification as one report, for the command's summary and for
-/// the `levels` of its JSON: counts, removals and seconds added up, errors the largest of any
+/// the `levels` of its JSON: triangle and vertex counts of what the scene draws (each primitive's
+/// times its [`SimplifiedPrimitive::instances`]), removals and seconds added up, errors the largest of any
 /// primitive, the target reached when every primitive reached its share, warnings once each with the
 /// primitives they are about.
 pub fn simplify_totals(target: Target, parts: &[SimplifiedPrimitive]) -> SimplifyReport {
     let reports: Vec<&SimplifyReport> = parts.iter().map(|p| &p.simplify).collect();
     let sum = |f: fn(&SimplifyReport) -> usize| reports.iter().map(|r| f(r)).sum::<usize>();
+    let drawn =
+        |f: fn(&SimplifyReport) -> usize| parts.iter().map(|p| p.instances * f(&p.simplify)).sum::<usize>();
     let max = |f: fn(&SimplifyReport) -> f32| reports.iter().map(|r| f(r)).fold(0.0f32, f32::max);
     let seconds = |f: fn(&SimplifyReport) -> f64| reports.iter().map(|r| f(r)).sum::<f64>();
     let welds: Vec<&lodbake_mesh::WeldReport> = reports.iter().filter_map(|r| r.weld.as_ref()).collect();
@@ -508,11 +724,15 @@ pub fn simplify_totals(target: Target, parts: &[SimplifiedPrimitive]) -> Simplif
     }
     SimplifyReport {
         target,
-        target_triangles: reports.iter().map(|r| r.target_triangles).sum(),
-        input_triangles: sum(|r| r.input_triangles),
-        input_vertices: sum(|r| r.input_vertices),
-        output_triangles: sum(|r| r.output_triangles),
-        output_vertices: sum(|r| r.output_vertices),
+        // A count is the asset's, however it was shared; a ratio's shares add up to it.
+        target_triangles: match target {
+            Target::Triangles(n) => Some(n),
+            _ => parts.iter().map(|p| p.simplify.target_triangles.map(|n| n * p.instances)).sum(),
+        },
+        input_triangles: drawn(|r| r.input_triangles),
+        input_vertices: drawn(|r| r.input_vertices),
+        output_triangles: drawn(|r| r.output_triangles),
+        output_vertices: drawn(|r| r.output_vertices),
         target_reached: reports.iter().all(|r| r.target_reached),
         stop_reason: parts
             .iter()

@@ -43,12 +43,14 @@ impl Renderer {
         materials.push(PbrMaterial::default());
         let default_material = materials.len() - 1;
         let gpu_materials = self.upload_pbr_materials(&materials)?;
-        let placed = scene.placed_primitives(which).map_err(|e| RenderError::BadInput(e.to_string()))?;
+        // Skinned primitives posed by their joints, as a glTF viewer shows them.
+        let placed = scene.posed_primitives(which).map_err(|e| RenderError::BadInput(e.to_string()))?;
         let mut uploaded: HashMap<*const Primitive, usize> = HashMap::new();
         let (mut meshes, mut placements) = (Vec::new(), Vec::new());
         let mut bounds = Aabb::EMPTY;
         let mut triangle_count = 0;
-        for (primitive, transform) in placed {
+        for (primitive, transform) in &placed {
+            let (primitive, transform): (&Primitive, Mat4) = (primitive, *transform);
             let material = primitive.material.unwrap_or(default_material);
             let mesh = match uploaded.get(&std::ptr::from_ref(primitive)) {
                 Some(&mesh) => mesh,

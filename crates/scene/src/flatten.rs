@@ -5,6 +5,16 @@ use crate::{Mat4, Primitive, Scene, SceneError};
 use glam::Mat3;
 use lodbake_mesh::Mesh;
 
+/// How one mesh is placed in a scene: what a triangle of it costs and how large its errors look.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Placement {
+    /// Nodes placing the mesh (0: not drawn by the scene).
+    pub nodes: usize,
+    /// The largest factor by which a placing node's world matrix stretches a length (1 for an
+    /// unplaced mesh): an error of e object units is at most `max_scale * e` in world units.
+    pub max_scale: f32,
+}
+
 /// A scene merged into one mesh, with what the merge could not keep.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Flattened {
@@ -27,6 +37,63 @@ impl Scene {
             .filter_map(|(n, w)| Some((self.nodes[n].mesh?, (*w)?)))
             .flat_map(|(m, w)| self.meshes[m].primitives.iter().map(move |p| (p, w)))
             .collect())
+    }
+
+    /// [`Scene::placed_primitives`] as a glTF viewer draws them with no animation playing: a skinned
+    /// primitive (its node has a skin, it has JOINTS_0 and WEIGHTS_0) deformed by its joints' world
+    /// matrices times their inverse bind matrices, in world space (glTF ignores the skinned node's own
+    /// transform, so its matrix is the identity); normals and tangents turned with the same blend.
+    /// Other primitives are borrowed as they are. A joint outside `scene` leaves its primitive in the
+    /// bind pose.
+    pub fn posed_primitives(
+        &self,
+        scene: Option<usize>,
+    ) -> Result<Vec<(std::borrow::Cow<'_, Primitive>, Mat4)>, SceneError> {
+        let world = self.world_transforms(scene)?;
+        let mut posed = Vec::new();
+        for (n, w) in world.iter().enumerate() {
+            let (Some(m), Some(w)) = (self.nodes[n].mesh, *w) else { continue };
+            let skin = self.nodes[n].skin.and_then(|s| self.skins.get(s));
+            let joints: Option<Vec<Mat4>> = skin.and_then(|skin| {
+                (skin.joints.iter().enumerate())
+                    .map(|(k, &joint)| {
+                        let inverse_bind = (skin.inverse_bind_matrices.as_ref())
+                            .and_then(|m| m.get(k).copied())
+                            .unwrap_or(Mat4::IDENTITY);
+                        Some(world.get(joint).copied().flatten()? * inverse_bind)
+                    })
+                    .collect()
+            });
+            for primitive in &self.meshes[m].primitives {
+                match (&joints, primitive.joints.as_deref(), primitive.weights.as_deref()) {
+                    (Some(matrices), Some(indices), Some(weights)) => posed.push((
+                        std::borrow::Cow::Owned(skinned(primitive, matrices, indices, weights)),
+                        Mat4::IDENTITY,
+                    )),
+                    _ => posed.push((std::borrow::Cow::Borrowed(primitive), w)),
+                }
+            }
+        }
+        Ok(posed)
+    }
+
+    /// How each mesh is placed by the nodes of `scene` (`None`: the default scene, see
+    /// [`Scene::roots`]), mesh by mesh.
+    pub fn mesh_placements(&self, scene: Option<usize>) -> Result<Vec<Placement>, SceneError> {
+        let mut placements = vec![Placement { nodes: 0, max_scale: 1.0 }; self.meshes.len()];
+        for (n, world) in self.world_transforms(scene)?.iter().enumerate() {
+            let (Some(m), Some(world)) = (self.nodes[n].mesh, world) else { continue };
+            // The largest column length bounds the stretch of a shear-free matrix, and glTF's
+            // matrices are TRS.
+            let scale = [world.x_axis, world.y_axis, world.z_axis]
+                .iter()
+                .map(|axis| axis.truncate().length())
+                .fold(0.0f32, f32::max);
+            let placement = &mut placements[m];
+            placement.max_scale = if placement.nodes == 0 { scale } else { placement.max_scale.max(scale) };
+            placement.nodes += 1;
+        }
+        Ok(placements)
     }
 
     /// Every primitive placed by the nodes of `scene` (`None`: the default scene, see
@@ -112,6 +179,45 @@ fn push_once(list: &mut Vec<String>, line: String) {
     if !list.contains(&line) {
         list.push(line);
     }
+}
+
+/// `primitive` with every vertex moved by the blend of its joints' matrices (linear blend skinning,
+/// glTF's): position, normal and tangent direction. A joint index outside `matrices` counts as the
+/// identity, as a renderer's unset joint would.
+fn skinned(
+    primitive: &Primitive,
+    matrices: &[Mat4],
+    indices: &[[u16; 4]],
+    weights: &[glam::Vec4],
+) -> Primitive {
+    let mut out = primitive.clone();
+    let blends: Vec<Mat4> = (indices.iter().zip(weights))
+        .map(|(joints, weight)| {
+            if *weight == glam::Vec4::ZERO {
+                return Mat4::IDENTITY;
+            }
+            (joints.iter().zip(weight.to_array()))
+                .filter(|&(_, w)| w != 0.0)
+                .map(|(&j, w)| matrices.get(j as usize).copied().unwrap_or(Mat4::IDENTITY) * w)
+                .fold(Mat4::ZERO, |sum, m| sum + m)
+        })
+        .collect();
+    let mesh = &mut out.mesh;
+    for (p, blend) in mesh.positions.iter_mut().zip(&blends) {
+        *p = blend.transform_point3(*p);
+    }
+    if let Some(normals) = &mut mesh.normals {
+        for (n, blend) in normals.iter_mut().zip(&blends) {
+            *n = Mat3::from_mat4(*blend).inverse().transpose().mul_vec3(*n).normalize_or_zero();
+        }
+    }
+    if let Some(tangents) = &mut mesh.tangents {
+        for (t, blend) in tangents.iter_mut().zip(&blends) {
+            let turned = Mat3::from_mat4(*blend).mul_vec3(t.truncate()).normalize_or_zero();
+            *t = turned.extend(t.w);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -26,7 +26,7 @@ mod merge;
 mod sample;
 mod validate;
 
-pub use flatten::Flattened;
+pub use flatten::{Flattened, Placement};
 pub use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 pub use lod::LodChain;
 pub use lodbake_mesh::Mesh;
@@ -733,6 +733,89 @@ mod tests {
         assert_eq!(world[2], None, "node 2 is in no scene");
         assert_eq!(scene.parentless_nodes(), vec![0, 2]);
         assert_eq!(scene.roots(Some(4)).unwrap_err().to_string(), "scene 4 requested, the file has 1");
+    }
+
+    #[test]
+    fn placements_count_the_nodes_and_keep_the_largest_scale() {
+        let placed = |mesh: usize, scale: f32, children: Vec<usize>| Node {
+            mesh: Some(mesh),
+            transform: Transform::Trs {
+                translation: Vec3::new(5.0, 0.0, 0.0),
+                rotation: Quat::from_rotation_y(0.7),
+                scale: Vec3::new(1.0, scale, 1.0),
+            },
+            children,
+            ..Node::default()
+        };
+        let scene = Scene {
+            scenes: vec![SceneRoot { nodes: vec![0, 2], ..SceneRoot::default() }],
+            // Mesh 0 at scale 2, then under it at 2 x 1.5 = 3 along y; mesh 1 once; mesh 2 by no node.
+            nodes: vec![placed(0, 2.0, vec![1]), placed(0, 1.5, Vec::new()), placed(1, 1.0, Vec::new())],
+            meshes: vec![SceneMesh::default(); 3],
+            ..Scene::default()
+        };
+        let placements = scene.mesh_placements(None).unwrap();
+        assert_eq!(placements.iter().map(|p| p.nodes).collect::<Vec<_>>(), vec![2, 1, 0]);
+        assert!((placements[0].max_scale - 3.0).abs() < 1e-5, "{placements:?}");
+        assert!((placements[1].max_scale - 1.0).abs() < 1e-5 && placements[2].max_scale == 1.0);
+    }
+
+    #[test]
+    fn skinned_primitives_are_posed_by_their_joints_and_the_rest_placed() {
+        let trs =
+            |translation: Vec3, rotation: Quat| Transform::Trs { translation, rotation, scale: Vec3::ONE };
+        let mut skinned = Primitive::new(Mesh::new(vec![Vec3::X, Vec3::Y, Vec3::Z], vec![0, 1, 2]));
+        skinned.mesh.normals = Some(vec![Vec3::X; 3]);
+        skinned.joints = Some(vec![[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0]]);
+        skinned.weights = Some(vec![Vec4::X, Vec4::X, Vec4::new(0.5, 0.5, 0.0, 0.0)]);
+        let scene = Scene {
+            scenes: vec![SceneRoot { nodes: vec![0, 1, 2], ..SceneRoot::default() }],
+            nodes: vec![
+                // The skinned node's own transform is ignored (glTF).
+                Node {
+                    mesh: Some(0),
+                    skin: Some(0),
+                    transform: trs(Vec3::splat(100.0), Quat::IDENTITY),
+                    ..Node::default()
+                },
+                // Joint 0: a quarter turn about z.
+                Node {
+                    transform: trs(Vec3::ZERO, Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
+                    ..Node::default()
+                },
+                // Joint 1: moved 4 along x, with an inverse bind matrix moving back 2.
+                Node { transform: trs(Vec3::new(4.0, 0.0, 0.0), Quat::IDENTITY), ..Node::default() },
+            ],
+            meshes: vec![SceneMesh { primitives: vec![skinned], ..SceneMesh::default() }],
+            skins: vec![Skin {
+                joints: vec![1, 2],
+                inverse_bind_matrices: Some(vec![
+                    Mat4::IDENTITY,
+                    Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
+                ]),
+                ..Skin::default()
+            }],
+            ..Scene::default()
+        };
+        let posed = scene.posed_primitives(None).unwrap();
+        assert_eq!(posed.len(), 1);
+        let (primitive, matrix) = &posed[0];
+        assert_eq!(*matrix, Mat4::IDENTITY);
+        let expected = [Vec3::Y, Vec3::new(2.0, 1.0, 0.0), Vec3::new(1.0, 0.0, 1.0)];
+        for (p, e) in primitive.mesh.positions.iter().zip(expected) {
+            assert!((*p - e).length() < 1e-5, "{p} instead of {e}");
+        }
+        let normals = primitive.mesh.normals.as_ref().unwrap();
+        assert!(
+            (normals[0] - Vec3::Y).length() < 1e-5 && (normals[1] - Vec3::X).length() < 1e-5,
+            "{normals:?}"
+        );
+        // Without the skin, the mesh is placed by its node as before.
+        let mut unskinned = scene.clone();
+        unskinned.nodes[0].skin = None;
+        let placed = unskinned.posed_primitives(None).unwrap();
+        assert_eq!(placed[0].1, Mat4::from_translation(Vec3::splat(100.0)));
+        assert_eq!(placed[0].0.mesh.positions, vec![Vec3::X, Vec3::Y, Vec3::Z]);
     }
 
     #[test]

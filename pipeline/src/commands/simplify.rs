@@ -5,8 +5,10 @@
 //! vertex colours): each primitive of each mesh on its own ([`scene_stages::simplify_scene`]), a mesh
 //! placed by several nodes once, with its material,
 //! UV seams (the textures stay valid), colours, second UV set and skin weights; nodes, skins,
-//! animations, cameras, textures and images are written back as they were. A count target is shared
-//! among the primitives in proportion to their triangles; a ratio or an error bound applies to each.
+//! animations, cameras, textures and images are written back as they were. A count or a ratio is of
+//! the triangles the asset draws (a mesh placed by n nodes counts n times) and is shared among the
+//! primitives by error ([`scene_stages::simplify_scene_lods`]): each gets what keeps the world-space
+//! error the same everywhere. An error bound applies to each primitive.
 //! What cannot be carried (a morph target of a simplified primitive, what the reader could not read)
 //! is a warning on stderr and an entry in the report's `dropped`; `--strict` refuses the run instead.
 //! With `--lods`, the levels are an `MSFT_lod` chain ([`scene_stages::simplify_scene_lods`]): level 0
@@ -36,10 +38,11 @@ pub struct Args {
     /// the per-level files.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// At most this many triangles (at least 90% of them whenever the input allows it).
+    /// At most this many triangles (at least 90% of them whenever the input allows it). For a whole
+    /// asset (.glb), the triangles it draws, instances counted, shared among its primitives by error.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub target: Option<String>,
-    /// This fraction of the input's triangles (e.g. 0.01).
+    /// This fraction of the input's triangles (e.g. 0.01); for a .glb, of the triangles it draws.
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub ratio: Option<String>,
     /// As many triangles as possible within this error: a fraction of the mesh's extent (its bounding
