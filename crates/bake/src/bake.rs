@@ -103,50 +103,23 @@ pub fn bake_maps_with_material(
     let mut normals = texel_buffer(texel_count, Vec3::Z, options.size, "normals")?;
     let mut heights = texel_buffer(texel_count, 0.0f32, options.size, "heights")?;
     let mut coverage = texel_buffer(texel_count, TexelCoverage::Empty, options.size, "coverage")?;
-    let low_triangles = low_triangles(low)?;
-    let raster = UvRaster::new(&low_triangles, options.size);
-    if raster.triangles_without_uv_area() == low_triangles.len() {
-        return Err(BakeError::NoUvArea(low_triangles.len()));
-    }
-
-    progress.phase("building BVH");
-    let phase = Instant::now();
-    let high_mesh = HighMesh::build(high)?;
-    let bvh_build_seconds = phase.elapsed().as_secs_f64();
-
-    let phase = Instant::now();
+    let setup = Setup::new(high, low, options, progress)?;
+    let Setup {
+        ref raster,
+        bvh_build_seconds,
+        cage,
+        max_distance,
+        distances_measured,
+        distances_seconds,
+        ..
+    } = setup;
     let diagonal = low.bounds().diagonal();
-    let (cage, max_distance, distances_measured) = match (options.cage, options.max_distance) {
-        (Some(cage), Some(max_distance)) => (cage, max_distance, false),
-        (cage, max_distance) => {
-            let measured = distances::measure(&low_triangles, &high_mesh, diagonal);
-            (cage.unwrap_or(measured.0), max_distance.unwrap_or(measured.1), true)
-        }
-    };
-    let distances_seconds = phase.elapsed().as_secs_f64();
 
     let tiles = raster.tiles_per_side() * raster.tiles_per_side();
     progress.tiles(tiles as u64);
     progress.phase("casting rays");
     let phase = Instant::now();
-    let tracer = TileTracer {
-        raster: &raster,
-        low: &low_triangles,
-        high: &high_mesh,
-        sampler: TexelSampler::new(options.samples, options.seed),
-        samples: options.samples,
-        size: options.size,
-        space: options.space,
-        cage,
-        max_distance,
-        fallback_reach: high.bounds().diagonal().max(diagonal) * 2.0,
-        material,
-        ambient: options.maps.ao.then(|| {
-            let distance = options.ao_distance.unwrap_or_else(|| high.bounds().diagonal());
-            AmbientOcclusion::new(options.ao_rays, distance, options.seed)
-        }),
-        texel_materials: options.maps.needs_material() || options.maps.ao,
-    };
+    let tracer = setup.tracer(high, low, options, material);
     let results: Vec<TileResult> = (0..tiles)
         .into_par_iter()
         .map(|tile| {
@@ -228,7 +201,7 @@ pub fn bake_maps_with_material(
         high_triangles: high.triangle_count(),
         low_triangles: low.triangle_count(),
         low_triangles_without_uv_area: raster.triangles_without_uv_area(),
-        high_normals_computed: high_mesh.normals_computed,
+        high_normals_computed: setup.high_mesh.normals_computed,
         texels_covered,
         texels_padded: padded.len() as u64,
         coverage_fraction: texels_covered as f64 / texel_count as f64,
@@ -268,6 +241,145 @@ pub fn bake_maps_with_material(
         coverage,
         report,
     })
+}
+
+/// What the rays need, made before any is cast: the low triangles and their UV raster, the high
+/// mesh's BVH, and the cage and reach (given, or measured).
+struct Setup {
+    low_triangles: Vec<LowTriangle>,
+    raster: UvRaster,
+    high_mesh: HighMesh,
+    bvh_build_seconds: f64,
+    cage: f32,
+    max_distance: f32,
+    distances_measured: bool,
+    distances_seconds: f64,
+}
+
+impl Setup {
+    fn new(
+        high: &Mesh,
+        low: &Mesh,
+        options: &BakeOptions,
+        progress: &dyn Progress,
+    ) -> Result<Setup, BakeError> {
+        let low_triangles = low_triangles(low)?;
+        let raster = UvRaster::new(&low_triangles, options.size);
+        if raster.triangles_without_uv_area() == low_triangles.len() {
+            return Err(BakeError::NoUvArea(low_triangles.len()));
+        }
+
+        progress.phase("building BVH");
+        let phase = Instant::now();
+        let high_mesh = HighMesh::build(high)?;
+        let bvh_build_seconds = phase.elapsed().as_secs_f64();
+
+        let phase = Instant::now();
+        let (cage, max_distance, distances_measured) = match (options.cage, options.max_distance) {
+            (Some(cage), Some(max_distance)) => (cage, max_distance, false),
+            (cage, max_distance) => {
+                let measured = distances::measure(&low_triangles, &high_mesh, low.bounds().diagonal());
+                (cage.unwrap_or(measured.0), max_distance.unwrap_or(measured.1), true)
+            }
+        };
+        let distances_seconds = phase.elapsed().as_secs_f64();
+        Ok(Setup {
+            low_triangles,
+            raster,
+            high_mesh,
+            bvh_build_seconds,
+            cage,
+            max_distance,
+            distances_measured,
+            distances_seconds,
+        })
+    }
+
+    fn tracer<'a>(
+        &'a self,
+        high: &Mesh,
+        low: &Mesh,
+        options: &BakeOptions,
+        material: Option<&'a dyn HighMaterial>,
+    ) -> TileTracer<'a> {
+        TileTracer {
+            raster: &self.raster,
+            low: &self.low_triangles,
+            high: &self.high_mesh,
+            sampler: TexelSampler::new(options.samples, options.seed),
+            samples: options.samples,
+            size: options.size,
+            space: options.space,
+            cage: self.cage,
+            max_distance: self.max_distance,
+            fallback_reach: high.bounds().diagonal().max(low.bounds().diagonal()) * 2.0,
+            material,
+            ambient: options.maps.ao.then(|| {
+                let distance = options.ao_distance.unwrap_or_else(|| high.bounds().diagonal());
+                AmbientOcclusion::new(options.ao_rays, distance, options.seed)
+            }),
+            texel_materials: options.maps.needs_material() || options.maps.ao,
+        }
+    }
+}
+
+/// Rays as three parallel lists: each from `origins[k]` along the unit `directions[k]`, from distance 0
+/// to `t_max[k]` (object units).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Rays {
+    pub origins: Vec<Vec3>,
+    pub directions: Vec<Vec3>,
+    pub t_max: Vec<f32>,
+}
+
+/// The first ray of every sample that [`bake_maps`] casts with these arguments, tile by tile in its
+/// order: from the cage along the low surface's inverted normal (the rays that find the high surface;
+/// the bake casts an outward fallback ray only for those that miss). For comparing the bake's tracer
+/// ([`BakeTracer`]) with other ray tracers on the bake's own rays.
+pub fn primary_rays(high: &Mesh, low: &Mesh, options: &BakeOptions) -> Result<Rays, BakeError> {
+    options.check()?;
+    let setup = Setup::new(high, low, options, &crate::NoProgress)?;
+    let tracer = setup.tracer(high, low, options, None);
+    let mut rays = Rays::default();
+    let tiles = setup.raster.tiles_per_side() * setup.raster.tiles_per_side();
+    for tile in 0..tiles {
+        setup.raster.for_each_covered_texel(tile, options.size, |i, j, texel_triangles| {
+            let (index, corner) = (j * options.size + i, Vec2::new(i as f32, j as f32));
+            for s in 0..options.samples {
+                let (origin, direction, t_max) =
+                    tracer.primary_ray(&tracer.sample_point(texel_triangles, index, corner, s));
+                rays.origins.push(origin);
+                rays.directions.push(direction);
+                rays.t_max.push(t_max);
+            }
+        });
+    }
+    Ok(rays)
+}
+
+/// The bake's tracer on its own: the high mesh's BVH as [`bake_maps`] builds it.
+pub struct BakeTracer(HighMesh);
+
+impl BakeTracer {
+    /// Checks `high` as the bake does and builds its BVH.
+    pub fn build(high: &Mesh) -> Result<BakeTracer, BakeError> {
+        HighMesh::build(high).map(BakeTracer)
+    }
+
+    /// The distance to the nearest hit of every ray (`f32::INFINITY` for a miss), in parallel in
+    /// chunks of consecutive rays as the bake casts its tiles.
+    pub fn nearest_hits(&self, rays: &Rays) -> Vec<f32> {
+        let mut distances = vec![f32::INFINITY; rays.origins.len()];
+        (distances.par_chunks_mut(4096).enumerate()).for_each(|(c, chunk)| {
+            for (k, distance) in chunk.iter_mut().enumerate() {
+                let r = c * 4096 + k;
+                if let Some(hit) = self.0.trace(rays.origins[r], rays.directions[r], rays.t_max[r]) {
+                    *distance = hit.t;
+                }
+            }
+        });
+        distances
+    }
 }
 
 /// `len` copies of `value` for the `size` x `size` map's `what`, or a one-line error naming the buffer
@@ -336,9 +448,7 @@ impl TileTracer<'_> {
             let (mut normal_sum, mut height_sum) = (Vec3::ZERO, 0.0f32);
             let mut material_sum = MaterialSum::default();
             for s in 0..self.samples {
-                let at = corner + self.sampler.offset(index as u64, s);
-                let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
-                let seen = self.sample(&self.low[triangle as usize].point(barycentrics), &mut result);
+                let seen = self.sample(&self.sample_point(texel_triangles, index, corner, s), &mut result);
                 let mut normal = seen.normal;
                 if let Some((hit, position)) = &seen.hit {
                     let looked_up = self.material.map(|material| {
@@ -379,11 +489,23 @@ impl TileTracer<'_> {
         result
     }
 
+    /// The low surface point of sample `s` of texel `index`, whose top-left corner is `corner`.
+    fn sample_point(&self, texel_triangles: &[u32], index: u32, corner: Vec2, s: u32) -> SurfacePoint {
+        let at = corner + self.sampler.offset(index as u64, s);
+        let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
+        self.low[triangle as usize].point(barycentrics)
+    }
+
+    /// The ray that looks for the high surface from `point`: origin, unit direction and reach.
+    fn primary_ray(&self, point: &SurfacePoint) -> (Vec3, Vec3, f32) {
+        (point.position + point.normal * self.cage, -point.normal, self.cage + self.max_distance)
+    }
+
     /// What one low surface point sees of the high surface.
     fn sample(&self, point: &SurfacePoint, counts: &mut TileResult) -> Seen {
         counts.rays += 1;
-        let origin = point.position + point.normal * self.cage;
-        let seen = match self.high.trace(origin, -point.normal, self.cage + self.max_distance) {
+        let (origin, direction, reach) = self.primary_ray(point);
+        let seen = match self.high.trace(origin, direction, reach) {
             Some(hit) => Some((hit, origin - point.normal * hit.t, self.cage - hit.t)),
             None => {
                 counts.misses += 1;

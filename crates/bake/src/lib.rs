@@ -17,6 +17,9 @@
 //! base-colour, ORM (occlusion, roughness, metallic) and emissive maps, and the high's own normal map
 //! taken into the normal map ([`SceneMaterial`] reads a glTF scene's materials that way); ambient occlusion of the high geometry (cosine-weighted hemisphere rays at
 //! each hit) goes into the ORM map's red channel. A multi-material high becomes one set of maps.
+//!
+//! For comparing tracers: [`primary_rays`] gives the rays a bake casts first (as [`Rays`]), and
+//! [`BakeTracer`] casts any rays through the bake's BVH.
 
 mod ambient;
 mod bake;
@@ -35,7 +38,7 @@ mod surface;
 mod texels;
 mod tracer;
 
-pub use bake::{BakeOutput, bake_maps, bake_maps_with_material};
+pub use bake::{BakeOutput, BakeTracer, Rays, bake_maps, bake_maps_with_material, primary_rays};
 pub use encode::decode_normal;
 pub use error::{BakeError, Which};
 pub use material::{HighHit, HighMaterial, MaterialSample, perturbed_normal};

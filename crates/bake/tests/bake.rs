@@ -6,8 +6,8 @@ mod support;
 use glam::{Vec2, Vec3, Vec4};
 use lodbake_bake::NoProgress;
 use lodbake_bake::{
-    BakeError, BakeOptions, BakeOutput, Bits, Green, MapSet, Space, TexelCoverage, bake_maps, decode_normal,
-    texel_centre_points,
+    BakeError, BakeOptions, BakeOutput, BakeTracer, Bits, Green, MapSet, Space, TexelCoverage, bake_maps,
+    decode_normal, primary_rays, texel_centre_points,
 };
 use lodbake_mesh::Mesh;
 use lodbake_procedural::BumpySphere;
@@ -129,6 +129,33 @@ fn flat_plane_bakes_to_the_flat_normal() {
         assert!(off <= 1, "{p:?}");
     }
     assert!(out.height_range.0 > -1e-4 && out.height_range.1 < 1e-4, "{:?}", out.height_range);
+}
+
+/// The rays handed out for other tracers are the bake's: one per sample of each covered texel, from
+/// the cage straight down the low normal, and the bake's tracer finds the high plane under each at
+/// the cage's distance plus the gap.
+#[test]
+fn primary_rays_are_the_bakes_and_its_tracer_hits_the_plane_under_them() {
+    let high = plane_grid(20, 1.2, Vec2::ZERO);
+    let mut low = unit_quad();
+    low.positions.iter_mut().for_each(|p| p.y = 0.1);
+    let options = BakeOptions {
+        size: 32,
+        samples: 2,
+        cage: Some(0.05),
+        max_distance: Some(0.5),
+        ..BakeOptions::default()
+    };
+    let rays = primary_rays(&high, &low, &options).unwrap();
+    let baked = bake(&high, &low, &options);
+    assert_eq!(rays.origins.len() as u64, baked.report.samples);
+    assert_eq!(rays.origins.len(), 32 * 32 * 2);
+    for ((origin, direction), t_max) in rays.origins.iter().zip(&rays.directions).zip(&rays.t_max) {
+        assert!((origin.y - 0.15).abs() < 1e-6 && origin.x.abs() <= 1.0 && origin.z.abs() <= 1.0, "{origin}");
+        assert_eq!((*direction, *t_max), (Vec3::NEG_Y, 0.55));
+    }
+    let distances = BakeTracer::build(&high).unwrap().nearest_hits(&rays);
+    assert!(distances.iter().all(|&t| (t - 0.15).abs() < 1e-5), "{:?}", &distances[..4]);
 }
 
 #[test]

@@ -1,0 +1,92 @@
+//! The bake's own rays in its tracer, written out for other tracers (issue 16's Embree comparison,
+//! `benches/peers/embree_rays.py`): the 4M-triangle bumpy sphere and its 500-triangle simplification,
+//! the first ray of every sample of a 2048^2 x 4 bake ([`lodbake_bake::primary_rays`]), then the BVH
+//! build and the nearest hits of those rays in [`lodbake_bake::BakeTracer`], on 1 thread and on all,
+//! best of 3. With `-- --write DIR` the high mesh and the rays go to DIR as raw little-endian arrays
+//! (`high_positions.f32` n x 3, `high_indices.u32` m x 3, `ray_origins.f32` and `ray_directions.f32`
+//! k x 3, `ray_t_max.f32` k, and the hit distances found, `ray_hit_distances.f32` k, infinity for a
+//! miss) with `lodbake.json`, the figures printed here.
+//!
+//! `cargo bench -p lodbake-bake --bench rays [-- --write DIR]`
+
+#[path = "../tests/support/mod.rs"]
+mod support;
+
+use lodbake_bake::{BakeOptions, BakeTracer, primary_rays};
+use lodbake_procedural::BumpySphere;
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+/// The best of 3 wall times of `work`, seconds, and its last result.
+fn best_of_3<T>(mut work: impl FnMut() -> T) -> (f64, T) {
+    let mut best = (f64::INFINITY, None);
+    for _ in 0..3 {
+        let start = Instant::now();
+        let result = work();
+        best = (best.0.min(start.elapsed().as_secs_f64()), Some(result));
+    }
+    (best.0, best.1.expect("three runs"))
+}
+
+fn write_raw(dir: &Path, name: &str, bytes: &[u8]) {
+    let mut file = std::fs::File::create(dir.join(name)).expect("cannot create the output file");
+    file.write_all(bytes).expect("cannot write the output file");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let write = args.iter().position(|a| a == "--write").and_then(|i| args.get(i + 1)).map(Path::new);
+    let high = BumpySphere::default().mesh(4_000_000);
+    let low = support::low_poly(&high, 500, 2048);
+    let rays = primary_rays(&high, &low, &BakeOptions::default()).expect("the bake's rays");
+    let threads = rayon::current_num_threads();
+    println!(
+        "{} high triangles, {} low triangles, {} rays (2048^2 x 4)",
+        high.triangle_count(),
+        low.triangle_count(),
+        rays.origins.len()
+    );
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");
+    // The build runs on every thread (obvhs's `parallel` feature), as the bake's does.
+    let (build_seconds, tracer) = best_of_3(|| BakeTracer::build(&high).expect("BVH"));
+    let (one_seconds, distances) = best_of_3(|| one.install(|| tracer.nearest_hits(&rays)));
+    let (all_seconds, _) = best_of_3(|| tracer.nearest_hits(&rays));
+    let hits = distances.iter().filter(|d| d.is_finite()).count();
+    let mrays = |seconds: f64| rays.origins.len() as f64 / seconds / 1e6;
+    println!("BVH build {build_seconds:.3} s");
+    println!(
+        "rays on 1 thread {one_seconds:.3} s ({:.2} Mrays/s); on {threads} threads {all_seconds:.3} s ({:.2} Mrays/s)",
+        mrays(one_seconds),
+        mrays(all_seconds)
+    );
+    println!("{hits} hits ({:.4}% missed)", 100.0 * (1.0 - hits as f64 / rays.origins.len() as f64));
+    let Some(dir) = write else { return };
+    std::fs::create_dir_all(dir).expect("cannot create the output folder");
+    let floats = |v: &[glam::Vec3]| {
+        v.iter().flat_map(|p| p.to_array()).flat_map(f32::to_le_bytes).collect::<Vec<u8>>()
+    };
+    write_raw(dir, "high_positions.f32", &floats(&high.positions));
+    write_raw(
+        dir,
+        "high_indices.u32",
+        &high.indices.iter().flat_map(|i| i.to_le_bytes()).collect::<Vec<u8>>(),
+    );
+    write_raw(dir, "ray_origins.f32", &floats(&rays.origins));
+    write_raw(dir, "ray_directions.f32", &floats(&rays.directions));
+    write_raw(dir, "ray_t_max.f32", &rays.t_max.iter().flat_map(|t| t.to_le_bytes()).collect::<Vec<u8>>());
+    write_raw(
+        dir,
+        "ray_hit_distances.f32",
+        &distances.iter().flat_map(|t| t.to_le_bytes()).collect::<Vec<u8>>(),
+    );
+    let report = format!(
+        "{{\"high_triangles\": {}, \"rays\": {}, \"hits\": {hits}, \"threads\": {threads}, \
+         \"bvh_build_seconds\": {build_seconds}, \"rays_seconds_1_thread\": {one_seconds}, \
+         \"rays_seconds_all_threads\": {all_seconds}}}",
+        high.triangle_count(),
+        rays.origins.len()
+    );
+    write_raw(dir, "lodbake.json", report.to_string().as_bytes());
+    println!("written to {}", dir.display());
+}
