@@ -7,9 +7,9 @@ textures), the `lodbake` binary, the level and bake options. Out: a tree artifac
 
 Hermetic: lodbake reads only the recipe and the mesh's files, writes only under the output folder's
 parent, and writes the same bytes whatever the folder, time, environment and thread count; the recipe's
-paths are relative to the recipe, so the action's bytes do not depend on the execution root. The one
-thing it writes beside NAME/ is an empty lock file (`.lodbake.lock-*`, see crates/io/src/output_set.rs):
-the sandbox drops it; with `--spawn_strategy=standalone` it stays in bazel-bin, undeclared and harmless.
+paths are relative to the recipe, so the action's bytes do not depend on the execution root. While it
+runs it holds a lock file beside NAME/ (`.lodbake.lock-*`, see crates/io/src/output_set.rs), removed
+when it is done: nothing undeclared stays in bazel-bin, whatever the spawn strategy.
 
 Run with Bazel 4.2.3 (Debian's bazel-bootstrap) in the linux-sandbox: see ./BUILD.bazel.
 """

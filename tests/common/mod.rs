@@ -98,13 +98,13 @@ pub fn kill_points(tries: u32, full: std::time::Duration) -> Vec<std::time::Dura
         .collect()
 }
 
-/// Names in `dir` that lodbake uses while writing: staging folders, temporaries and old sets (the
-/// `.lodbake.lock-*` files stay: they are the sets' locks).
+/// Names in `dir` that lodbake uses while writing: staging folders, temporaries, old sets and the
+/// sets' `.lodbake.lock-*` files (removed when a set is done).
 pub fn leftovers(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with(".lodbake.") && !n.starts_with(".lodbake.lock-"))
+        .filter(|n| n.starts_with(".lodbake."))
         .collect()
 }
 

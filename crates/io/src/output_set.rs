@@ -30,7 +30,9 @@
 //!
 //! Concurrent writers of one destination: each set holds an exclusive lock (`flock` through
 //! [`File::try_lock`]) on `.lodbake.lock-KEY` next to it from creation to commit; a second writer fails
-//! at once with [`FileErrorKind::Busy`]. KEY is 16 hex digits of the SHA-256 of `folder:NAME` (NAME the
+//! at once with [`FileErrorKind::Busy`]. The set removes its lock file when it is done (committed or
+//! dropped), so nothing but the outputs stays beside them; only a killed writer leaves one, which the
+//! next writer takes over and removes. KEY is 16 hex digits of the SHA-256 of `folder:NAME` (NAME the
 //! destination folder's name) or `beside:KEY` (the key given), so every name fits any file system.
 
 use crate::atomic::{output_target, sync_dir, write_error};
@@ -81,7 +83,20 @@ pub struct OutputSet {
     /// Declared before `_lock`: the staging folder is removed while the lock is still held.
     staging: Temporary,
     manifest: Manifest,
-    _lock: File,
+    _lock: SetLock,
+}
+
+/// A set's held lock: its open, locked `.lodbake.lock-KEY` file. Dropped, it removes the file while
+/// still holding the lock (the fields drop in order), then closes it, which unlocks; the signal thread
+/// removes it too ([`Temporary::adopt`]). A writer that opened the file before the removal and locks it
+/// after sees that the path no longer names its file and starts again ([`lock`]), so two writers never
+/// each hold a lock of the same key.
+#[derive(Debug)]
+struct SetLock {
+    /// Where an open file cannot be removed (Windows), it stays, as a killed writer's does.
+    _path: Temporary,
+    /// Held for its lock: closing it unlocks.
+    _file: File,
 }
 
 impl OutputSet {
@@ -351,23 +366,51 @@ fn exchange_unsupported(e: &std::io::Error) -> bool {
 }
 
 /// Takes the set's lock file `.lodbake.lock-KEY` in `dir`, or fails with [`FileErrorKind::Busy`].
-fn lock(dir: &Path, key: &str, dest: &Path) -> Result<File, FileError> {
+fn lock(dir: &Path, key: &str, dest: &Path) -> Result<SetLock, FileError> {
     let path = dir.join(format!("{LOCK_PREFIX}{key}"));
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(&path)
-        .map_err(|e| write_error(&path, e))?;
-    match file.try_lock() {
-        Ok(()) => Ok(file),
-        Err(std::fs::TryLockError::WouldBlock) => Err(FileError::of_kind(
+    let busy = || {
+        FileError::of_kind(
             FileErrorKind::Busy,
             dest,
             format!("another process is writing this output set (it holds {})", path.display()),
-        )),
-        Err(std::fs::TryLockError::Error(e)) => Err(write_error(&path, e)),
+        )
+    };
+    // Each retry follows a writer that finished between our open and our lock; a few in a row mean
+    // writers come and go faster than we can look, which is a busy destination too.
+    for _ in 0..16 {
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(|e| write_error(&path, e))?;
+        match file.try_lock() {
+            Ok(()) if names_file(&path, &file) => {
+                return Ok(SetLock { _path: Temporary::adopt(path), _file: file });
+            }
+            Ok(()) => continue,
+            Err(std::fs::TryLockError::WouldBlock) => return Err(busy()),
+            Err(std::fs::TryLockError::Error(e)) => return Err(write_error(&path, e)),
+        }
+    }
+    Err(busy())
+}
+
+/// Whether `path` still names the open `file` (not removed, not replaced by another file).
+fn names_file(path: &Path, file: &File) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (std::fs::metadata(path), file.metadata()) {
+            (Ok(a), Ok(b)) => (a.dev(), a.ino()) == (b.dev(), b.ino()),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (path, file);
+        true
     }
 }
 

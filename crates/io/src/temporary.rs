@@ -58,6 +58,14 @@ impl Temporary {
         Temporary::create(dir, prefix, true, |path| std::fs::create_dir(path))
     }
 
+    /// The existing file `path`, registered as a temporary: removed when dropped and by the signal
+    /// thread (an output set's lock file, which must not outlive its writer).
+    pub fn adopt(path: PathBuf) -> Temporary {
+        install_signal_handler();
+        live().push(path.clone());
+        Temporary { path, is_dir: false }
+    }
+
     /// Creates and registers under the lock, so that a signal arriving between the two cannot leave an
     /// unregistered file behind. Retries with the next number if the name exists (a stale temporary of
     /// an earlier process that had our PID).
@@ -132,7 +140,8 @@ fn install_signal_handler() {
             if let Some(signal) = signals.forever().next() {
                 // Held until exit: no rename can complete and no temporary be created after this.
                 let live = live();
-                for path in live.iter() {
+                // Newest first, as drops would: an output set's staging folder before its lock file.
+                for path in live.iter().rev() {
                     remove(path, path.is_dir());
                 }
                 std::process::exit(128 + signal);

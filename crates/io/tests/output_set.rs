@@ -84,8 +84,8 @@ fn a_folder_set_replaces_the_whole_folder_with_its_manifest() {
     assert_eq!(names(&dest), ["height.png", "low.glb", MANIFEST_NAME, "normal.png"]);
     assert_eq!(generation_of(&dest, &["normal.png", "height.png", "low.glb"]), Some(2));
     verify_folder(&dest).unwrap();
-    // Only the destination and the lock file are left beside it.
-    assert_eq!(names(&dir).len(), 2, "{:?}", names(&dir));
+    // Only the destination is left beside it: the lock file goes with the set.
+    assert_eq!(names(&dir).len(), 1, "{:?}", names(&dir));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -102,7 +102,7 @@ fn an_abandoned_set_leaves_the_destination_as_it_was() {
     assert!(e.to_string().ends_with("cannot add \"low.glb\" to the set: already added"), "{e}");
     drop(set);
     assert_eq!(generation_of(&dest, &["normal.png", "height.png", "low.glb"]), Some(1));
-    assert_eq!(names(&dir).len(), 2, "staging folder left: {:?}", names(&dir));
+    assert_eq!(names(&dir), ["out"], "staging folder or lock file left");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -136,6 +136,7 @@ fn a_second_writer_of_the_same_set_fails_clearly() {
     let beside = OutputSet::beside(&dir, "baked.glb").unwrap();
     assert_eq!(OutputSet::beside(&dir, "baked.glb").unwrap_err().kind, FileErrorKind::Busy);
     drop((first, beside));
+    assert_eq!(names(&dir), Vec::<String>::new(), "no lock file left once the writers are done");
     OutputSet::new(&dir.join("out")).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -168,7 +169,7 @@ fn a_swap_killed_between_its_two_renames_is_finished_by_the_next_set() {
     drop(OutputSet::new(&dest).unwrap());
     assert_eq!(generation_of(&dest, &["normal.png", "height.png", "low.glb"]), Some(6));
     verify_folder(&dest).unwrap();
-    assert_eq!(names(&dir).len(), 2, "{:?}", names(&dir));
+    assert_eq!(names(&dir), ["out"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -199,7 +200,7 @@ fn files_beside_others_are_moved_in_and_an_interrupted_commit_rolls_forward() {
     drop(OutputSet::beside(&dir, "low.glb").unwrap());
     assert_eq!(generation_of(&dir, &files), Some(2));
     assert_eq!(std::fs::read(dir.join("notes.txt")).unwrap(), b"the user's");
-    assert_eq!(names(&dir).len(), 5, "{:?}", names(&dir)); // 3 files, notes, the lock
+    assert_eq!(names(&dir).len(), 4, "{:?}", names(&dir)); // 3 files and the notes, no lock file
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -261,8 +262,8 @@ fn kill_at_random_points(beside: bool) {
         }
     }
     assert!(last > 0, "no set was ever committed: the kills came too early");
-    // Nothing but the set (and the lock) is left.
-    let expected = if beside { 4 } else { 2 };
+    // Nothing but the set is left: each killed writer's lock file went with the next set.
+    let expected = if beside { 3 } else { 1 };
     assert_eq!(names(&dir).len(), expected, "{:?}", names(&dir));
     std::fs::remove_dir_all(&dir).unwrap();
 }
