@@ -302,6 +302,7 @@ impl Setup {
         options: &BakeOptions,
         material: Option<&'a dyn HighMaterial>,
     ) -> TileTracer<'a> {
+        let high_diagonal = high.bounds().diagonal();
         TileTracer {
             raster: &self.raster,
             low: &self.low_triangles,
@@ -312,10 +313,10 @@ impl Setup {
             space: options.space,
             cage: self.cage,
             max_distance: self.max_distance,
-            fallback_reach: high.bounds().diagonal().max(low.bounds().diagonal()) * 2.0,
+            fallback_reach: high_diagonal.max(low.bounds().diagonal()) * 2.0,
             material,
             ambient: options.maps.ao.then(|| {
-                let distance = options.ao_distance.unwrap_or_else(|| high.bounds().diagonal());
+                let distance = options.ao_distance.unwrap_or(high_diagonal);
                 AmbientOcclusion::new(options.ao_rays, distance, options.seed)
             }),
             texel_materials: options.maps.needs_material() || options.maps.ao,
@@ -369,10 +370,11 @@ impl BakeTracer {
     /// The distance to the nearest hit of every ray (`f32::INFINITY` for a miss), in parallel in
     /// chunks of consecutive rays as the bake casts its tiles.
     pub fn nearest_hits(&self, rays: &Rays) -> Vec<f32> {
+        const CHUNK_RAYS: usize = 4096;
         let mut distances = vec![f32::INFINITY; rays.origins.len()];
-        (distances.par_chunks_mut(4096).enumerate()).for_each(|(c, chunk)| {
+        (distances.par_chunks_mut(CHUNK_RAYS).enumerate()).for_each(|(c, chunk)| {
             for (k, distance) in chunk.iter_mut().enumerate() {
-                let r = c * 4096 + k;
+                let r = c * CHUNK_RAYS + k;
                 if let Some(hit) = self.0.trace(rays.origins[r], rays.directions[r], rays.t_max[r]) {
                     *distance = hit.t;
                 }

@@ -49,8 +49,7 @@ impl Renderer {
         let (mut meshes, mut placements) = (Vec::new(), Vec::new());
         let mut bounds = Aabb::EMPTY;
         let mut triangle_count = 0;
-        for (primitive, transform) in &placed {
-            let (primitive, transform): (&Primitive, Mat4) = (primitive, *transform);
+        for (primitive, transform) in placed.iter().map(|(p, t)| (&**p, *t)) {
             let material = primitive.material.unwrap_or(default_material);
             let mesh = match uploaded.get(&std::ptr::from_ref(primitive)) {
                 Some(&mesh) => mesh,
