@@ -481,29 +481,44 @@ fn a_glb_keeps_its_hard_edges_and_reaches_its_count() {
 }
 
 /// A count target on a whole asset is shared by error, not in proportion to each primitive's size
-/// (issue 12's gltfpack benchmark: the truck's FLIP went from 1.77x gltfpack's to 0.75x). At 906 of
-/// the truck's 3,624 drawn triangles, the window frame (288 triangles over large flat panels, each
-/// needed) keeps nearly all of them and the densely tessellated wheels, drawn twice, give up more than
-/// three quarters; the total is the count.
+/// (issue 12's gltfpack benchmark: the truck's FLIP went from 1.77x gltfpack's to 0.75x). At 1,512 of
+/// the truck's 3,624 drawn triangles (gltfpack's count), the window frame (288 triangles over large
+/// flat panels, each needed) keeps nearly all of them with its carried normals, and the densely
+/// tessellated wheels, drawn twice, give up more than three quarters. At a quarter, where the frame's
+/// carried normals would have left the wheels 24 triangles (32% of the diagonal away), the frame's
+/// normals are recomputed instead and no primitive but the body (its UV seams stop it near 508
+/// triangles) is more than 5% of the diagonal away.
 #[test]
 fn a_count_goes_where_the_error_is() {
     let dir = scratch("scene-balance");
     let (input, output) = (gltf_sample("CesiumMilkTruck"), dir.join("truck.glb"));
-    let args = ["--json", "simplify", path(&input), "-o", path(&output), "--ratio", "0.25"];
-    let report = json(&lodbake_ok(&args));
-    let level = &report["levels"][0];
+    let simplified = |target: &[&str]| {
+        let mut args = vec!["--json", "simplify", path(&input), "-o", path(&output)];
+        args.extend(target);
+        json(&lodbake_ok(&args))["levels"][0].clone()
+    };
+    let primitive = |level: &Value, mesh: u64, primitive: u64| {
+        (level["primitives"].as_array().unwrap().iter())
+            .find(|p| p["mesh"] == mesh && p["primitive"] == primitive)
+            .unwrap()
+            .clone()
+    };
+    let level = simplified(&["--target", "1512"]);
+    let reached = level["simplify"]["output_triangles"].as_u64().unwrap();
+    assert!(reached <= 1512 && reached * 10 >= 1512 * 9, "{reached}");
+    let (frame, wheels) = (primitive(&level, 0, 2), primitive(&level, 1, 0));
+    let triangles = |p: &Value| p["simplify"]["output_triangles"].as_u64().unwrap();
+    assert!(triangles(&frame) * 10 >= 288 * 9 && frame["instances"] == 1, "window frame: {frame}");
+    assert!(triangles(&wheels) * 4 < 768 && wheels["instances"] == 2, "wheels: {wheels}");
+
+    let level = simplified(&["--ratio", "0.25"]);
     let reached = level["simplify"]["output_triangles"].as_u64().unwrap();
     assert!(reached <= 906 && reached * 10 >= 906 * 9, "{reached}");
-    let triangles = |mesh: u64, primitive: u64| {
-        let p = (level["primitives"].as_array().unwrap().iter())
-            .find(|p| p["mesh"] == mesh && p["primitive"] == primitive)
-            .unwrap();
-        (p["simplify"]["output_triangles"].as_u64().unwrap(), p["instances"].as_u64().unwrap())
-    };
-    let (frame, frame_instances) = triangles(0, 2);
-    assert!(frame * 10 >= 288 * 9 && frame_instances == 1, "window frame: {frame} of 288");
-    let (wheels, wheel_instances) = triangles(1, 0);
-    assert!(wheels * 4 < 768 && wheel_instances == 2, "wheels: {wheels} of 768");
+    for p in level["primitives"].as_array().unwrap() {
+        let error = p["simplify"]["error_rel"].as_f64().unwrap();
+        assert!(error < 0.05 || p["mesh"] == 0 && p["primitive"] == 0, "{p}");
+    }
+    assert!(primitive(&level, 0, 2)["simplify"]["warnings"].to_string().contains("normals recomputed"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -512,8 +527,6 @@ fn render_pbr(file: &Path, png: &Path) {
     lodbake_ok(&["render", path(file), "--shading", "pbr", "--size", "128", "-o", path(png)]);
 }
 
-/// Issue 12: every bundled sample, drawn with its materials, textures and vertex colours, renders the
-/// same after `simplify --ratio 1` (written back as a GLB) as before: FLIP under 0.01.
 #[test]
 fn every_sample_renders_the_same_after_a_round_trip_through_simplify() {
     let dir = scratch("scene-render");

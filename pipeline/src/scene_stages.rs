@@ -250,6 +250,13 @@ const ERROR_SEARCH_STEPS: usize = 24;
 /// multi-million-triangle asset would wait minutes; above this it is shared in proportion.
 const BALANCED_TRIANGLES_MAX: usize = 2_000_000;
 
+/// The largest common error, relative to the diagonal of the largest part (world units), at which [`shares_by_error`] keeps the
+/// carried normals of primitives that they stop: beyond it the rest of the asset would pay more in
+/// shape than those primitives gain in shading. 1%: the gltfpack benchmark's truck at 0.42 of its
+/// triangles needs 0.7% and keeps its window frame's normals (FLIP 0.75x gltfpack's; 1.06x with them
+/// recomputed); at 0.25 it needs 13%.
+const CARRIED_NORMALS_MAX_ERROR_REL: f32 = 0.01;
+
 /// Count targets for every primitive of `scene` (in [`primitive_indices`] order) that together draw
 /// at most `budget` triangles, and at least 98% of it, with the same error everywhere in world units:
 /// the triangles go where the asset needs them, as one mesh's own simplification spends them, not
@@ -309,48 +316,63 @@ fn shares_by_error(
     };
     let extent =
         (runs.iter()).map(|r| r.mesh.bounds().diagonal() * r.placement.max_scale).fold(0.0f32, f32::max);
-    let (mut low, mut high) = (extent * 1e-7, extent);
-    let mut best = counts_at(&runs, high)?;
-    if placed(&best) > budget {
-        // Carried hard edges may be what holds the runs back: probe those that get more than 10%
-        // further with recomputed normals that way, as the count target will simplify them.
-        for (k, run) in runs.iter_mut().enumerate() {
-            if run.options.normals != NormalMode::Carry || run.mesh.normals.is_none() {
-                continue;
-            }
-            run.recomputed = true;
-            let recomputed = run.triangles_within(high)?;
-            run.recomputed = recomputed * 11 < best[k] * 10;
-            if run.recomputed {
-                best[k] = recomputed;
-            }
-        }
+    let search = |runs: &[ProbeRun]| -> Result<Option<(f32, Vec<usize>)>, CliError> {
+        let (mut low, mut high) = (extent * 1e-7, extent);
+        let mut best = counts_at(runs, high)?;
         if placed(&best) > budget {
             return Ok(None);
         }
+        for _ in 0..ERROR_SEARCH_STEPS {
+            let middle = (low * high).sqrt();
+            let counts = counts_at(runs, middle)?;
+            if placed(&counts) > budget {
+                low = middle;
+                continue;
+            }
+            high = middle;
+            best = counts;
+            if placed(&best) * 50 >= budget * 49 {
+                break;
+            }
+        }
+        Ok(Some((high, best)))
+    };
+    let carried = search(&runs)?;
+    // Carried hard edges can stop a run far above what the others reach (the truck's window frame
+    // at 276 of 288 triangles), and the search then takes the whole cut from the others (at a
+    // quarter, its wheels down to 24 triangles, 32% of the diagonal away). Where the others end up
+    // more than CARRIED_NORMALS_MAX_ERROR_REL of the extent away, or nothing fits, the runs that get
+    // more than 10% further with recomputed normals are probed that way, as the count target will
+    // then simplify them.
+    if carried.as_ref().is_some_and(|(error, _)| *error <= extent * CARRIED_NORMALS_MAX_ERROR_REL) {
+        return Ok(carried.map(|(_, best)| shares_of(scene, &at, &runs, &best)));
     }
-    for _ in 0..ERROR_SEARCH_STEPS {
-        let middle = (low * high).sqrt();
-        let counts = counts_at(&runs, middle)?;
-        if placed(&counts) > budget {
-            low = middle;
+    let floors = counts_at(&runs, extent)?;
+    let mut switched = false;
+    for (run, &floor) in runs.iter_mut().zip(&floors) {
+        if run.options.normals != NormalMode::Carry || run.mesh.normals.is_none() {
             continue;
         }
-        high = middle;
-        best = counts;
-        if placed(&best) * 50 >= budget * 49 {
-            break;
-        }
+        run.recomputed = true;
+        run.recomputed = run.triangles_within(extent)? * 11 < floor * 10;
+        switched |= run.recomputed;
     }
+    let result = if switched { search(&runs)? } else { carried };
+    Ok(result.map(|(_, best)| shares_of(scene, &at, &runs, &best)))
+}
+
+/// The count targets of [`shares_by_error`]: each run's count, a batch's split among its members
+/// in proportion to their triangles.
+fn shares_of(scene: &Scene, at: &[PrimitiveIndex], runs: &[ProbeRun], counts: &[usize]) -> Vec<Target> {
     let mut shares = vec![Target::Triangles(1); at.len()];
-    for (run, &count) in runs.iter().zip(&best) {
+    for (run, &count) in runs.iter().zip(counts) {
         let sizes: Vec<usize> =
             run.members.iter().map(|&i| primitive(scene, at[i]).mesh.triangle_count()).collect();
         for (&i, share) in run.members.iter().zip(Target::Triangles(count.max(1)).shares(&sizes)) {
             shares[i] = share;
         }
     }
-    Ok(Some(shares))
+    shares
 }
 
 /// Count targets for every primitive of `scene` (in [`primitive_indices`] order) that together draw
