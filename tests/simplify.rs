@@ -203,7 +203,9 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
 #[test]
 fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
     let dir = scratch("auto-proxy");
-    for (name, source) in [("2CylinderEngine", "proxy"), ("Duck", "keep_topology")] {
+    // BrainStem's kept topology reaches 500 triangles with an error estimate under the 5% bound, but
+    // its many small parts collapse away: the measured Hausdorff distance sends it to the proxy.
+    for (name, source) in [("2CylinderEngine", "proxy"), ("Duck", "keep_topology"), ("BrainStem", "proxy")] {
         let output = dir.join(format!("{name}.ply"));
         let input = gltf_sample(name);
         let report = simplify_json(&[
@@ -219,6 +221,24 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
         let info = json(&lodbake_ok(&["--json", "info", output.to_str().unwrap()]));
         let triangles = info["triangles"].as_u64().unwrap();
         assert!((450..=550).contains(&triangles), "{name}: {triangles} triangles");
+        let measured = |which: &str| report["lod_source"][which].as_f64();
+        let compared = json(&lodbake_ok(&[
+            "--json",
+            "compare",
+            "--meshes",
+            input.to_str().unwrap(),
+            output.to_str().unwrap(),
+        ]));
+        let chosen =
+            measured(if source == "proxy" { "proxy_hausdorff_rel" } else { "keep_topology_hausdorff_rel" })
+                .unwrap_or_else(|| panic!("{name}: no measured distance in {}", report["lod_source"]));
+        // The choice's 20 000 samples a side against compare's 200 000: a lower bound, within 15%.
+        let hausdorff = compared["hausdorff_rel"].as_f64().unwrap();
+        assert!(chosen <= hausdorff * 1.001 && chosen > 0.85 * hausdorff, "{name}: {chosen} vs {hausdorff}");
+        if name == "BrainStem" {
+            let kept = measured("keep_topology_hausdorff_rel").unwrap();
+            assert!(kept > 0.2 && chosen < 0.5 * kept, "{name}: kept {kept}, proxy {chosen}");
+        }
         if source == "proxy" {
             let topology = &info["topology"];
             assert_eq!(topology["boundary_edges"], 0, "{name}: {topology}");

@@ -761,6 +761,15 @@ pub fn simplify_totals(target: Target, parts: &[SimplifiedPrimitive]) -> Simplif
             .find_map(|p| p.simplify.stop_reason.as_ref().map(|reason| format!("{}: {reason}", p.at))),
         passed_through: reports.iter().all(|r| r.passed_through),
         sloppy_used: reports.iter().any(|r| r.sloppy_used),
+        regularization: {
+            let mut ran = reports.iter().filter_map(|r| r.regularization);
+            let first = ran.next();
+            if ran.all(|r| Some(r) == first) {
+                first
+            } else {
+                Some(lodbake_simplify::Regularization::Adaptive)
+            }
+        },
         weld,
         meshopt_extent_object_units: max(|r| r.meshopt_extent_object_units),
         error_rel_meshopt: max(|r| r.error_rel_meshopt),

@@ -288,15 +288,29 @@ pub fn simplify_proxy(
 const PROXY_RESOLUTIONS: [u32; 3] = [128, 64, 32];
 
 /// Largest error, relative to the diagonal, the pipeline accepts from keeping the input's topology before
-/// it tries the remeshing proxy (meshoptimizer's estimate).
+/// it tries the remeshing proxy: the measured Hausdorff distance (meshoptimizer's estimate over
+/// [`MEASURED_CHOICE_MAX_TRIANGLES`]).
 pub const KEEP_TOPOLOGY_MAX_ERROR_REL: f64 = 0.05;
 
+/// Inputs up to this many triangles have the kept topology's Hausdorff distance measured for the choice,
+/// and the proxy's when it is built: meshoptimizer's estimate does not see parts that collapsed away
+/// (BrainStem at 500 triangles: estimate 4.0% of the diagonal, measured 28.8%, the proxy 7.6%).
+/// Larger inputs are scans, one piece, where the estimate holds, and the measurement would cost a
+/// second closest-point index of the input next to the metrics stage's.
+pub const MEASURED_CHOICE_MAX_TRIANGLES: usize = 2_000_000;
+
+/// Samples per side of the choice's Hausdorff measurements: a tenth of `compare`'s default, enough to
+/// tell candidates apart that differ by more than a few percent.
+const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
+
 /// A level as the pipeline simplifies it: the input's own topology welded by position
-/// ([`new_atlas_extras`]), unless that stops more than 10% above `target_triangles` or costs more than
-/// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells: lodbake-proxy's rule,
-/// [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the finest of [`PROXY_RESOLUTIONS`] that
-/// reaches the target within 10%, else the one that came closest. Returns the mesh, its report, the
-/// choice and, for a proxy, how it was built.
+/// ([`new_atlas_extras`]), unless that stops more than 10% above `target_triangles` or is farther than
+/// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells, parts collapsed away: lodbake-proxy's
+/// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the finest of
+/// [`PROXY_RESOLUTIONS`] that reaches the target within 10%, else the one that came closest, unless
+/// the kept topology reached the target and is closer to the input after all
+/// ([`lodbake_proxy::choose_closer`]). Returns the mesh, its report, the choice and, for a proxy, how
+/// it was built.
 pub fn simplify_level(
     high: &Mesh,
     target_triangles: usize,
@@ -304,13 +318,26 @@ pub fn simplify_level(
     let options = SimplifyOptions::default();
     let target = Target::Triangles(target_triangles);
     let (kept, kept_report) = simplify(high, target, &options, &new_atlas_extras())?;
+    let measured = high.triangle_count() <= MEASURED_CHOICE_MAX_TRIANGLES;
+    let hausdorff_rel = |low: &Mesh| -> Result<f64, CliError> {
+        let options = lodbake_metrics::GeometricErrorOptions {
+            samples_per_side: CHOICE_SAMPLES_PER_SIDE,
+            ..Default::default()
+        };
+        Ok(geometric_error(high, low, &options)?.hausdorff_rel)
+    };
+    let kept_error_rel = if measured { hausdorff_rel(&kept)? } else { kept_report.error_rel as f64 };
     let choice = lodbake_proxy::choose_lod(
         target_triangles,
         kept.triangle_count(),
-        kept_report.error_rel as f64,
+        kept_error_rel,
         KEEP_TOPOLOGY_MAX_ERROR_REL,
     );
     if choice.source == lodbake_proxy::LodSource::KeepTopology {
+        let choice = lodbake_proxy::LodChoice {
+            keep_topology_hausdorff_rel: measured.then_some(kept_error_rel),
+            ..choice
+        };
         return Ok((kept, kept_report, choice, None));
     }
     let limit = lodbake_proxy::target_limit(target_triangles);
@@ -329,7 +356,20 @@ pub fn simplify_level(
         }
     }
     let (low, low_report, proxy_report) = best.expect("at least one resolution is tried");
-    Ok((low, low_report, choice, Some(proxy_report)))
+    if !measured {
+        return Ok((low, low_report, choice, Some(proxy_report)));
+    }
+    let choice = lodbake_proxy::choose_closer(
+        choice,
+        target_triangles,
+        kept.triangle_count(),
+        kept_error_rel,
+        hausdorff_rel(&low)?,
+    );
+    Ok(match choice.source {
+        lodbake_proxy::LodSource::KeepTopology => (kept, kept_report, choice, None),
+        lodbake_proxy::LodSource::Proxy => (low, low_report, choice, Some(proxy_report)),
+    })
 }
 
 /// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles they take the RMS

@@ -38,7 +38,7 @@ fn target(
     positions, indices = None, *, target = None, ratio = None, max_error = None, absolute = false,
     lock_border = false, prune = false, allow_sloppy = false, carry_normals = false,
     uv_weight = SimplifyOptions::default().uv_weight, normal_weight = SimplifyOptions::default().normal_weight,
-    weld_tolerance = SimplifyOptions::default().weld_tolerance_rel, regularize = String::from("light"), keep_positions = false,
+    weld_tolerance = SimplifyOptions::default().weld_tolerance_rel, regularize = String::from("adaptive"), keep_positions = false,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simplify<'py>(
@@ -72,8 +72,9 @@ pub(crate) fn simplify<'py>(
             "off" => Regularization::Off,
             "light" => Regularization::Light,
             "full" => Regularization::Full,
+            "adaptive" => Regularization::Adaptive,
             other => {
-                return Err(bad_input(format!("regularize: expected off, light or full, got {other:?}")));
+                return Err(bad_input(format!("regularize: expected off, light, full or adaptive, got {other:?}")));
             }
         },
         keep_input_positions: keep_positions,

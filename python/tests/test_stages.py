@@ -54,7 +54,7 @@ def test_simplify_ratio_and_error_targets(high):
         ({"ratio": -0.5}, "target ratio must be a finite number above 0 (got -0.5)"),
         ({"max_error": float("nan")}, "maximum error must be a finite number above 0 (got NaN)"),
         ({"target": 10, "uv_weight": -1.0}, "UV weight must be a finite number of at least 0 (got -1)"),
-        ({"target": 10, "regularize": "heavy"}, 'regularize: expected off, light or full, got "heavy"'),
+        ({"target": 10, "regularize": "heavy"}, 'regularize: expected off, light, full or adaptive, got "heavy"'),
     ],
 )
 def test_simplify_bad_options_are_value_errors(high, kwargs, message):

@@ -3,20 +3,25 @@
 //! In: positions, u32 triangle indices and optional per-vertex attributes (normals, glTF TEXCOORD_0 UVs,
 //! tangents as xyz + handedness w), as loaded or generated, owned ([`Mesh`]) or borrowed ([`MeshRef`]). Out: the same mesh checked ([`Mesh::validate`]),
 //! welded ([`Mesh::weld`]), with vertex normals ([`Mesh::compute_normals`]) and topology statistics
-//! ([`Mesh::topology`]).
+//! ([`Mesh::topology`]); and the exact closest point of a surface to a query ([`SurfaceIndex`]), which
+//! the simplifier's fitting passes and the metrics' distances both measure with.
 //!
 //! Conventions are those of `docs/CONVENTIONS.md` (glTF's): right-handed, +Y up, counter-clockwise
 //! front faces, UV origin at the top-left of the image, `B = w * cross(N, T)`.
 
 mod borrowed;
+mod closest_point;
 mod normals;
+mod point_triangle;
 mod topology;
 mod validate;
 mod weld;
 
 pub use borrowed::MeshRef;
+pub use closest_point::{ClosestPoint, QueueEntry, SurfaceIndex};
 pub use glam::{Vec2, Vec3, Vec4};
 pub use normals::NormalWeighting;
+pub use point_triangle::closest_point_barycentric;
 pub use topology::TopologyStats;
 pub use validate::{MeshError, ValidationReport};
 pub use weld::{WeldOptions, WeldReport};

@@ -2,9 +2,8 @@
 //! points sampled on each surface to the closest point of the other one.
 
 use crate::MetricsError;
-use crate::closest_point::SurfaceIndex;
 use crate::sampling::{SurfacePoint, sample_surface};
-use lodbake_mesh::{Mesh, MeshError, NormalWeighting, Vec3};
+use lodbake_mesh::{Mesh, MeshError, MeshRef, NormalWeighting, SurfaceIndex, Vec3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::borrow::Cow;
@@ -95,8 +94,9 @@ pub fn geometric_error(
         which,
         problem: MeshError::AllDegenerate(mesh.triangle_count()),
     };
-    let reference_index = SurfaceIndex::new(&reference).ok_or_else(|| no_surface("reference", &reference))?;
-    let test_index = SurfaceIndex::new(&test).ok_or_else(|| no_surface("test", &test))?;
+    let reference_index =
+        SurfaceIndex::new(MeshRef::from(&*reference)).ok_or_else(|| no_surface("reference", &reference))?;
+    let test_index = SurfaceIndex::new(MeshRef::from(&*test)).ok_or_else(|| no_surface("test", &test))?;
     let diagonal = f64::from(reference.bounds().diagonal());
 
     if !sample_surface(&reference, samples, options.seed, &mut reference_samples) {

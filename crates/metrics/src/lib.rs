@@ -12,12 +12,10 @@
 //!   object units and relative to the bounding-box diagonal of the reference mesh, and the mean angle
 //!   between interpolated normals at corresponding points.
 
-mod closest_point;
 mod error;
 mod flip;
 mod geometric;
 mod image_metrics;
-mod point_triangle;
 mod psnr;
 mod sampling;
 mod ssim;

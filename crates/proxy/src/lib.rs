@@ -314,6 +314,11 @@ pub enum LodSource {
 pub struct LodChoice {
     pub source: LodSource,
     pub reason: String,
+    /// The Hausdorff distances of the two candidates to the input, relative to the diagonal, where the
+    /// caller measured them ([`choose_closer`]), side by side; `None` where a candidate was not built
+    /// or not measured.
+    pub keep_topology_hausdorff_rel: Option<f64>,
+    pub proxy_hausdorff_rel: Option<f64>,
 }
 
 /// How far above a triangle target the keep-topology LOD may stop and still be used (10%).
@@ -328,7 +333,7 @@ pub fn target_limit(target_triangles: usize) -> usize {
 /// The rule of issue 14: keep the topology when its simplification reached `target_triangles` within
 /// [`TARGET_SLACK`] and its error (`error_rel`, relative to the diagonal: meshoptimizer's estimate from
 /// [`SimplifyReport::error_rel`] or a measured Hausdorff distance) is at most `max_error_rel`; else
-/// build the proxy.
+/// build the proxy (and, where both can be measured, take the closer with [`choose_closer`]).
 pub fn choose_lod(
     target_triangles: usize,
     reached_triangles: usize,
@@ -360,7 +365,48 @@ pub fn choose_lod(
             ),
         )
     };
-    LodChoice { source, reason }
+    LodChoice { source, reason, keep_topology_hausdorff_rel: None, proxy_hausdorff_rel: None }
+}
+
+/// After [`choose_lod`] asked for the proxy and both candidates were built and measured (Hausdorff
+/// distances to the input, relative to the diagonal): the kept topology after all where it reached
+/// `target_triangles` within [`TARGET_SLACK`] and is the closer of the two (an error estimate can
+/// overstate the kept topology's error, or the proxy be coarse), else the proxy. Both distances go
+/// into the answer.
+pub fn choose_closer(
+    first: LodChoice,
+    target_triangles: usize,
+    kept_triangles: usize,
+    kept_hausdorff_rel: f64,
+    proxy_hausdorff_rel: f64,
+) -> LodChoice {
+    let kept_is_closer =
+        kept_triangles <= target_limit(target_triangles) && kept_hausdorff_rel < proxy_hausdorff_rel;
+    let (source, reason) = if kept_is_closer {
+        (
+            LodSource::KeepTopology,
+            format!(
+                "{}; but the proxy is farther from the input (Hausdorff {proxy_hausdorff_rel:.4} of the \
+                 diagonal against {kept_hausdorff_rel:.4})",
+                first.reason
+            ),
+        )
+    } else {
+        (
+            LodSource::Proxy,
+            format!(
+                "{}; the proxy's Hausdorff distance is {proxy_hausdorff_rel:.4} of the diagonal, keeping the \
+                 topology's {kept_hausdorff_rel:.4}",
+                first.reason
+            ),
+        )
+    };
+    LodChoice {
+        source,
+        reason,
+        keep_topology_hausdorff_rel: Some(kept_hausdorff_rel),
+        proxy_hausdorff_rel: Some(proxy_hausdorff_rel),
+    }
 }
 
 /// Vertices whose triangles do not form one fan (one cycle of neighbours, or one open path on a

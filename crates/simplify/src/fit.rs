@@ -1,47 +1,60 @@
 //! A few Gauss-Newton passes after meshoptimizer that move the simplified mesh's vertices to lower the
-//! RMS distance from the ORIGINAL surface (a sample of the input's vertices) to the result:
-//! meshoptimizer's quadrics only see the surface it has simplified so far, so its final positions
-//! drift from the input on curved, detailed surfaces.
+//! RMS distance between the ORIGINAL surface and the result, both ways: meshoptimizer's quadrics only
+//! see the surface it has simplified so far, so its final positions drift from the input on curved,
+//! detailed surfaces.
 //!
-//! Each pass finds every sample's closest point on the result (a uniform grid of the result's
-//! triangles), linearises the point-to-plane distance in the positions of that triangle's corners
-//! (weighted by the closest point's barycentrics) and solves the damped least-squares problem for all
-//! positions at once by conjugate gradients. Vertices split by UV seams move together (one unknown
-//! per position); a move that would flip a triangle is taken back. Everything is sequential and in a
-//! fixed order: the result does not depend on the thread count.
+//! Each pass matches a sample of the input's vertices to their closest points on the result (a
+//! uniform grid of the result's triangles), and samples spread over the result's triangles to their
+//! closest points on the input ([`SurfaceIndex`]); it linearises each point-to-plane distance in the
+//! positions of the result triangle's corners (weighted by the barycentrics of the point on it) and
+//! solves the damped least-squares problem for all positions at once by conjugate gradients, the two
+//! directions weighed equally. One direction alone is not enough: fitted only to the input's
+//! vertices, the result's triangles that span a concavity or a thin part no input vertex is close to
+//! are pushed away from the input (armadillo at 500 triangles: 1.85% -> 3.13% of the diagonal from
+//! the result to the input while the other way fell 1.66% -> 1.22%). Vertices split by UV seams move
+//! together (one unknown per position); a move that would flip a triangle is taken back. The samples
+//! are matched in parallel and kept in their order, and the rest is sequential: the result does not
+//! depend on the thread count.
 
 use crate::repair::position_remap;
-use lodbake_mesh::{Mesh, Vec3};
+use lodbake_mesh::{Mesh, MeshRef, SurfaceIndex, Vec3};
+use rayon::prelude::*;
+use std::collections::BinaryHeap;
 
 /// At most this many samples of the input: the RMS over a regular subsample is within a few percent
-/// of the RMS over all vertices, and each pass stays a fraction of meshoptimizer's time.
-const MAX_SAMPLES: usize = 400_000;
-/// Grid cells along the longest side of the result's box.
-const GRID_CELLS: f32 = 48.0;
+/// of the RMS over all vertices, and each pass stays a fraction of meshoptimizer's time (the 4M demo
+/// sphere: fitting 1.6 s with 100 000, 2.8 s with 400 000, the same distances to 0.1%).
+const MAX_SAMPLES: usize = 100_000;
+/// Samples of the result: this many per result triangle, within these bounds (8,000 for 500
+/// triangles: a few per input vertex of what each result triangle covers is what the step needs).
+const RESULT_SAMPLES_PER_TRIANGLE: usize = 16;
+const RESULT_SAMPLES: (usize, usize) = (4_000, 100_000);
 /// Damping of the normal equations, relative to their mean diagonal: keeps vertices from sliding
 /// along the surface where the samples do not constrain them.
 const DAMPING: f64 = 0.02;
 const CG_ITERATIONS: usize = 40;
 
-/// What [`fit_to_samples`] measured, in object units over the samples it matched.
+/// What [`fit_to_surface`] measured, in object units: the RMS of the matched distances of each
+/// direction, the two mean squares averaged.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Fit {
     pub rms_before: f64,
     pub rms_after: f64,
 }
 
-/// Moves `low`'s vertices (except those `fixed`) over `passes` passes to lower the RMS distance from
-/// `high`'s vertices; samples farther than `max_distance` from `low` are ignored (pieces pruned or
-/// collapsed away).
-pub(crate) fn fit_to_samples(
+/// Moves `low`'s vertices (except those `fixed`) over `passes` passes to lower the RMS distance
+/// between `high`'s surface and `low`'s, both ways; samples farther than `max_distance` from the other
+/// surface are ignored (pieces pruned or collapsed away).
+pub(crate) fn fit_to_surface(
     low: &mut Mesh,
-    high: &[Vec3],
+    high: MeshRef,
     fixed: &[bool],
     passes: usize,
     max_distance: f32,
 ) -> Fit {
-    let step = high.len().div_ceil(MAX_SAMPLES).max(1);
-    let samples: Vec<Vec3> = high.iter().step_by(step).copied().collect();
+    let step = high.positions.len().div_ceil(MAX_SAMPLES).max(1);
+    let samples: Vec<Vec3> = high.positions.iter().step_by(step).copied().collect();
+    let input = SurfaceIndex::new(high);
     let remap = position_remap(&low.positions);
     // One unknown per distinct position.
     let mut unknown_of = vec![u32::MAX; low.vertex_count()];
@@ -63,10 +76,27 @@ pub(crate) fn fit_to_samples(
     };
     let triangles: Vec<[u32; 3]> = low.triangles().map(|t| t.map(|v| unknown_of[v as usize])).collect();
     let mut x: Vec<Vec3> = representative.iter().map(|&v| low.positions[v]).collect();
+    let result_samples = spread_samples(
+        &x,
+        &triangles,
+        (RESULT_SAMPLES_PER_TRIANGLE * triangles.len()).clamp(RESULT_SAMPLES.0, RESULT_SAMPLES.1),
+    );
+    let match_both = |x: &[Vec3]| {
+        let mut matches = match_samples(&samples, x, &triangles, max_distance);
+        let forward = matches.len();
+        if let Some(input) = &input {
+            matches.extend(match_result_samples(&result_samples, x, &triangles, input, high, max_distance));
+        }
+        let backward = matches.len() - forward;
+        for (i, m) in matches.iter_mut().enumerate() {
+            m.weight = 1.0 / if i < forward { forward } else { backward } as f32;
+        }
+        matches
+    };
 
     let mut fit = Fit::default();
     for pass in 0..passes {
-        let matches = match_samples(&samples, &x, &triangles, max_distance);
+        let matches = match_both(&x);
         let rms = rms_of(&matches);
         if pass == 0 {
             fit.rms_before = rms;
@@ -78,7 +108,7 @@ pub(crate) fn fit_to_samples(
         }
         undo_flips(&mut x, &before, &triangles);
     }
-    fit.rms_after = rms_of(&match_samples(&samples, &x, &triangles, max_distance));
+    fit.rms_after = rms_of(&match_both(&x));
     if fit.rms_after > fit.rms_before {
         // Never worse than meshoptimizer's placement.
         fit.rms_after = fit.rms_before;
@@ -111,50 +141,114 @@ pub(crate) fn border_vertices(mesh: &Mesh) -> Vec<bool> {
     (0..mesh.vertex_count()).map(|v| on_border[remap[v] as usize]).collect()
 }
 
-/// A sample matched to its closest point on the result.
+/// A point of the result (on `triangle`, at `barycentric`) matched to a point of the input.
 struct Match {
     triangle: u32,
     barycentric: [f32; 3],
+    /// The plane's normal: the result triangle's for an input sample, the input triangle's for a
+    /// result sample.
     normal: Vec3,
-    /// Signed point-to-plane distance of the closest point from the sample along `normal`.
+    /// Signed point-to-plane distance, along `normal`, of the result's point from the input's.
     residual: f32,
+    /// One over the matches of its direction, so that each direction counts the same.
+    weight: f32,
 }
 
+/// The RMS of the directions' mean squares averaged (the weights of each direction sum to 1).
 fn rms_of(matches: &[Match]) -> f64 {
-    if matches.is_empty() {
+    let weights: f64 = matches.iter().map(|m| m.weight as f64).sum();
+    if weights == 0.0 {
         return 0.0;
     }
-    (matches.iter().map(|m| (m.residual as f64).powi(2)).sum::<f64>() / matches.len() as f64).sqrt()
+    (matches.iter().map(|m| m.weight as f64 * (m.residual as f64).powi(2)).sum::<f64>() / weights).sqrt()
 }
 
-/// Every sample within `max_distance` of the result, with its closest triangle.
-fn match_samples(samples: &[Vec3], x: &[Vec3], triangles: &[[u32; 3]], max_distance: f32) -> Vec<Match> {
-    let grid = Grid::new(x, triangles, max_distance);
-    let mut matches = Vec::with_capacity(samples.len());
-    for &p in samples {
-        let mut best: Option<(f32, u32, [f32; 3])> = None;
-        for &t in grid.candidates(p) {
-            let [a, b, c] = triangles[t as usize].map(|v| x[v as usize]);
-            let bary = closest_barycentric(p, a, b, c);
-            let q = a * bary[0] + b * bary[1] + c * bary[2];
-            let d = (p - q).length_squared();
-            if best.is_none_or(|(bd, bt, _)| d < bd || (d == bd && t < bt)) {
-                best = Some((d, t, bary));
+/// About `count` points spread over the result's triangles in proportion to their areas, at least one
+/// each: the centroids of a regular subdivision of each triangle, as (triangle, barycentrics).
+fn spread_samples(x: &[Vec3], triangles: &[[u32; 3]], count: usize) -> Vec<(u32, [f32; 3])> {
+    let area = |t: &[u32; 3]| {
+        let [a, b, c] = t.map(|v| x[v as usize]);
+        0.5 * (b - a).cross(c - a).length()
+    };
+    let total: f32 = triangles.iter().map(area).sum();
+    let mut samples = Vec::with_capacity(count + triangles.len());
+    for (t, corners) in triangles.iter().enumerate() {
+        let share = if total > 0.0 { area(corners) / total * count as f32 } else { 1.0 };
+        let n = share.sqrt().ceil().max(1.0) as usize;
+        let inv = 1.0 / n as f32;
+        for i in 0..n {
+            for j in 0..n - i {
+                let up = [(i as f32 + 1.0 / 3.0) * inv, (j as f32 + 1.0 / 3.0) * inv];
+                samples.push((t as u32, [1.0 - up[0] - up[1], up[0], up[1]]));
+                if j + 1 < n - i {
+                    let down = [(i as f32 + 2.0 / 3.0) * inv, (j as f32 + 2.0 / 3.0) * inv];
+                    samples.push((t as u32, [1.0 - down[0] - down[1], down[0], down[1]]));
+                }
             }
         }
-        if let Some((_, t, barycentric)) = best.filter(|(d, ..)| *d <= max_distance * max_distance) {
-            let [a, b, c] = triangles[t as usize].map(|v| x[v as usize]);
-            let Some(normal) = (b - a).cross(c - a).try_normalize() else { continue };
-            let q = a * barycentric[0] + b * barycentric[1] + c * barycentric[2];
-            let residual = normal.dot(q - p);
-            matches.push(Match { triangle: t, barycentric, normal, residual });
-        }
     }
-    matches
+    samples
+}
+
+/// Every input sample within `max_distance` of the result, with the plane of its closest result point.
+fn match_samples(samples: &[Vec3], x: &[Vec3], triangles: &[[u32; 3]], max_distance: f32) -> Vec<Match> {
+    let result =
+        MeshRef { positions: x, normals: None, uvs: None, tangents: None, indices: triangles.as_flattened() };
+    let Some(index) = SurfaceIndex::new(result) else { return Vec::new() };
+    samples
+        .par_iter()
+        .map_init(BinaryHeap::new, |queue, &p| {
+            let closest = index.closest(p, queue);
+            if closest.distance_squared > max_distance * max_distance {
+                return None;
+            }
+            let [a, b, c] = triangles[closest.triangle as usize].map(|v| x[v as usize]);
+            let normal = (b - a).cross(c - a).try_normalize()?;
+            let w = closest.barycentric;
+            let residual = normal.dot(a * w.x + b * w.y + c * w.z - p);
+            Some(Match {
+                triangle: closest.triangle,
+                barycentric: w.to_array(),
+                normal,
+                residual,
+                weight: 0.0,
+            })
+        })
+        .flatten()
+        .collect()
+}
+
+/// Every result sample within `max_distance` of the input, with the plane of its closest input point.
+fn match_result_samples(
+    samples: &[(u32, [f32; 3])],
+    x: &[Vec3],
+    triangles: &[[u32; 3]],
+    input: &SurfaceIndex,
+    high: MeshRef,
+    max_distance: f32,
+) -> Vec<Match> {
+    samples
+        .par_iter()
+        .map_init(BinaryHeap::new, |queue, &(triangle, barycentric)| {
+            let [a, b, c] = triangles[triangle as usize].map(|v| x[v as usize]);
+            let p = a * barycentric[0] + b * barycentric[1] + c * barycentric[2];
+            let closest = input.closest(p, queue);
+            if closest.distance_squared > max_distance * max_distance {
+                return None;
+            }
+            let [ha, hb, hc] =
+                [0, 1, 2].map(|k| high.positions[high.indices[3 * closest.triangle as usize + k] as usize]);
+            let normal = (hb - ha).cross(hc - ha).try_normalize()?;
+            let w = closest.barycentric;
+            let residual = normal.dot(p - (ha * w.x + hb * w.y + hc * w.z));
+            Some(Match { triangle, barycentric, normal, residual, weight: 0.0 })
+        })
+        .flatten()
+        .collect()
 }
 
 /// The damped least-squares step for all unknowns: minimise
-/// sum_i (r_i + sum_k b_ik n_i . d_k)^2 + lambda |d|^2 by conjugate gradients (locked unknowns stay 0).
+/// sum_i w_i (r_i + sum_k b_ik n_i . d_k)^2 + lambda |d|^2 by conjugate gradients (locked unknowns stay 0).
 fn solve(matches: &[Match], triangles: &[[u32; 3]], locked: &[bool], unknowns: usize) -> Vec<Vec3> {
     // y = J^T J d (per-sample row: b_k n^T for each corner k)
     let apply = |d: &[Vec3], y: &mut [Vec3]| {
@@ -163,7 +257,7 @@ fn solve(matches: &[Match], triangles: &[[u32; 3]], locked: &[bool], unknowns: u
             let corners = triangles[m.triangle as usize];
             let s: f32 = (0..3).map(|k| m.barycentric[k] * m.normal.dot(d[corners[k] as usize])).sum();
             for k in 0..3 {
-                y[corners[k] as usize] += m.normal * (m.barycentric[k] * s);
+                y[corners[k] as usize] += m.normal * (m.weight * m.barycentric[k] * s);
             }
         }
     };
@@ -172,8 +266,8 @@ fn solve(matches: &[Match], triangles: &[[u32; 3]], locked: &[bool], unknowns: u
     for m in matches {
         let corners = triangles[m.triangle as usize];
         for k in 0..3 {
-            diagonal[corners[k] as usize] += (m.barycentric[k] as f64).powi(2);
-            rhs[corners[k] as usize] -= m.normal * (m.barycentric[k] * m.residual);
+            diagonal[corners[k] as usize] += m.weight as f64 * (m.barycentric[k] as f64).powi(2);
+            rhs[corners[k] as usize] -= m.normal * (m.weight * m.barycentric[k] * m.residual);
         }
     }
     let free = |v: usize| !locked[v] && diagonal[v] > 0.0;
@@ -244,125 +338,30 @@ fn undo_flips(x: &mut [Vec3], before: &[Vec3], triangles: &[[u32; 3]]) {
     }
 }
 
-/// Barycentric coordinates of the point of triangle abc closest to p (Ericson, Real-Time Collision
-/// Detection 5.1.5).
-fn closest_barycentric(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> [f32; 3] {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return [1.0, 0.0, 0.0];
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return [0.0, 1.0, 0.0];
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return [1.0 - v, v, 0.0];
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return [0.0, 0.0, 1.0];
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return [1.0 - w, 0.0, w];
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return [0.0, 1.0 - w, w];
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let (v, w) = (vb * denom, vc * denom);
-    [1.0 - v - w, v, w]
-}
-
-/// The result's triangles binned in a uniform grid, each in every cell its box (grown by the match
-/// distance) touches: a sample's candidates are its cell's list.
-struct Grid {
-    origin: Vec3,
-    inv_cell: f32,
-    dims: [usize; 3],
-    starts: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl Grid {
-    fn new(x: &[Vec3], triangles: &[[u32; 3]], reach: f32) -> Grid {
-        let (mut lo, mut hi) = (Vec3::MAX, Vec3::MIN);
-        for p in x {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
-        lo -= Vec3::splat(reach);
-        hi += Vec3::splat(reach);
-        let cell = ((hi - lo).max_element() / GRID_CELLS).max(f32::MIN_POSITIVE);
-        let inv_cell = 1.0 / cell;
-        let dims = ((hi - lo) * inv_cell).ceil().max(Vec3::ONE).to_array().map(|d| d as usize);
-        let range = |t: &[u32; 3]| {
-            let [a, b, c] = t.map(|v| x[v as usize]);
-            let cell_of = |p: Vec3, k: usize| (((p[k] - lo[k]) * inv_cell) as usize).min(dims[k] - 1);
-            let (tlo, thi) = (a.min(b).min(c) - Vec3::splat(reach), a.max(b).max(c) + Vec3::splat(reach));
-            [0, 1, 2].map(|k| (cell_of(tlo, k), cell_of(thi, k)))
-        };
-        let cell_count = dims[0] * dims[1] * dims[2];
-        let mut counts = vec![0u32; cell_count + 1];
-        let each_cell = |t: &[u32; 3], f: &mut dyn FnMut(usize)| {
-            let r = range(t);
-            for k in r[2].0..=r[2].1 {
-                for j in r[1].0..=r[1].1 {
-                    for i in r[0].0..=r[0].1 {
-                        f((k * dims[1] + j) * dims[0] + i);
-                    }
-                }
-            }
-        };
-        for t in triangles {
-            each_cell(t, &mut |c| counts[c + 1] += 1);
-        }
-        for c in 0..cell_count {
-            counts[c + 1] += counts[c];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; counts[cell_count] as usize];
-        for (ti, t) in triangles.iter().enumerate() {
-            each_cell(t, &mut |c| {
-                items[fill[c] as usize] = ti as u32;
-                fill[c] += 1;
-            });
-        }
-        Grid { origin: lo, inv_cell, dims, starts: counts, items }
-    }
-
-    fn candidates(&self, p: Vec3) -> &[u32] {
-        let mut cell = [0usize; 3];
-        for k in 0..3 {
-            let c = (p[k] - self.origin[k]) * self.inv_cell;
-            if !(c >= 0.0 && (c as usize) < self.dims[k]) {
-                return &[];
-            }
-            cell[k] = c as usize;
-        }
-        let c = (cell[2] * self.dims[1] + cell[1]) * self.dims[0] + cell[0];
-        &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_plane_offset_from_its_samples_moves_onto_them() {
-        // Samples on z = 0; the result is a square at z = 0.01 whose corners are free.
-        let samples: Vec<Vec3> = (0..=20)
-            .flat_map(|i| (0..=20).map(move |j| Vec3::new(i as f32 / 20.0, j as f32 / 20.0, 0.0)))
+    /// The plane z = 0 over the unit square, `n` by `n` quads.
+    fn plane(n: u32) -> Mesh {
+        let positions = (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| Vec3::new(i as f32 / n as f32, j as f32 / n as f32, 0.0)))
             .collect();
+        let at = |i: u32, j: u32| j * (n + 1) + i;
+        let indices = (0..n)
+            .flat_map(|j| {
+                (0..n).flat_map(move |i| {
+                    [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1)]
+                })
+            })
+            .collect();
+        Mesh::new(positions, indices)
+    }
+
+    #[test]
+    fn a_plane_offset_from_the_input_moves_onto_it() {
+        // The input is z = 0; the result is a square at z = 0.01 whose corners are free.
+        let high = plane(20);
         let positions = vec![
             Vec3::new(0.0, 0.0, 0.01),
             Vec3::new(1.0, 0.0, 0.01),
@@ -370,7 +369,7 @@ mod tests {
             Vec3::new(0.0, 1.0, 0.01),
         ];
         let mut low = Mesh::new(positions, vec![0, 1, 2, 0, 2, 3]);
-        let fit = fit_to_samples(&mut low, &samples, &[false; 4], 3, 0.1);
+        let fit = fit_to_surface(&mut low, MeshRef::from(&high), &[false; 4], 3, 0.1);
         assert!((fit.rms_before - 0.01).abs() < 1e-6, "{fit:?}");
         assert!(fit.rms_after < 1e-4, "{fit:?}");
         for p in &low.positions {
@@ -379,10 +378,17 @@ mod tests {
     }
 
     #[test]
-    fn closest_barycentrics_in_each_region() {
-        let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
-        assert_eq!(closest_barycentric(Vec3::new(-1.0, -1.0, 0.0), a, b, c), [1.0, 0.0, 0.0]);
-        assert_eq!(closest_barycentric(Vec3::new(0.25, 0.25, 3.0), a, b, c), [0.5, 0.25, 0.25]);
-        assert_eq!(closest_barycentric(Vec3::new(0.5, -1.0, 0.0), a, b, c), [0.5, 0.5, 0.0]);
+    fn a_peak_no_input_vertex_sees_is_pulled_down_onto_the_input() {
+        // The input is the unit square in two triangles: its only vertices are the corners, which
+        // the result's corners already touch. The result is a tent over it, its apex 0.05 up: only
+        // the result's own samples see that it is off the input.
+        let high = plane(1);
+        let mut positions: Vec<Vec3> = high.positions.clone();
+        positions.push(Vec3::new(0.5, 0.5, 0.05));
+        let mut low = Mesh::new(positions, vec![0, 1, 4, 1, 3, 4, 3, 2, 4, 2, 0, 4]);
+        let fixed = [true, true, true, true, false];
+        let fit = fit_to_surface(&mut low, MeshRef::from(&high), &fixed, 3, 0.1);
+        assert!(low.positions[4].z.abs() < 1e-3, "{}", low.positions[4]);
+        assert!(fit.rms_before > 0.01 && fit.rms_after < 1e-3, "{fit:?}");
     }
 }

@@ -72,11 +72,23 @@ pub enum Regularization {
     Off,
     /// `meshopt_SimplifyRegularizeLight`: a small cost in error for triangles a bake and a UV atlas
     /// handle better.
-    #[default]
     Light,
     /// `meshopt_SimplifyRegularize`: more regular still, at a larger cost.
     Full,
+    /// `Light`, unless it costs more than [`ADAPTIVE_MAX_ERROR_RATIO`] times the error of `Off` at
+    /// the same target, then `Off`: the sharp creases of CAD parts, which evenly shaped triangles
+    /// cut. Measured at 500 triangles with 3 fitting passes (meshoptimizer's error, % of the
+    /// diagonal): fandisk 0.56 light against 0.09 off, so off, which takes its Hausdorff distance
+    /// from 0.36% to 0.19% and its RMS from 0.037% to 0.016%; the scans 1.1 to 1.3 times, so light,
+    /// whose evenly shaped triangles the fitting passes bring closer (rocker-arm's Hausdorff 0.82%
+    /// light, 1.21% off). Both are tried on inputs simplified in one pass (under
+    /// [`SimplifyExtras::partitions`]' 1M triangles); partitioned ones get `Light`.
+    #[default]
+    Adaptive,
 }
+
+/// How much more error `Light` may cost than `Off` and still be kept by [`Regularization::Adaptive`].
+pub const ADAPTIVE_MAX_ERROR_RATIO: f32 = 2.0;
 
 /// How [`simplify`] and [`simplify_lod_chain`] work. `Default` is what `lodbake simplify` does without
 /// flags.
@@ -118,7 +130,7 @@ impl Default for SimplifyOptions {
             normals: NormalMode::Recompute,
             uv_weight: 1.0,
             normal_weight: 0.5,
-            regularize: Regularization::Light,
+            regularize: Regularization::Adaptive,
             keep_input_positions: false,
         }
     }

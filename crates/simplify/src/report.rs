@@ -1,6 +1,6 @@
 //! What a simplification did, and what stops one.
 
-use crate::{NormalMode, Target};
+use crate::{NormalMode, Regularization, Target};
 use lodbake_mesh::WeldReport;
 use serde::Serialize;
 
@@ -40,6 +40,10 @@ pub struct SimplifyReport {
     /// The topology-preserving simplifier stalled and `allow_sloppy` let the sloppy one finish (holes
     /// and merged pieces are possible).
     pub sloppy_used: bool,
+    /// The regularization meshoptimizer ran with: what was asked, `Adaptive` resolved to `Off` or
+    /// `Light`; `None` where it did not run (a pass-through). For a whole asset, what every primitive
+    /// ran with, `Adaptive` where they differ.
+    pub regularization: Option<Regularization>,
     /// The welding done first; `None` when the mesh passed through.
     pub weld: Option<WeldReport>,
     /// meshoptimizer's unit of relative error: the largest side of the input's bounding box.

@@ -2,11 +2,14 @@
 //! compact, normals.
 
 use crate::SimplifyExtras;
-use crate::fit::{border_vertices, fit_to_samples};
+use crate::fit::{border_vertices, fit_to_surface};
 use crate::normals::{compute_seamless_normals, split_at_creases};
 use crate::partition::{auto_partition_count, presimplify, stitched_target};
 use crate::repair::{prune_small_parts, repair};
-use crate::{NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport, Target};
+use crate::{
+    ADAPTIVE_MAX_ERROR_RATIO, NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport,
+    Target,
+};
 use lodbake_mesh::{Mesh, MeshRef, Vec2, Vec3, WeldOptions};
 use meshopt::{SimplifyOptions as Flags, SimplifyVertex};
 use std::time::Instant;
@@ -150,7 +153,7 @@ pub(crate) fn simplify_level(
     let mut flags = Flags::ErrorAbsolute;
     flags |= match options.regularize {
         Regularization::Off => Flags::None,
-        Regularization::Light => Flags::RegularizeLight,
+        Regularization::Light | Regularization::Adaptive => Flags::RegularizeLight,
         Regularization::Full => Flags::Regularize,
     };
     if options.lock_border {
@@ -189,7 +192,28 @@ pub(crate) fn simplify_level(
     // One run: with no error bound meshoptimizer collapses pass after pass until the target or until no
     // collapse keeps the topology, and a second run on its result was measured to add nothing (spot.obj
     // to 30 triangles, the border-locked relief plane to 500).
-    error += collapse(&mut work, &layout, None, target_index_count, &settings);
+    let mut regularization = match options.regularize {
+        Regularization::Adaptive => Regularization::Light,
+        asked => asked,
+    };
+    if options.regularize == Regularization::Adaptive && partitions <= 1 {
+        let mut unregularized = work.clone();
+        let plain = Collapse { flags: settings.flags - Flags::RegularizeLight, ..settings };
+        let plain_error = collapse(&mut unregularized, &layout, None, target_index_count, &plain);
+        let light_error = collapse(&mut work, &layout, None, target_index_count, &settings);
+        if light_error > ADAPTIVE_MAX_ERROR_RATIO * plain_error
+            && unregularized.indices.len() <= work.indices.len()
+        {
+            work = unregularized;
+            regularization = Regularization::Off;
+            error += plain_error;
+        } else {
+            error += light_error;
+        }
+    } else {
+        error += collapse(&mut work, &layout, None, target_index_count, &settings);
+    }
+    report.regularization = Some(regularization);
     let mut index_count = work.indices.len();
 
     if let Some(n) = target_triangles
@@ -243,7 +267,7 @@ pub(crate) fn simplify_level(
             if options.lock_border { border_vertices(&work) } else { vec![false; work.vertex_count()] };
         // Samples farther than this belong to pieces pruned or collapsed away: not the result's to fit.
         let reach = (2.0 * error).max(FIT_MIN_REACH_REL * diagonal);
-        let fit = fit_to_samples(&mut work, mesh.positions, &fixed, extras.fit_passes, reach);
+        let fit = fit_to_surface(&mut work, mesh, &fixed, extras.fit_passes, reach);
         report.fit_rms_before_rel = (fit.rms_before / diagonal as f64) as f32;
         report.fit_rms_after_rel = (fit.rms_after / diagonal as f64) as f32;
         report.fit_seconds = fit_start.elapsed().as_secs_f64();
@@ -294,6 +318,7 @@ fn empty_report(mesh: MeshRef<'_>, target: Target, target_triangles: Option<usiz
         stop_reason: None,
         passed_through: false,
         sloppy_used: false,
+        regularization: None,
         weld: None,
         meshopt_extent_object_units: 0.0,
         error_rel_meshopt: 0.0,

@@ -4,8 +4,8 @@
 use lodbake_mesh::{Mesh, Vec2, Vec3, Vec4, WeldOptions};
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use lodbake_simplify::{
-    NormalMode, SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target, simplify,
-    simplify_lod_chain, simplify_traced, simplify_with,
+    ADAPTIVE_MAX_ERROR_RATIO, NormalMode, Regularization, SimplifyError, SimplifyExtras, SimplifyOptions,
+    SimplifyReport, Target, simplify, simplify_lod_chain, simplify_traced, simplify_with,
 };
 
 fn run(mesh: &Mesh, target: Target, options: &SimplifyOptions) -> (Mesh, SimplifyReport) {
@@ -505,4 +505,71 @@ fn seam_keys_keep_a_seam_the_mesh_does_not_show() {
     assert_eq!(sides.len(), 2);
     let short = simplify_traced(&high, Some(&keys[1..]), Target::Triangles(200), &options, &extras);
     assert!(short.unwrap_err().to_string().contains("seam keys"));
+}
+
+/// The cube [-1, 1]^3 with each face an `n` by `n` grid of quads (faces not welded to each other).
+fn tessellated_cube(n: u32) -> Mesh {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for axis in 0..3 {
+        for side in [-1.0f32, 1.0] {
+            let base = positions.len() as u32;
+            for j in 0..=n {
+                for i in 0..=n {
+                    let (u, v) = (2.0 * i as f32 / n as f32 - 1.0, 2.0 * j as f32 / n as f32 - 1.0);
+                    let mut p = [0.0; 3];
+                    p[axis] = side;
+                    p[(axis + 1) % 3] = u;
+                    p[(axis + 2) % 3] = v * side;
+                    positions.push(Vec3::from(p));
+                }
+            }
+            let at = |i: u32, j: u32| base + j * (n + 1) + i;
+            for j in 0..n {
+                for i in 0..n {
+                    indices.extend([
+                        at(i, j),
+                        at(i + 1, j),
+                        at(i + 1, j + 1),
+                        at(i, j),
+                        at(i + 1, j + 1),
+                        at(i, j + 1),
+                    ]);
+                }
+            }
+        }
+    }
+    Mesh::new(positions, indices)
+}
+
+#[test]
+fn adaptive_regularization_keeps_sharp_creases_and_regularizes_smooth_surfaces() {
+    let options = |regularize| SimplifyOptions { regularize, ..Default::default() };
+    let cube = tessellated_cube(24);
+    let sphere = BumpySphere::default().mesh(50_000);
+    for (name, mesh, target, expected) in
+        [("cube", &cube, 60, Regularization::Off), ("sphere", &sphere, 500, Regularization::Light)]
+    {
+        let error =
+            |regularize| run(mesh, Target::Triangles(target), &options(regularize)).1.error_object_units;
+        let (low, report) = run(mesh, Target::Triangles(target), &options(Regularization::Adaptive));
+        assert_eq!(report.regularization, Some(expected), "{name}");
+        let (off, light) = (error(Regularization::Off), error(Regularization::Light));
+        assert_eq!(
+            report.error_object_units,
+            if expected == Regularization::Off { off } else { light },
+            "{name}"
+        );
+        assert_eq!(
+            expected == Regularization::Off,
+            light > ADAPTIVE_MAX_ERROR_RATIO * off,
+            "{name}: {light} vs {off}"
+        );
+        assert!(low.triangle_count() <= target, "{name}: {}", low.triangle_count());
+    }
+    // Off keeps the cube's faces flat: every vertex stays on the surface of the cube.
+    let (low, _) = run(&cube, Target::Triangles(60), &options(Regularization::Adaptive));
+    for p in &low.positions {
+        assert!((p.abs().max_element() - 1.0).abs() < 1e-4, "{p}");
+    }
 }

@@ -85,7 +85,8 @@ pub struct Args {
     #[arg(long, default_value_t = SimplifyOptions::default().weld_tolerance_rel)]
     pub weld_tolerance: f32,
     /// Trade of error for evenly shaped triangles.
-    #[arg(long, value_enum, default_value_t = RegularizeArg::Light)]
+    /// `adaptive`: light, unless that costs more than twice the error of off (sharp CAD creases).
+    #[arg(long, value_enum, default_value_t = RegularizeArg::Adaptive)]
     pub regularize: RegularizeArg,
     /// Keep the input's vertex positions instead of letting meshoptimizer move them to lower the error.
     #[arg(long)]
@@ -134,6 +135,7 @@ pub enum RegularizeArg {
     Off,
     Light,
     Full,
+    Adaptive,
 }
 
 #[derive(serde::Serialize)]
@@ -472,6 +474,7 @@ fn options(args: &Args, whole_scene: bool) -> SimplifyOptions {
             RegularizeArg::Off => Regularization::Off,
             RegularizeArg::Light => Regularization::Light,
             RegularizeArg::Full => Regularization::Full,
+            RegularizeArg::Adaptive => Regularization::Adaptive,
         },
         keep_input_positions: args.keep_positions,
     }

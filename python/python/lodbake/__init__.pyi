@@ -77,7 +77,7 @@ def simplify(
     uv_weight: float = 1.0,
     normal_weight: float = 0.5,
     weld_tolerance: float = 1e-6,
-    regularize: str = "light",
+    regularize: str = "adaptive",
     keep_positions: bool = False,
 ) -> Tuple[Mesh, _Report]:
     """`lodbake simplify`. Exactly one of: target (at most this many triangles), ratio (fraction of
@@ -85,7 +85,7 @@ def simplify(
     bounding-box side; object units with absolute=True). uv_weight: a UV change of 0.01 costs as much
     as moving 1% of the extent (0: UVs out of the metric). normal_weight: per normal component with
     carry_normals. weld_tolerance: weld grid cell relative to the diagonal (0: equal positions only).
-    regularize: "off", "light" or "full". Returns the LOD (colours dropped) and the stage report."""
+    regularize: "off", "light", "full" or "adaptive" (light unless it costs twice the error of off). Returns the LOD (colours dropped) and the stage report."""
 
 def atlas(
     mesh: Mesh, *, resolution: int = 2048, padding: int = 8, force: bool = False, max_chart_angle: float = 70.0

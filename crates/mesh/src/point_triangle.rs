@@ -1,11 +1,11 @@
 //! The point of a triangle closest to a query point (Ericson, Real-Time Collision Detection, 5.1.5):
 //! classify the query against the Voronoi regions of the corners, edges and face, in that order.
 
-use lodbake_mesh::Vec3;
+use crate::Vec3;
 
 /// Closest point of triangle `(a, b, c)` to `p`, as barycentric weights of `a`, `b`, `c`. The triangle
 /// must have non-zero area (the face case divides by twice its squared area).
-pub(crate) fn closest_point_barycentric(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+pub fn closest_point_barycentric(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
     let ab = b - a;
     let ac = c - a;
     let ap = p - a;

@@ -15,7 +15,7 @@
 //! on any number of threads.
 
 use crate::point_triangle::closest_point_barycentric;
-use lodbake_mesh::{Aabb, Mesh, Vec3};
+use crate::{Aabb, MeshRef, Vec3};
 use rayon::prelude::*;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -27,7 +27,7 @@ const LEAF_SIZE: usize = 8;
 
 /// The point of a surface nearest to a query.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct ClosestPoint {
+pub struct ClosestPoint {
     pub triangle: u32,
     pub barycentric: Vec3,
     pub distance_squared: f32,
@@ -36,7 +36,7 @@ pub(crate) struct ClosestPoint {
 /// A mesh's triangles of non-zero area in a BVH. Zero-area triangles are left out: their points all lie
 /// on edges of neighbouring triangles (or nowhere a surface exists), and the closest-point formula needs
 /// a non-zero area.
-pub(crate) struct SurfaceIndex {
+pub struct SurfaceIndex {
     /// Corners of the kept triangles in Morton order, so that a leaf reads one contiguous block.
     corners: Vec<[Vec3; 3]>,
     /// Mesh triangle index of each entry of `corners`.
@@ -48,11 +48,13 @@ pub(crate) struct SurfaceIndex {
 
 impl SurfaceIndex {
     /// `None` if no triangle has a non-zero area.
-    pub fn new(mesh: &Mesh) -> Option<SurfaceIndex> {
+    pub fn new(mesh: MeshRef) -> Option<SurfaceIndex> {
+        let triangle_positions =
+            |t: usize| [0, 1, 2].map(|k| mesh.positions[mesh.indices[3 * t + k] as usize]);
         let mut keyed: Vec<(u64, u32)> = (0..mesh.triangle_count() as u32)
             .into_par_iter()
             .filter(|&t| {
-                let [a, b, c] = mesh.triangle_positions(t as usize);
+                let [a, b, c] = triangle_positions(t as usize);
                 (b - a).cross(c - a) != Vec3::ZERO
             })
             .map(|t| (0, t))
@@ -61,7 +63,7 @@ impl SurfaceIndex {
             return None;
         }
         let centroid = |t: u32| {
-            let [a, b, c] = mesh.triangle_positions(t as usize);
+            let [a, b, c] = triangle_positions(t as usize);
             (a + b + c) / 3.0
         };
         let bounds = keyed.iter().fold(Aabb::EMPTY, |b, &(_, t)| union(b, Aabb::from_points(&[centroid(t)])));
@@ -71,8 +73,7 @@ impl SurfaceIndex {
 
         let triangles: Vec<u32> = keyed.iter().map(|&(_, t)| t).collect();
         drop(keyed);
-        let corners: Vec<[Vec3; 3]> =
-            triangles.par_iter().map(|&t| mesh.triangle_positions(t as usize)).collect();
+        let corners: Vec<[Vec3; 3]> = triangles.par_iter().map(|&t| triangle_positions(t as usize)).collect();
         let leaves: Vec<Aabb> =
             corners.par_chunks(LEAF_SIZE).map(|leaf| Aabb::from_points(leaf.as_flattened())).collect();
         let mut levels = vec![leaves];
@@ -133,7 +134,7 @@ impl SurfaceIndex {
 
 /// A box waiting in the best-first queue, ordered by its distance to the query.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub(crate) struct QueueEntry {
+pub struct QueueEntry {
     /// Bits of the non-negative squared distance: for non-negative floats, integer order is numeric
     /// order, and an integer key makes the ordering total.
     distance_bits: u32,
@@ -181,6 +182,7 @@ fn spread_bits(mut x: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Mesh;
 
     #[test]
     fn morton_bits_interleave_x_y_z() {
@@ -198,7 +200,7 @@ mod tests {
             (0..39).map(|i| Vec3::new(i as f32 * 0.3, (i % 2) as f32, (i as f32 * 0.7).sin())).collect();
         let indices: Vec<u32> = (0..37).flat_map(|i| [i, i + 1, i + 2]).collect();
         let mesh = Mesh::new(positions, indices);
-        let index = SurfaceIndex::new(&mesh).unwrap();
+        let index = SurfaceIndex::new((&mesh).into()).unwrap();
         let mut queue = BinaryHeap::new();
         for q in 0..200 {
             let p =
