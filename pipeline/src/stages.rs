@@ -306,8 +306,9 @@ const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
 /// A level as the pipeline simplifies it: the input's own topology welded by position
 /// ([`new_atlas_extras`]), unless that stops more than 10% above `target_triangles` or is farther than
 /// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells, parts collapsed away: lodbake-proxy's
-/// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the finest of
-/// [`PROXY_RESOLUTIONS`] that reaches the target within 10%, else the one that came closest, unless
+/// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the one of [`PROXY_RESOLUTIONS`]
+/// that reaches the target within 10% closest to the input (the finest that reaches it, over
+/// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, unless
 /// the kept topology reached the target and is closer to the input after all
 /// ([`lodbake_proxy::choose_closer`]). Returns the mesh, its report, the choice and, for a proxy, how
 /// it was built.
@@ -341,30 +342,44 @@ pub fn simplify_level(
         return Ok((kept, kept_report, choice, None));
     }
     let limit = lodbake_proxy::target_limit(target_triangles);
-    let mut best: Option<(Mesh, SimplifyReport, lodbake_proxy::ProxyReport)> = None;
+    // (mesh, report, proxy report, measured Hausdorff distance or NaN)
+    let mut best: Option<(Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64)> = None;
     for resolution in PROXY_RESOLUTIONS {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
         let (mut levels, report) = simplify_proxy(high, &[target], &options, &proxy)?;
         let (low, low_report) = levels.remove(0);
-        let closer = best.as_ref().is_none_or(|(b, _, _)| low.triangle_count() < b.triangle_count());
         let reached = low.triangle_count() <= limit;
-        if closer {
-            best = Some((low, low_report, report));
+        let distance = if measured && reached { hausdorff_rel(&low)? } else { f64::NAN };
+        let better = best.as_ref().is_none_or(|(b, _, _, b_distance)| {
+            let b_reached = b.triangle_count() <= limit;
+            match (reached, b_reached) {
+                (true, true) => distance < *b_distance,
+                (true, false) => true,
+                (false, true) => false,
+                (false, false) => low.triangle_count() < b.triangle_count(),
+            }
+        });
+        if better {
+            best = Some((low, low_report, report, distance));
         }
-        if reached {
+        // Unmeasured, the finest proxy that reaches the target is taken; measured, each resolution
+        // is, and the closest wins (locking the pinches can cost a fine proxy more than a coarser
+        // one: BrainStem at 64 cells, 18.6% of the diagonal at 810 triangles; at 32, 7.6% at 500).
+        if reached && !measured {
             break;
         }
     }
-    let (low, low_report, proxy_report) = best.expect("at least one resolution is tried");
+    let (low, low_report, proxy_report, proxy_distance) = best.expect("at least one resolution is tried");
     if !measured {
         return Ok((low, low_report, choice, Some(proxy_report)));
     }
+    let proxy_distance = if proxy_distance.is_nan() { hausdorff_rel(&low)? } else { proxy_distance };
     let choice = lodbake_proxy::choose_closer(
         choice,
         target_triangles,
         kept.triangle_count(),
         kept_error_rel,
-        hausdorff_rel(&low)?,
+        proxy_distance,
     );
     Ok(match choice.source {
         lodbake_proxy::LodSource::KeepTopology => (kept, kept_report, choice, None),
@@ -372,11 +387,11 @@ pub fn simplify_level(
     })
 }
 
-/// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles they take the RMS
-/// distance (MeshLab's Hausdorff filter, % of the diagonal) of the 1M bumpy sphere from 0.228 to 0.145,
-/// nefertiti 0.160 -> 0.108, armadillo 0.400 -> 0.230, spot 0.272 -> 0.121, fandisk 0.069 -> 0.037,
-/// rocker-arm 0.209 -> 0.130, below MeshLab's quadric decimation on all but fandisk
-/// (`benches/peers/meshlab_simplify.py`).
+/// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles, with them, the RMS
+/// distance (MeshLab's Hausdorff filter, % of the diagonal) is below MeshLab's quadric decimation on
+/// the 4M bumpy sphere (0.151 against 0.201) and on each shared scan (nefertiti 0.111 / 0.161,
+/// armadillo 0.241 / 0.448, spot 0.126 / 0.264, fandisk 0.015 / 0.022, rocker-arm 0.131 / 0.193), and
+/// so is the largest distance (`benches/peers/meshlab_simplify.py`, the table in the README).
 pub const PIPELINE_FIT_PASSES: usize = 3;
 
 /// How the pipeline simplifies a level that gets a new atlas and baked maps: welded by position, so

@@ -61,7 +61,9 @@ impl BakeOutput {
 /// needs only positions (its normals are computed, angle-weighted, when absent). Rays start at the cage
 /// (`cage` outside the low surface along its interpolated normal) and look inwards down to `max_distance`
 /// below it; the first high surface they meet wins. A miss falls back to a ray outwards from the low
-/// surface, beyond the cage; a miss of both keeps the low normal and is counted as unresolved. Each
+/// surface, beyond the cage; a miss of both (a proxy's surface over a gap between parts, farther from
+/// every part than the max distance) takes the closest point of the high surface; a high surface of
+/// zero area keeps the low normal, counted as unresolved. Each
 /// sample casts from its own surface point; a texel's samples are summed in object space, taken into the
 /// (T, B, N) frame of the texel centre (see [`crate::texel_centre_points`]) and renormalised.
 ///
@@ -135,11 +137,12 @@ pub fn bake_maps_with_material(
     } else {
         Vec::new()
     };
-    let (mut rays, mut misses, mut unresolved, mut ao_rays) = (0u64, 0u64, 0u64, 0u64);
+    let (mut rays, mut misses, mut nearest, mut unresolved, mut ao_rays) = (0u64, 0u64, 0u64, 0u64, 0u64);
     let mut height_range = (f32::INFINITY, f32::NEG_INFINITY);
     for result in &results {
         rays += result.rays;
         misses += result.misses;
+        nearest += result.nearest;
         unresolved += result.unresolved;
         ao_rays += result.ao_rays;
         for texel in &result.texels {
@@ -209,6 +212,8 @@ pub fn bake_maps_with_material(
         rays,
         misses,
         miss_fraction: fraction(misses),
+        nearest_point_fallbacks: nearest,
+        nearest_point_fallback_fraction: fraction(nearest),
         unresolved,
         unresolved_fraction: fraction(unresolved),
         material_sampled: material.is_some(),
@@ -297,7 +302,7 @@ impl Setup {
 
     fn tracer<'a>(
         &'a self,
-        high: &Mesh,
+        high: &'a Mesh,
         low: &Mesh,
         options: &BakeOptions,
         material: Option<&'a dyn HighMaterial>,
@@ -307,6 +312,7 @@ impl Setup {
             raster: &self.raster,
             low: &self.low_triangles,
             high: &self.high_mesh,
+            high_source: high,
             sampler: TexelSampler::new(options.samples, options.seed),
             samples: options.samples,
             size: options.size,
@@ -412,6 +418,7 @@ struct TileResult {
     texels: Vec<TexelValue>,
     rays: u64,
     misses: u64,
+    nearest: u64,
     unresolved: u64,
     ao_rays: u64,
 }
@@ -421,6 +428,8 @@ struct TileTracer<'a> {
     raster: &'a UvRaster,
     low: &'a [LowTriangle],
     high: &'a HighMesh,
+    /// The mesh `high` was built from, for its closest points.
+    high_source: &'a Mesh,
     sampler: TexelSampler,
     samples: u32,
     size: u32,
@@ -515,6 +524,14 @@ impl TileTracer<'_> {
                 self.high
                     .trace(point.position, point.normal, self.fallback_reach)
                     .map(|hit| (hit, point.position + point.normal * hit.t, hit.t))
+                    .or_else(|| {
+                        let hit = self.high.nearest(self.high_source, point.position)?;
+                        counts.nearest += 1;
+                        let position = self.high_source.triangle_positions(hit.triangle as usize);
+                        let w = hit.barycentrics;
+                        let position = position[0] * w.x + position[1] * w.y + position[2] * w.z;
+                        Some((hit, position, point.normal.dot(position - point.position)))
+                    })
             }
         };
         match seen {

@@ -33,7 +33,13 @@ pub struct BakeReport {
     /// which fell back to a ray outwards beyond the cage.
     pub misses: u64,
     pub miss_fraction: f64,
-    /// Samples whose fallback ray missed too: they keep the low normal and zero height.
+    /// Samples whose fallback ray missed too, which took the closest point of the high surface
+    /// instead: the low surface spans a gap between parts (a remeshing proxy's), farther from them
+    /// than the max distance.
+    pub nearest_point_fallbacks: u64,
+    pub nearest_point_fallback_fraction: f64,
+    /// Samples that found no high surface at all (it has no area): they keep the low normal and zero
+    /// height.
     pub unresolved: u64,
     pub unresolved_fraction: f64,
     /// Whether the high material was looked up at the hits (material maps, the high's own normal map).

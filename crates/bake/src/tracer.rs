@@ -2,6 +2,8 @@
 //! its triangles, stored in BVH order so that a leaf's triangles are contiguous and no index indirection
 //! is paid per intersection; a hit returns the distance, the interpolated high vertex normal and where on
 //! which triangle it lies (for material lookups), and occlusion rays stop at the first triangle met.
+//! Where rays find nothing both ways, the closest point of the surface stands in ([`HighMesh::nearest`],
+//! lodbake-mesh's exact closest-point BVH, built on first use).
 //!
 //! obvhs 0.4's CWBVH traversal keeps its stack in 32 entries: on a deeper tree a release build silently
 //! skips subtrees (rays miss what is there) and a debug build's validation panics. Degenerate surfaces
@@ -11,7 +13,7 @@
 
 use crate::BakeError;
 use glam::{Vec3, Vec3A};
-use lodbake_mesh::{Mesh, NormalWeighting};
+use lodbake_mesh::{Mesh, MeshRef, NormalWeighting, SurfaceIndex};
 use obvhs::{
     BvhBuildParams,
     bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH},
@@ -21,6 +23,8 @@ use obvhs::{
     rt_triangle::RtTriangle,
 };
 use std::borrow::Cow;
+use std::collections::BinaryHeap;
+use std::sync::OnceLock;
 
 /// A ray hit on the high surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,6 +140,9 @@ pub(crate) struct HighMesh {
     /// Whether the high mesh came without normals and they were computed (angle-weighted).
     pub normals_computed: bool,
     diagonal: f32,
+    /// For [`HighMesh::nearest`]; built by the first sample that needs it, which most bakes never have
+    /// (about 45 bytes a high triangle).
+    closest_points: OnceLock<Option<SurfaceIndex>>,
 }
 
 impl HighMesh {
@@ -168,6 +175,26 @@ impl HighMesh {
             normals_computed: high.normals.is_none(),
             normals: normals.into_owned(),
             diagonal: high.bounds().diagonal(),
+            closest_points: OnceLock::new(),
+        })
+    }
+
+    /// The point of the high surface closest to `p`, as a hit at distance `t` from `p`; `high` is the
+    /// mesh this was built from. `None` only for a surface of zero area.
+    pub(crate) fn nearest(&self, high: &Mesh, p: Vec3) -> Option<Hit> {
+        let index = self.closest_points.get_or_init(|| SurfaceIndex::new(MeshRef::from(high))).as_ref()?;
+        let closest = index.closest(p, &mut BinaryHeap::new());
+        let [a, b, c] = high.triangle_positions(closest.triangle as usize);
+        let face_normal = (b - a).cross(c - a).try_normalize().unwrap_or(Vec3::Z);
+        let w = closest.barycentric;
+        let [na, nb, nc] = high.triangle(closest.triangle as usize).map(|i| self.normals[i as usize]);
+        let normal = (na * w.x + nb * w.y + nc * w.z).try_normalize().unwrap_or(face_normal);
+        Some(Hit {
+            t: closest.distance_squared.sqrt(),
+            normal,
+            face_normal,
+            triangle: closest.triangle,
+            barycentrics: w,
         })
     }
 

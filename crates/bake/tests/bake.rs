@@ -293,8 +293,16 @@ fn short_search_distances_fall_back_and_count_their_rays() {
     let r = bake(high, low, &options).report;
     assert!(r.misses > r.samples / 2, "{} misses of {}", r.misses, r.samples);
     assert_eq!(r.rays, r.samples + r.misses);
-    // Fallbacks look outwards only: the troughs inside the low surface stay unresolved.
-    assert!(r.unresolved > 0 && r.unresolved < r.misses, "{} unresolved", r.unresolved);
+    // Fallback rays look outwards only: the troughs inside the low surface take the closest point of
+    // the high surface instead, so nothing stays unresolved and the heights go below the low surface.
+    assert!(
+        r.nearest_point_fallbacks > 0 && r.nearest_point_fallbacks < r.misses,
+        "{} nearest of {} misses",
+        r.nearest_point_fallbacks,
+        r.misses
+    );
+    assert_eq!(r.unresolved, 0);
+    assert!(r.height_min < 0.0 && r.height_max > 0.0, "{} .. {}", r.height_min, r.height_max);
     assert!(!r.distances_measured && r.cage_distance == 1e-4);
 }
 

@@ -36,7 +36,7 @@ mod manifold;
 
 use grid::Grid;
 use lodbake_mesh::Mesh;
-use lodbake_simplify::{SimplifyError, SimplifyOptions, SimplifyReport, Target};
+use lodbake_simplify::{SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -235,32 +235,87 @@ pub fn proxy_lod(
     Ok((low, proxy_report, simplify_report))
 }
 
-/// Simplifications [`simplify_proxy`] tries, the target eased a little each time, before it gives
-/// the proxy back unsimplified.
-const SIMPLIFY_TRIES: usize = 12;
+/// Simplifications [`simplify_proxy`] runs at most: locking the places where the previous one pinched
+/// the surface, then, where locking finds nothing to lock, with the target eased a little.
+const SIMPLIFY_TRIES: usize = 24;
+/// How many rings of the proxy's vertices around a pinch [`simplify_proxy`] locks at most.
+const MAX_LOCK_RINGS: usize = 4;
+
+/// Each vertex's neighbours along the mesh's edges.
+struct Adjacency {
+    starts: Vec<u32>,
+    neighbours: Vec<u32>,
+}
+
+impl Adjacency {
+    fn of(mesh: &Mesh) -> Adjacency {
+        let mut edges: Vec<(u32, u32)> =
+            mesh.triangles().flat_map(|[a, b, c]| [(a, b), (b, a), (b, c), (c, b), (c, a), (a, c)]).collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let mut starts = vec![0u32; mesh.vertex_count() + 1];
+        for &(a, _) in &edges {
+            starts[a as usize + 1] += 1;
+        }
+        for v in 0..mesh.vertex_count() {
+            starts[v + 1] += starts[v];
+        }
+        Adjacency { starts, neighbours: edges.into_iter().map(|(_, b)| b).collect() }
+    }
+
+    /// `vertices` and their neighbours, sorted, once each.
+    fn grow(&self, vertices: &[u32]) -> Vec<u32> {
+        let mut grown: Vec<u32> = vertices
+            .iter()
+            .flat_map(|&v| {
+                &self.neighbours[self.starts[v as usize] as usize..self.starts[v as usize + 1] as usize]
+            })
+            .chain(vertices)
+            .copied()
+            .collect();
+        grown.sort_unstable();
+        grown.dedup();
+        grown
+    }
+}
 
 /// The simplification step of [`proxy_lod`] alone, for a proxy built once and simplified to several
 /// targets (an LOD chain). meshoptimizer keeps the topology in the sense of borders and seams, but
 /// may still collapse a thin tube or slab (a bridge, the two sides of a thin wall) into edges of more
-/// than two triangles; so the result is checked, and when it is not a closed, manifold single shell
-/// the simplification is run again from the proxy with the target eased by a quarter (more triangles,
-/// or a smaller error bound), up to [`SIMPLIFY_TRIES`] times, after which the proxy itself is given
-/// back. The report's warnings say when that happened, and `target_reached` is then false.
-/// Measured (test build, loaded machine): the sphere and the open box reach 200 triangles, the
-/// 20-part assembly pinches under about 2 300, the ReciprocatingSaw's proxy at 7 300 already (thin
-/// slabs of open shells), so it is given back unsimplified: a link-condition check inside the
-/// simplifier, not a retry, is what would let such proxies reach a few hundred triangles.
+/// than two triangles or vertices where two sheets touch: it has no link-condition check. So the
+/// result is checked, and while it is not a closed, manifold single shell the simplification is run
+/// again from the proxy with the pinched vertices and their neighbours locked (the proxy's vertices
+/// they came from: meshoptimizer then spends its collapses elsewhere, and the thin part keeps enough
+/// vertices to stay a tube); a result with nothing to lock (two pieces) eases the target by a
+/// quarter instead (more triangles, or a smaller error bound). After [`SIMPLIFY_TRIES`] the proxy
+/// itself is given back. The report's warnings say when locks or easing were needed, and
+/// `target_reached` is false after easing. Measured (release, 500 triangles): the 2CylinderEngine's
+/// and the ReciprocatingSaw's proxies at 64 cells reach 498 after 2 locking runs (easing alone
+/// stopped them at 622 and 612); at 128 cells the locks pile up until meshoptimizer stalls (1,882 and
+/// 3,988 triangles), and BrainStem's at 64 stalls at 810: the pipeline then takes a coarser grid.
 pub fn simplify_proxy(
     proxy: &Mesh,
     target: Target,
     simplify: &SimplifyOptions,
 ) -> Result<(Mesh, SimplifyReport), ProxyError> {
     let options = SimplifyOptions { weld_tolerance_rel: 0.0, ..simplify.clone() };
+    let mut extras = SimplifyExtras::default();
     let mut tried = target;
+    let mut locking_runs = 0;
+    let adjacency = Adjacency::of(proxy);
+    let mut rings = 0;
     for attempt in 0..SIMPLIFY_TRIES {
-        let (low, mut report) = lodbake_simplify::simplify(proxy, tried, &options)?;
+        let traced = lodbake_simplify::simplify_traced(proxy, None, tried, &options, &extras)?;
+        let (low, mut report) = (traced.mesh, traced.report);
         if is_closed_single_shell(&low) {
-            if attempt > 0 {
+            if locking_runs > 0 {
+                report.warnings.push(format!(
+                    "simplifying the proxy pinched its surface; {} vertices locked around the pinches over \
+                     {locking_runs} more runs",
+                    extras.locked_vertices.len()
+                ));
+            }
+            if tried != target {
                 let warning = format!(
                     "simplifying the proxy to {target} pinched its surface; eased to {tried} ({} triangles) \
                      after {attempt} tries",
@@ -272,16 +327,37 @@ pub fn simplify_proxy(
             }
             return Ok((low, report));
         }
-        tried = match tried {
-            Target::Triangles(n) => Target::Triangles(n + n.div_ceil(4)),
-            Target::Ratio(r) => Target::Ratio(r * 1.25),
-            Target::MaxError { value, absolute } => Target::MaxError { value: value * 0.75, absolute },
-        };
+        let around_pinches = pinched_neighbourhoods(&low);
+        let before = extras.locked_vertices.len();
+        let mut seeds: Vec<u32> = around_pinches.iter().map(|&v| traced.sources[v as usize]).collect();
+        // Collapses onto locked vertices can pinch again: each time locking adds nothing, the locks
+        // reach one ring further around the pinches, in the proxy.
+        while extras.locked_vertices.len() == before && !seeds.is_empty() && rings <= MAX_LOCK_RINGS {
+            for _ in 0..rings {
+                seeds = adjacency.grow(&seeds);
+            }
+            extras.locked_vertices.extend(&seeds);
+            extras.locked_vertices.sort_unstable();
+            extras.locked_vertices.dedup();
+            if extras.locked_vertices.len() == before {
+                rings += 1;
+            }
+        }
+        if extras.locked_vertices.len() > before {
+            locking_runs += 1;
+        } else {
+            tried = match tried {
+                Target::Triangles(n) => Target::Triangles(n + n.div_ceil(4)),
+                Target::Ratio(r) => Target::Ratio(r * 1.25),
+                Target::MaxError { value, absolute } => Target::MaxError { value: value * 0.75, absolute },
+            };
+        }
     }
     let (low, mut report) = lodbake_simplify::simplify(proxy, Target::Ratio(1.0), &options)?;
     let warning = format!(
-        "simplifying the proxy to {target} pinched its surface even eased to {tried}: the proxy is given \
-         unsimplified"
+        "simplifying the proxy to {target} pinched its surface even with {} vertices locked and eased to \
+         {tried}: the proxy is given unsimplified",
+        extras.locked_vertices.len()
     );
     report.target = target;
     report.warnings.push(warning.clone());
@@ -290,13 +366,60 @@ pub fn simplify_proxy(
     Ok((low, report))
 }
 
-/// Closed, 2-manifold at edges and vertices, consistently wound and in one piece.
+/// The vertices of `mesh`'s non-manifold edges (more than two triangles), of its open edges, its
+/// pinched vertices ([`pinched_vertices`]) and its needles, with their neighbours: what
+/// [`simplify_proxy`] locks.
+fn pinched_neighbourhoods(mesh: &Mesh) -> Vec<u32> {
+    let mut edges: Vec<(u32, u32)> = mesh
+        .triangles()
+        .flat_map(|[a, b, c]| [(a, b), (b, c), (c, a)].map(|(x, y)| (x.min(y), x.max(y))))
+        .collect();
+    edges.sort_unstable();
+    let mut pinched: Vec<u32> = pinched_vertices(mesh);
+    pinched.extend(needles(mesh).into_iter().flatten());
+    for run in edges.chunk_by(|x, y| x == y) {
+        if run.len() != 2 {
+            pinched.extend([run[0].0, run[0].1]);
+        }
+    }
+    pinched.sort_unstable();
+    pinched.dedup();
+    let mut around: Vec<u32> = edges
+        .iter()
+        .flat_map(|&(a, b)| [(a, b), (b, a)])
+        .filter(|(a, _)| pinched.binary_search(a).is_ok())
+        .map(|(_, b)| b)
+        .chain(pinched.iter().copied())
+        .collect();
+    around.sort_unstable();
+    around.dedup();
+    around
+}
+
+/// Triangles under this area, relative to the squared bounding-box diagonal, count as collapsed: the
+/// needles a simplification can leave next to locked vertices.
+const MIN_TRIANGLE_AREA_REL: f32 = 1e-9;
+
+/// Closed, 2-manifold at edges and vertices, consistently wound, in one piece, no needle.
 fn is_closed_single_shell(mesh: &Mesh) -> bool {
     let topology = mesh.topology();
     topology.is_closed_manifold()
         && topology.inconsistently_oriented_edges == 0
         && topology.connected_components == 1
         && non_manifold_vertices(mesh) == 0
+        && needles(mesh).is_empty()
+}
+
+/// The triangles of `mesh` under [`MIN_TRIANGLE_AREA_REL`].
+fn needles(mesh: &Mesh) -> Vec<[u32; 3]> {
+    let diagonal = mesh.bounds().diagonal();
+    let min_area = MIN_TRIANGLE_AREA_REL * diagonal * diagonal;
+    mesh.triangles()
+        .filter(|t| {
+            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+            0.5 * (b - a).cross(c - a).length() <= min_area
+        })
+        .collect()
 }
 
 /// Which mesh an LOD is made from.
@@ -413,6 +536,11 @@ pub fn choose_closer(
 /// border): a pinch where two sheets of surface touch at a point. lodbake-mesh's
 /// [`lodbake_mesh::TopologyStats`] counts non-manifold edges but not these, which surface nets can make.
 pub fn non_manifold_vertices(mesh: &Mesh) -> usize {
+    pinched_vertices(mesh).len()
+}
+
+/// The vertices [`non_manifold_vertices`] counts.
+pub fn pinched_vertices(mesh: &Mesh) -> Vec<u32> {
     // (vertex, link edge from, link edge to) for each corner: the edge opposite the corner, in the
     // triangle's direction.
     let mut links: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.indices.len());
@@ -445,7 +573,8 @@ pub fn non_manifold_vertices(mesh: &Mesh) -> usize {
             }
             visited != fan.len()
         })
-        .count()
+        .map(|fan| fan[0].0)
+        .collect()
 }
 
 #[cfg(test)]

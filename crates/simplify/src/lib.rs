@@ -165,9 +165,9 @@ pub struct SimplifyExtras {
     /// manifold surface has any of these, so results on clean input are unchanged.
     pub repair: bool,
     /// Gauss-Newton passes after meshoptimizer that move the result's vertices towards the input's
-    /// surface, lowering the RMS distance from the input's vertices to the result (0: none, the
+    /// surface, lowering the RMS distance between the input and the result both ways (0: none, the
     /// default; 2 to 4 are enough, each costs about one closest-point query per sampled input vertex,
-    /// at most 400k). On the 4M bumpy sphere to 500 triangles 3 passes took the RMS from 0.248% to
+    /// at most 100k, and 16 per result triangle). On the 4M bumpy sphere to 500 triangles 3 passes took the RMS from 0.248% to
     /// 0.150% of the diagonal and the max from 1.53% to 0.74% (MeshLab's quadric decimation: 0.202%
     /// and 0.997%); off by default until measured on more inputs. Borders stay put with `lock_border`; nothing moves with
     /// `keep_input_positions`. The report gives the RMS before and after.
@@ -178,6 +178,12 @@ pub struct SimplifyExtras {
     /// everywhere, one normal per position. What a CAD part or a hard-surface asset needs when its own
     /// hard edges (split normals) cannot be kept as seams.
     pub crease_angle_deg: f32,
+    /// Input vertices that must neither move nor collapse away (default none), matched by position
+    /// after welding; other vertices may still collapse onto them. Honoured by the single pass of
+    /// inputs under [`SimplifyExtras::partitions`]' 1M triangles. What lodbake-proxy locks around the
+    /// places where a simplification pinched its surface, to run it again without the pinch.
+    #[serde(skip)]
+    pub locked_vertices: Vec<u32>,
 }
 
 impl Default for SimplifyExtras {
@@ -189,6 +195,7 @@ impl Default for SimplifyExtras {
             repair: true,
             fit_passes: 0,
             crease_angle_deg: 0.0,
+            locked_vertices: Vec::new(),
         }
     }
 }

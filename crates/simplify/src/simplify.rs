@@ -196,11 +196,14 @@ pub(crate) fn simplify_level(
         Regularization::Adaptive => Regularization::Light,
         asked => asked,
     };
+    let locks = (partitions <= 1 && !extras.locked_vertices.is_empty())
+        .then(|| locks_at_positions(&work.positions, mesh.positions, &extras.locked_vertices));
+    let locks = locks.as_deref();
     if options.regularize == Regularization::Adaptive && partitions <= 1 {
         let mut unregularized = work.clone();
         let plain = Collapse { flags: settings.flags - Flags::RegularizeLight, ..settings };
-        let plain_error = collapse(&mut unregularized, &layout, None, target_index_count, &plain);
-        let light_error = collapse(&mut work, &layout, None, target_index_count, &settings);
+        let plain_error = collapse(&mut unregularized, &layout, locks, target_index_count, &plain);
+        let light_error = collapse(&mut work, &layout, locks, target_index_count, &settings);
         if light_error > ADAPTIVE_MAX_ERROR_RATIO * plain_error
             && unregularized.indices.len() <= work.indices.len()
         {
@@ -211,7 +214,7 @@ pub(crate) fn simplify_level(
             error += light_error;
         }
     } else {
-        error += collapse(&mut work, &layout, None, target_index_count, &settings);
+        error += collapse(&mut work, &layout, locks, target_index_count, &settings);
     }
     report.regularization = Some(regularization);
     let mut index_count = work.indices.len();
@@ -454,6 +457,27 @@ pub(crate) fn collapse(
     mesh.indices.truncate(index_count);
     layout.write_back(&attributes, mesh);
     error
+}
+
+/// meshoptimizer's lock flags for `positions`: locked where the position is that of one of the input's
+/// `locked` vertices (welding keeps positions, so this finds them after it).
+fn locks_at_positions(positions: &[Vec3], input: &[Vec3], locked: &[u32]) -> Vec<SimplifyVertex> {
+    let bits = |p: Vec3| p.to_array().map(f32::to_bits);
+    let mut wanted: Vec<[u32; 3]> =
+        locked.iter().filter_map(|&v| input.get(v as usize)).map(|&p| bits(p)).collect();
+    wanted.sort_unstable();
+    positions
+        .iter()
+        .map(
+            |&p| {
+                if wanted.binary_search(&bits(p)).is_ok() {
+                    SimplifyVertex::Lock
+                } else {
+                    SimplifyVertex::None
+                }
+            },
+        )
+        .collect()
 }
 
 /// The vertex attributes meshoptimizer weighs, interleaved per vertex: u, v, then the normal when it
