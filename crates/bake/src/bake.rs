@@ -7,8 +7,8 @@ use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, low_triangles};
 use crate::tracer::{HighMesh, Hit};
 use crate::{
-    BakeError, BakeOptions, BakeReport, BakeTimings, Progress, Space, SurfacePoint, TexelCoverage, dilate,
-    distances, encode,
+    BakeError, BakeOptions, BakeReport, BakeTimings, ChartMisses, Progress, Space, SurfacePoint,
+    TexelCoverage, dilate, distances, encode,
 };
 use glam::{Vec2, Vec3};
 use image::DynamicImage;
@@ -113,6 +113,7 @@ pub fn bake_maps_with_material(
         max_distance,
         distances_measured,
         distances_seconds,
+        charts,
         ..
     } = setup;
     let diagonal = low.bounds().diagonal();
@@ -139,10 +140,15 @@ pub fn bake_maps_with_material(
     };
     let (mut rays, mut misses, mut nearest, mut unresolved, mut ao_rays) = (0u64, 0u64, 0u64, 0u64, 0u64);
     let mut height_range = (f32::INFINITY, f32::NEG_INFINITY);
+    let mut by_chart: std::collections::BTreeMap<u32, [u64; 3]> = Default::default();
     for result in &results {
         rays += result.rays;
         misses += result.misses;
         nearest += result.nearest;
+        for &(chart, counts) in &result.by_chart {
+            let sums = by_chart.entry(chart).or_insert([0; 3]);
+            (0..3).for_each(|k| sums[k] += counts[k]);
+        }
         unresolved += result.unresolved;
         ao_rays += result.ao_rays;
         for texel in &result.texels {
@@ -214,6 +220,18 @@ pub fn bake_maps_with_material(
         miss_fraction: fraction(misses),
         nearest_point_fallbacks: nearest,
         nearest_point_fallback_fraction: fraction(nearest),
+        charts,
+        misses_by_chart: by_chart
+            .into_iter()
+            .filter(|(_, [_, misses, _])| *misses > 0)
+            .map(|(chart, [samples, misses, nearest])| ChartMisses {
+                chart,
+                samples,
+                misses,
+                miss_fraction: misses as f64 / samples as f64,
+                nearest_point_fallbacks: nearest,
+            })
+            .collect(),
         unresolved,
         unresolved_fraction: fraction(unresolved),
         material_sampled: material.is_some(),
@@ -252,6 +270,8 @@ pub fn bake_maps_with_material(
 /// mesh's BVH, and the cage and reach (given, or measured).
 struct Setup {
     low_triangles: Vec<LowTriangle>,
+    chart_of_triangle: Vec<u32>,
+    charts: usize,
     raster: UvRaster,
     high_mesh: HighMesh,
     bvh_build_seconds: f64,
@@ -288,8 +308,12 @@ impl Setup {
             }
         };
         let distances_seconds = phase.elapsed().as_secs_f64();
+        let (chart_of_vertex, charts) = low.connected_components();
+        let chart_of_triangle = low.triangles().map(|[a, _, _]| chart_of_vertex[a as usize]).collect();
         Ok(Setup {
             low_triangles,
+            chart_of_triangle,
+            charts,
             raster,
             high_mesh,
             bvh_build_seconds,
@@ -313,6 +337,7 @@ impl Setup {
             low: &self.low_triangles,
             high: &self.high_mesh,
             high_source: high,
+            chart_of_triangle: &self.chart_of_triangle,
             sampler: TexelSampler::new(options.samples, options.seed),
             samples: options.samples,
             size: options.size,
@@ -419,6 +444,8 @@ struct TileResult {
     rays: u64,
     misses: u64,
     nearest: u64,
+    /// (chart, [samples, misses, nearest]) for the charts the tile's texels lie on.
+    by_chart: Vec<(u32, [u64; 3])>,
     unresolved: u64,
     ao_rays: u64,
 }
@@ -430,6 +457,8 @@ struct TileTracer<'a> {
     high: &'a HighMesh,
     /// The mesh `high` was built from, for its closest points.
     high_source: &'a Mesh,
+    /// Each low triangle's chart ([`crate::BakeReport::charts`]).
+    chart_of_triangle: &'a [u32],
     sampler: TexelSampler,
     samples: u32,
     size: u32,
@@ -458,6 +487,7 @@ impl TileTracer<'_> {
             let frame = self.low[triangle as usize].point(barycentrics);
             let (mut normal_sum, mut height_sum) = (Vec3::ZERO, 0.0f32);
             let mut material_sum = MaterialSum::default();
+            let before = (result.misses, result.nearest);
             for s in 0..self.samples {
                 let seen = self.sample(&self.sample_point(texel_triangles, index, corner, s), &mut result);
                 let mut normal = seen.normal;
@@ -485,6 +515,12 @@ impl TileTracer<'_> {
                 }
                 normal_sum += normal;
                 height_sum += seen.height;
+            }
+            let chart = self.chart_of_triangle[triangle as usize];
+            let counts = [u64::from(self.samples), result.misses - before.0, result.nearest - before.1];
+            match result.by_chart.iter_mut().find(|(c, _)| *c == chart) {
+                Some((_, sums)) => (0..3).for_each(|k| sums[k] += counts[k]),
+                None => result.by_chart.push((chart, counts)),
             }
             let normal = match self.space {
                 Space::Tangent => frame.to_tangent_space(normal_sum),

@@ -44,7 +44,7 @@ pub use error::{BakeError, Which};
 pub use material::{HighHit, HighMaterial, MaterialSample, perturbed_normal};
 pub use options::{BakeOptions, Bits, Green, MAX_AO_RAYS, MAX_SAMPLES, MAX_SIZE, MapSet, Space};
 pub use progress::{NoProgress, Progress};
-pub use report::{BakeReport, BakeTimings};
+pub use report::{BakeReport, BakeTimings, ChartMisses};
 pub use scene_material::SceneMaterial;
 pub use surface::SurfacePoint;
 pub use texels::{TexelCoverage, texel_centre_points};

@@ -38,6 +38,12 @@ pub struct BakeReport {
     /// than the max distance.
     pub nearest_point_fallbacks: u64,
     pub nearest_point_fallback_fraction: f64,
+    /// The low mesh's charts: its pieces connected through shared vertices (the atlas splits vertices
+    /// at its seams), numbered in the order of their first triangle.
+    pub charts: usize,
+    /// The charts whose primary rays missed, in chart order, with their counts: where a cage or a
+    /// reach is too short, or the low surface spans a gap between parts.
+    pub misses_by_chart: Vec<ChartMisses>,
     /// Samples that found no high surface at all (it has no area): they keep the low normal and zero
     /// height.
     pub unresolved: u64,
@@ -79,4 +85,17 @@ pub struct BakeTimings {
     pub total_seconds: f64,
     /// Rays per second in the ray phase, in millions.
     pub mrays_per_second: f64,
+}
+
+/// One chart's share of a bake's misses ([`BakeReport::misses_by_chart`]). A texel's samples count for
+/// the chart of the triangle at its centre.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ChartMisses {
+    pub chart: u32,
+    pub samples: u64,
+    /// Samples whose primary ray missed ([`BakeReport::misses`]).
+    pub misses: u64,
+    pub miss_fraction: f64,
+    /// Of those, the samples that took the closest point ([`BakeReport::nearest_point_fallbacks`]).
+    pub nearest_point_fallbacks: u64,
 }

@@ -303,7 +303,55 @@ fn short_search_distances_fall_back_and_count_their_rays() {
     );
     assert_eq!(r.unresolved, 0);
     assert!(r.height_min < 0.0 && r.height_max > 0.0, "{} .. {}", r.height_min, r.height_max);
+    // The per-chart counts add up to the totals.
+    let sum = |f: fn(&lodbake_bake::ChartMisses) -> u64| r.misses_by_chart.iter().map(f).sum::<u64>();
+    assert_eq!(sum(|c| c.misses), r.misses);
+    assert_eq!(sum(|c| c.nearest_point_fallbacks), r.nearest_point_fallbacks);
+    assert!(
+        sum(|c| c.samples) <= r.samples && r.misses_by_chart.iter().all(|c| (c.chart as usize) < r.charts)
+    );
     assert!(!r.distances_measured && r.cage_distance == 1e-4);
+}
+
+/// Two charts, one just above a plane and one far above it: only the far one misses, all its samples
+/// do, and each takes the plane's closest point, straight below.
+#[test]
+fn misses_are_reported_for_the_chart_that_has_them() {
+    let high = plane_grid(20, 1.2, Vec2::ZERO);
+    let near = unit_quad();
+    let mut far = unit_quad();
+    far.positions.iter_mut().for_each(|p| p.y = 0.6);
+    let mut low = near.clone();
+    low.indices.extend(far.indices.iter().map(|i| i + near.vertex_count() as u32));
+    low.positions.extend(&far.positions);
+    low.normals.as_mut().unwrap().extend(far.normals.as_ref().unwrap());
+    low.tangents.as_mut().unwrap().extend(far.tangents.as_ref().unwrap());
+    let uvs = low.uvs.as_mut().unwrap();
+    uvs.iter_mut().for_each(|uv| uv.x *= 0.45);
+    uvs.extend(far.uvs.as_ref().unwrap().iter().map(|uv| Vec2::new(0.55 + 0.45 * uv.x, uv.y)));
+    let options = BakeOptions {
+        size: 64,
+        samples: 2,
+        cage: Some(0.05),
+        max_distance: Some(0.2),
+        ..BakeOptions::default()
+    };
+    let out = bake(&high, &low, &options);
+    let r = &out.report;
+    assert_eq!(r.charts, 2);
+    assert_eq!(r.misses_by_chart.len(), 1, "{:?}", r.misses_by_chart);
+    let far_chart = &r.misses_by_chart[0];
+    assert_eq!(far_chart.chart, 1);
+    assert_eq!((far_chart.misses, far_chart.miss_fraction), (far_chart.samples, 1.0));
+    assert_eq!(far_chart.nearest_point_fallbacks, far_chart.misses);
+    assert_eq!(r.misses, far_chart.misses);
+    assert!((r.height_min + 0.6).abs() < 1e-4, "{}", r.height_min);
+    // Both charts bake the plane's flat normal.
+    let map = out.normal_map.unwrap().into_rgb8();
+    for p in map.pixels() {
+        let off = (p[0] as i32 - 128).abs().max((p[1] as i32 - 128).abs()).max((p[2] as i32 - 255).abs());
+        assert!(off <= 1, "{p:?}");
+    }
 }
 
 #[test]

@@ -349,7 +349,8 @@ fn human_summary(r: &Report) -> String {
     let t = &b.timings;
     let mut text = format!(
         "{}: {}^2 {} map from {} onto {} triangles, {} samples/texel\n\
-         {} texels covered ({:.1}%), {} padded; {} rays, {} misses ({:.3}%), {} unresolved\n\
+         {} texels covered ({:.1}%), {} padded; {} rays, {} misses ({:.3}%) in {} of {} charts, {} took \
+         the closest point, {} unresolved\n\
          cage {:.5} ({:.2}% of diagonal), max distance {:.5} ({:.2}%){}; heights {:.5} .. {:.5}\n\
          BVH {:.2} s, rays {:.2} s ({:.2} Mrays/s), dilation {:.3} s, encode {:.3} s, total {:.2} s",
         r.output.display(),
@@ -367,6 +368,9 @@ fn human_summary(r: &Report) -> String {
         b.rays,
         b.misses,
         100.0 * b.miss_fraction,
+        b.misses_by_chart.len(),
+        b.charts,
+        b.nearest_point_fallbacks,
         b.unresolved,
         b.cage_distance,
         100.0 * b.cage_distance_rel,
