@@ -7,13 +7,14 @@ use crate::common::{gltf_sample, json, lodbake_ok, path, scratch, validate_gltf}
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-/// `input` simplified to `target` triangles, welded by position, given a new atlas (`--force`: the
+/// `input` simplified to `target` triangles as the demo does (`--auto-proxy`: welded by position, or the
+/// remeshing proxy where the topology stops the simplifier), given a new atlas (`--force`: the
 /// original's UVs interpolated over welded seams are no atlas) and MikkTSpace tangents: the LOD a material
 /// bake is for.
 fn lod_with_a_new_atlas(input: &Path, target: usize, dir: &Path) -> PathBuf {
     let (simplified, atlas, low) = (dir.join("low.ply"), dir.join("low-uv.glb"), dir.join("low.glb"));
     let target = target.to_string();
-    lodbake_ok(&["simplify", path(input), "-o", path(&simplified), "--target", &target]);
+    lodbake_ok(&["simplify", path(input), "-o", path(&simplified), "--target", &target, "--auto-proxy"]);
     lodbake_ok(&["uv", path(&simplified), "-o", path(&atlas), "--resolution", "512", "--force"]);
     lodbake_ok(&["tangents", path(&atlas), "-o", path(&low)]);
     low
@@ -132,10 +133,11 @@ fn with_a_flat_base_colour(baked: &Path, dir: &Path) -> PathBuf {
 
 /// Issue 13's goal on the bundled textured samples: at 500 triangles with a new atlas, the LOD drawn with
 /// its baked maps is at most 0.6x as far (FLIP, 3 views) from the original drawn with its materials as
-/// the same LOD with only the original's mean colour and the baked normal map.
+/// the same LOD with only the original's mean colour and the baked normal map. The 2CylinderEngine's LOD
+/// is its remeshing proxy, 34 materials baked into one.
 #[test]
 fn baked_colour_maps_bring_a_500_triangle_lod_closer_to_the_textured_original() {
-    for name in ["Duck", "CesiumMilkTruck"] {
+    for name in ["Duck", "CesiumMilkTruck", "2CylinderEngine"] {
         let dir = scratch(&format!("material-flip-{name}"));
         let high = gltf_sample(name);
         let low = lod_with_a_new_atlas(&high, 500, &dir);
