@@ -561,11 +561,8 @@ impl TileTracer<'_> {
                     .trace(point.position, point.normal, self.fallback_reach)
                     .map(|hit| (hit, point.position + point.normal * hit.t, hit.t))
                     .or_else(|| {
-                        let hit = self.high.nearest(self.high_source, point.position)?;
+                        let (hit, position) = self.high.nearest(self.high_source, point.position)?;
                         counts.nearest += 1;
-                        let position = self.high_source.triangle_positions(hit.triangle as usize);
-                        let w = hit.barycentrics;
-                        let position = position[0] * w.x + position[1] * w.y + position[2] * w.z;
                         Some((hit, position, point.normal.dot(position - point.position)))
                     })
             }

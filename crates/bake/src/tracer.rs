@@ -179,9 +179,9 @@ impl HighMesh {
         })
     }
 
-    /// The point of the high surface closest to `p`, as a hit at distance `t` from `p`; `high` is the
-    /// mesh this was built from. `None` only for a surface of zero area.
-    pub(crate) fn nearest(&self, high: &Mesh, p: Vec3) -> Option<Hit> {
+    /// The point of the high surface closest to `p`, as a hit at distance `t` from `p`, and the point
+    /// itself; `high` is the mesh this was built from. `None` only for a surface of zero area.
+    pub(crate) fn nearest(&self, high: &Mesh, p: Vec3) -> Option<(Hit, Vec3)> {
         let index = self.closest_points.get_or_init(|| SurfaceIndex::new(MeshRef::from(high))).as_ref()?;
         let closest = index.closest(p, &mut BinaryHeap::new());
         let [a, b, c] = high.triangle_positions(closest.triangle as usize);
@@ -189,13 +189,14 @@ impl HighMesh {
         let w = closest.barycentric;
         let [na, nb, nc] = high.triangle(closest.triangle as usize).map(|i| self.normals[i as usize]);
         let normal = (na * w.x + nb * w.y + nc * w.z).try_normalize().unwrap_or(face_normal);
-        Some(Hit {
+        let hit = Hit {
             t: closest.distance_squared.sqrt(),
             normal,
             face_normal,
             triangle: closest.triangle,
             barycentrics: w,
-        })
+        };
+        Some((hit, a * w.x + b * w.y + c * w.z))
     }
 
     /// The nearest hit along `origin + t * direction`, t in [0, t_max]; `direction` is unit.
