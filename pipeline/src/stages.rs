@@ -308,10 +308,9 @@ const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
 /// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells, parts collapsed away: lodbake-proxy's
 /// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the one of [`PROXY_RESOLUTIONS`]
 /// that reaches the target within 10% closest to the input (the finest that reaches it, over
-/// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, unless
-/// the kept topology reached the target and is closer to the input after all
-/// ([`lodbake_proxy::choose_closer`]). Returns the mesh, its report, the choice and, for a proxy, how
-/// it was built.
+/// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, both
+/// candidates' distances reported ([`lodbake_proxy::with_distances`]). Returns the mesh, its report,
+/// the choice and, for a proxy, how it was built.
 pub fn simplify_level(
     high: &Mesh,
     target_triangles: usize,
@@ -363,8 +362,9 @@ pub fn simplify_level(
             best = Some((low, low_report, report, distance));
         }
         // Unmeasured, the finest proxy that reaches the target is taken; measured, each resolution
-        // is, and the closest wins (locking the pinches can cost a fine proxy more than a coarser
-        // one: BrainStem at 64 cells, 18.6% of the diagonal at 810 triangles; at 32, 7.6% at 500).
+        // is, and the closest wins: the locks around a fine proxy's pinches can spend its triangles
+        // badly (BrainStem's 64-cell proxy, locked, stalls at 810 triangles 18.6% of the diagonal
+        // away), so finer is not always closer.
         if reached && !measured {
             break;
         }
@@ -374,17 +374,8 @@ pub fn simplify_level(
         return Ok((low, low_report, choice, Some(proxy_report)));
     }
     let proxy_distance = if proxy_distance.is_nan() { hausdorff_rel(&low)? } else { proxy_distance };
-    let choice = lodbake_proxy::choose_closer(
-        choice,
-        target_triangles,
-        kept.triangle_count(),
-        kept_error_rel,
-        proxy_distance,
-    );
-    Ok(match choice.source {
-        lodbake_proxy::LodSource::KeepTopology => (kept, kept_report, choice, None),
-        lodbake_proxy::LodSource::Proxy => (low, low_report, choice, Some(proxy_report)),
-    })
+    let choice = lodbake_proxy::with_distances(choice, kept_error_rel, proxy_distance);
+    Ok((low, low_report, choice, Some(proxy_report)))
 }
 
 /// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles, with them, the RMS

@@ -438,7 +438,7 @@ pub struct LodChoice {
     pub source: LodSource,
     pub reason: String,
     /// The Hausdorff distances of the two candidates to the input, relative to the diagonal, where the
-    /// caller measured them ([`choose_closer`]), side by side; `None` where a candidate was not built
+    /// caller measured them ([`with_distances`]), side by side; `None` where a candidate was not built
     /// or not measured.
     pub keep_topology_hausdorff_rel: Option<f64>,
     pub proxy_hausdorff_rel: Option<f64>,
@@ -456,7 +456,7 @@ pub fn target_limit(target_triangles: usize) -> usize {
 /// The rule of issue 14: keep the topology when its simplification reached `target_triangles` within
 /// [`TARGET_SLACK`] and its error (`error_rel`, relative to the diagonal: meshoptimizer's estimate from
 /// [`SimplifyReport::error_rel`] or a measured Hausdorff distance) is at most `max_error_rel`; else
-/// build the proxy (and, where both can be measured, take the closer with [`choose_closer`]).
+/// build the proxy (its distances added by [`with_distances`] where both are measured).
 pub fn choose_lod(
     target_triangles: usize,
     reached_triangles: usize,
@@ -491,44 +491,21 @@ pub fn choose_lod(
     LodChoice { source, reason, keep_topology_hausdorff_rel: None, proxy_hausdorff_rel: None }
 }
 
-/// After [`choose_lod`] asked for the proxy and both candidates were built and measured (Hausdorff
-/// distances to the input, relative to the diagonal): the kept topology after all where it reached
-/// `target_triangles` within [`TARGET_SLACK`] and is the closer of the two (an error estimate can
-/// overstate the kept topology's error, or the proxy be coarse), else the proxy. Both distances go
-/// into the answer.
-pub fn choose_closer(
-    first: LodChoice,
-    target_triangles: usize,
-    kept_triangles: usize,
-    kept_hausdorff_rel: f64,
-    proxy_hausdorff_rel: f64,
-) -> LodChoice {
-    let kept_is_closer =
-        kept_triangles <= target_limit(target_triangles) && kept_hausdorff_rel < proxy_hausdorff_rel;
-    let (source, reason) = if kept_is_closer {
-        (
-            LodSource::KeepTopology,
-            format!(
-                "{}; but the proxy is farther from the input (Hausdorff {proxy_hausdorff_rel:.4} of the \
-                 diagonal against {kept_hausdorff_rel:.4})",
-                first.reason
-            ),
-        )
-    } else {
-        (
-            LodSource::Proxy,
-            format!(
-                "{}; the proxy's Hausdorff distance is {proxy_hausdorff_rel:.4} of the diagonal, keeping the \
-                 topology's {kept_hausdorff_rel:.4}",
-                first.reason
-            ),
-        )
-    };
+/// [`choose_lod`]'s choice of the proxy with both candidates' measured Hausdorff distances to the
+/// input (relative to the diagonal) added, side by side. The choice stands even where the kept
+/// topology measured closer: past the bound, a kept topology that is nearer by the Hausdorff distance
+/// can still be shreds of open shells (the ReciprocatingSaw kept at 426 triangles: 7.9% of the
+/// diagonal, its proxy 8.4%, one closed shell that looks like the saw).
+pub fn with_distances(choice: LodChoice, kept_hausdorff_rel: f64, proxy_hausdorff_rel: f64) -> LodChoice {
     LodChoice {
-        source,
-        reason,
+        reason: format!(
+            "{}; the proxy's Hausdorff distance is {proxy_hausdorff_rel:.4} of the diagonal, keeping the \
+             topology's {kept_hausdorff_rel:.4}",
+            choice.reason
+        ),
         keep_topology_hausdorff_rel: Some(kept_hausdorff_rel),
         proxy_hausdorff_rel: Some(proxy_hausdorff_rel),
+        ..choice
     }
 }
 
