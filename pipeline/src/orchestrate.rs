@@ -162,12 +162,16 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         _ => lodbake_bake::MapSet::NONE,
     };
     let material_maps = lodbake_bake::MapSet { ao: plan.bake.ao, ..material_maps };
+    // One BVH of the original for every level's bake and, for a large plain mesh on a software
+    // rasteriser, its renders (stages::TRACE_FROM_TRIANGLES).
+    let tracer = steps.run("original BVH", |_| stages::tracer(high, &input.source))?;
     let (original_renders, original_names) = steps.run("render original", |_| {
-        let uploaded = match &input.scene {
-            Some(scene) => renderer.upload_scene(scene, None)?,
-            None => renderer.upload(high, None)?,
+        let renders = match &input.scene {
+            Some(scene) => {
+                renderer.render_views(&renderer.upload_scene(scene, None)?, &views, plan.render.size)?
+            }
+            None => renderer.render_original(high, &tracer, &views, plan.render.size)?,
         };
-        let renders = renderer.render_views(&uploaded, &views, plan.render.size)?;
         let mut names = Vec::new();
         for (k, image) in renders.iter().enumerate() {
             names.push(format!("original_view{k}.png"));
@@ -203,7 +207,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             };
             let names = stages::BakeNames { high: &input.source, low: &name };
             let material = material.as_ref().map(|m| m as &dyn lodbake_bake::HighMaterial);
-            stages::bake(high, material, &low, &options, &BarProgress(bar), &names)
+            stages::bake(high, Some(&tracer), material, &low, &options, &BarProgress(bar), &names)
         })?;
         let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
         built.push(BuiltLevel {

@@ -488,27 +488,41 @@ pub struct BakeNames<'a> {
 }
 
 /// Bakes `high` (with its material, for the material maps and its own normal maps) onto `low` (which
-/// has UVs and tangents). A bake error is bad input (an option out of range, a mesh the bake cannot use,
-/// named through `names`) but for a map the memory cannot hold.
+/// has UVs and tangents), through `tracer` when `high`'s BVH was built before ([`tracer`]). A bake error
+/// is bad input (an option out of range, a mesh the bake cannot use, named through `names`) but for a
+/// map the memory cannot hold.
 pub fn bake(
     high: &Mesh,
+    tracer: Option<&lodbake_bake::BakeTracer>,
     material: Option<&dyn lodbake_bake::HighMaterial>,
     low: &Mesh,
     options: &BakeOptions,
     progress: &dyn lodbake_bake::Progress,
     names: &BakeNames,
 ) -> Result<lodbake_bake::BakeOutput, CliError> {
-    lodbake_bake::bake_maps_with_material(high, material, low, options, progress).map_err(|e| {
-        let name = match &e {
-            BakeError::BadOption(_) => return CliError::bad_input(format!("bake: {e}")),
-            BakeError::OutOfMemory { .. } => return CliError::internal(format!("bake: {e}")),
-            BakeError::InvalidMesh { mesh: Which::High, .. } => names.high,
-            BakeError::InvalidMesh { mesh: Which::Low, .. }
-            | BakeError::MissingAttribute { .. }
-            | BakeError::NoUvArea(_) => names.low,
-        };
-        CliError::bad_input(format!("{name}: bake: {e}"))
-    })
+    match tracer {
+        Some(tracer) => lodbake_bake::bake_maps_traced(tracer, high, material, low, options, progress),
+        None => lodbake_bake::bake_maps_with_material(high, material, low, options, progress),
+    }
+    .map_err(|e| bake_error(e, names))
+}
+
+/// `high`'s BVH, built once for every bake of it and for its traced renders; a mesh the bake cannot use
+/// is bad input named `name`.
+pub fn tracer(high: &Mesh, name: &str) -> Result<lodbake_bake::BakeTracer, CliError> {
+    lodbake_bake::BakeTracer::build(high).map_err(|e| bake_error(e, &BakeNames { high: name, low: name }))
+}
+
+fn bake_error(e: BakeError, names: &BakeNames) -> CliError {
+    let name = match &e {
+        BakeError::BadOption(_) => return CliError::bad_input(format!("bake: {e}")),
+        BakeError::OutOfMemory { .. } => return CliError::internal(format!("bake: {e}")),
+        BakeError::InvalidMesh { mesh: Which::High, .. } => names.high,
+        BakeError::InvalidMesh { mesh: Which::Low, .. }
+        | BakeError::MissingAttribute { .. }
+        | BakeError::NoUvArea(_) => names.low,
+    };
+    CliError::bad_input(format!("{name}: bake: {e}"))
 }
 
 // --- render ------------------------------------------------------------------------------------------
@@ -518,6 +532,13 @@ pub fn bake(
 pub fn views(bounds: Aabb, plan: &RenderPlan) -> Vec<lodbake_render::View> {
     plan.azimuths_deg.iter().map(|&a| lodbake_render::View::orbit(bounds, a, plan.elevation_deg)).collect()
 }
+
+/// Triangles from which [`Renderer::render_original`] casts rays instead of rasterising on a software
+/// renderer. lavapipe draws the 4 views of the 4M-triangle demo original in 7 s, rays through the BVH
+/// that the bake builds anyway in 1.5 s, within FLIP 0.002 of the raster; at 400k triangles they agree
+/// as closely, but below that, with a few triangles to a pixel, the raster's sub-sample snapping shows
+/// (a mean difference of half a level at 20k) while lavapipe is fast there anyway.
+pub const TRACE_FROM_TRIANGLES: usize = 1_000_000;
 
 /// The GPU (or lavapipe) renderer, opened once per run.
 pub struct Renderer(lodbake_render::Renderer);
@@ -645,6 +666,33 @@ impl Renderer {
             ..lodbake_render::RenderOptions::new(*view)
         };
         self.render_with(scene, &options)
+    }
+
+    /// The Phong views of a plain (untextured) original `high`, as [`Renderer::render_views`] draws
+    /// them: on a software rasteriser and from [`TRACE_FROM_TRIANGLES`] triangles up cast as rays through
+    /// `tracer`, `high`'s BVH ([`lodbake_render::trace_phong`]), else rasterised.
+    pub fn render_original(
+        &self,
+        high: &Mesh,
+        tracer: &lodbake_bake::BakeTracer,
+        views: &[lodbake_render::View],
+        size: u32,
+    ) -> Result<Vec<image::RgbaImage>, CliError> {
+        if !self.0.is_software() || high.triangle_count() < TRACE_FROM_TRIANGLES {
+            return self.render_views(&self.upload(high, None)?, views, size);
+        }
+        let srgb = self.0.srgb_arithmetic();
+        views
+            .iter()
+            .map(|view| {
+                let options = lodbake_render::RenderOptions {
+                    width: size,
+                    height: size,
+                    ..lodbake_render::RenderOptions::new(*view)
+                };
+                lodbake_render::trace_phong(tracer, &options, srgb).map_err(render_error)
+            })
+            .collect()
     }
 
     /// [`Renderer::render`] of one uploaded scene from every view.
@@ -813,7 +861,7 @@ mod tests {
         check("tangents", &tangent_report);
         let options = BakeOptions { size: 64, samples: 1, ..BakeOptions::default() };
         let names = BakeNames { high: "high", low: "low" };
-        let baked = bake(&high, None, &low, &options, &lodbake_bake::NoProgress, &names).unwrap();
+        let baked = bake(&high, None, None, &low, &options, &lodbake_bake::NoProgress, &names).unwrap();
         check("bake", &baked.report);
         let options = lodbake_metrics::GeometricErrorOptions { samples_per_side: 100, ..Default::default() };
         check("geometric error", &geometric_error(&high, &low, &options).unwrap());
@@ -823,12 +871,12 @@ mod tests {
     fn a_bake_error_names_the_mesh_at_fault() {
         let high = generate(Generator::BumpySphere, 200);
         let names = BakeNames { high: "high.ply", low: "low.glb" };
-        let e =
-            bake(&high, None, &high, &BakeOptions::default(), &lodbake_bake::NoProgress, &names).unwrap_err();
+        let e = bake(&high, None, None, &high, &BakeOptions::default(), &lodbake_bake::NoProgress, &names)
+            .unwrap_err();
         assert!(e.message.starts_with("low.glb: bake: low mesh has no"), "{}", e.message);
         assert_eq!(e.exit_code(), crate::cli::EXIT_BAD_INPUT);
         let options = BakeOptions { samples: 0, ..BakeOptions::default() };
-        let e = bake(&high, None, &high, &options, &lodbake_bake::NoProgress, &names).unwrap_err();
+        let e = bake(&high, None, None, &high, &options, &lodbake_bake::NoProgress, &names).unwrap_err();
         assert!(e.message.starts_with("bake: samples must be"), "{}", e.message);
     }
 }

@@ -16,6 +16,7 @@ pub struct SweepRow {
     pub ssim_with_map: f64,
     pub psnr_db_without_map: f64,
     pub psnr_db_with_map: f64,
+    /// The bake of this row's map, without the input's BVH: the sweep builds that once for every row.
     pub bake_seconds: f64,
 }
 

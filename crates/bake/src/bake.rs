@@ -91,6 +91,44 @@ pub fn bake_maps_with_material(
     options: &BakeOptions,
     progress: &dyn Progress,
 ) -> Result<BakeOutput, BakeError> {
+    bake(high, None, material, low, options, progress)
+}
+
+/// [`bake_maps_with_material`] through a [`BakeTracer`] the caller built from `high` before, so that one
+/// BVH serves several bakes of the same high mesh (a LOD chain) and whatever else casts rays at it (the
+/// pipeline's renders of the original). The output is the one [`bake_maps_with_material`] gives; the
+/// report's `bvh_build_seconds` is 0. A tracer built from another mesh (its triangle or vertex count
+/// differs from `high`'s) is a [`BakeError::BadOption`].
+pub fn bake_maps_traced(
+    tracer: &BakeTracer,
+    high: &Mesh,
+    material: Option<&dyn HighMaterial>,
+    low: &Mesh,
+    options: &BakeOptions,
+    progress: &dyn Progress,
+) -> Result<BakeOutput, BakeError> {
+    if !tracer.0.built_from(high) {
+        return Err(BakeError::BadOption(format!(
+            "the tracer was built from a mesh of {} triangles and {} vertices, not from this high mesh \
+             ({} triangles, {} vertices)",
+            tracer.0.triangle_count(),
+            tracer.0.vertex_count(),
+            high.triangle_count(),
+            high.vertex_count()
+        )));
+    }
+    bake(high, Some(&tracer.0), material, low, options, progress)
+}
+
+/// The bake, through `high_mesh` when the caller built it (else built here).
+fn bake(
+    high: &Mesh,
+    high_mesh: Option<&HighMesh>,
+    material: Option<&dyn HighMaterial>,
+    low: &Mesh,
+    options: &BakeOptions,
+    progress: &dyn Progress,
+) -> Result<BakeOutput, BakeError> {
     let start = Instant::now();
     options.check()?;
     if options.maps.needs_material() && material.is_none() {
@@ -105,7 +143,7 @@ pub fn bake_maps_with_material(
     let mut normals = texel_buffer(texel_count, Vec3::Z, options.size, "normals")?;
     let mut heights = texel_buffer(texel_count, 0.0f32, options.size, "heights")?;
     let mut coverage = texel_buffer(texel_count, TexelCoverage::Empty, options.size, "coverage")?;
-    let setup = Setup::new(high, low, options, progress)?;
+    let setup = Setup::new(high, high_mesh, low, options, progress)?;
     let Setup {
         ref raster,
         bvh_build_seconds,
@@ -268,12 +306,12 @@ pub fn bake_maps_with_material(
 
 /// What the rays need, made before any is cast: the low triangles and their UV raster, the high
 /// mesh's BVH, and the cage and reach (given, or measured).
-struct Setup {
+struct Setup<'h> {
     low_triangles: Vec<LowTriangle>,
     chart_of_triangle: Vec<u32>,
     charts: usize,
     raster: UvRaster,
-    high_mesh: HighMesh,
+    high_mesh: HighBvh<'h>,
     bvh_build_seconds: f64,
     cage: f32,
     max_distance: f32,
@@ -281,23 +319,44 @@ struct Setup {
     distances_seconds: f64,
 }
 
-impl Setup {
+/// The high mesh's BVH: built by the bake, or the caller's ([`bake_maps_traced`]).
+enum HighBvh<'h> {
+    Built(Box<HighMesh>),
+    Given(&'h HighMesh),
+}
+
+impl std::ops::Deref for HighBvh<'_> {
+    type Target = HighMesh;
+    fn deref(&self) -> &HighMesh {
+        match self {
+            HighBvh::Built(high) => high,
+            HighBvh::Given(high) => high,
+        }
+    }
+}
+
+impl<'h> Setup<'h> {
     fn new(
         high: &Mesh,
+        high_mesh: Option<&'h HighMesh>,
         low: &Mesh,
         options: &BakeOptions,
         progress: &dyn Progress,
-    ) -> Result<Setup, BakeError> {
+    ) -> Result<Setup<'h>, BakeError> {
         let low_triangles = low_triangles(low)?;
         let raster = UvRaster::new(&low_triangles, options.size);
         if raster.triangles_without_uv_area() == low_triangles.len() {
             return Err(BakeError::NoUvArea(low_triangles.len()));
         }
 
-        progress.phase("building BVH");
-        let phase = Instant::now();
-        let high_mesh = HighMesh::build(high)?;
-        let bvh_build_seconds = phase.elapsed().as_secs_f64();
+        let (high_mesh, bvh_build_seconds) = match high_mesh {
+            Some(given) => (HighBvh::Given(given), 0.0),
+            None => {
+                progress.phase("building BVH");
+                let phase = Instant::now();
+                (HighBvh::Built(Box::new(HighMesh::build(high)?)), phase.elapsed().as_secs_f64())
+            }
+        };
 
         let phase = Instant::now();
         let (cage, max_distance, distances_measured) = match (options.cage, options.max_distance) {
@@ -370,7 +429,7 @@ pub struct Rays {
 /// ([`BakeTracer`]) with other ray tracers on the bake's own rays.
 pub fn primary_rays(high: &Mesh, low: &Mesh, options: &BakeOptions) -> Result<Rays, BakeError> {
     options.check()?;
-    let setup = Setup::new(high, low, options, &crate::NoProgress)?;
+    let setup = Setup::new(high, None, low, options, &crate::NoProgress)?;
     let tracer = setup.tracer(high, low, options, None);
     let mut rays = Rays::default();
     let tiles = setup.raster.tiles_per_side() * setup.raster.tiles_per_side();
@@ -389,13 +448,51 @@ pub fn primary_rays(high: &Mesh, low: &Mesh, options: &BakeOptions) -> Result<Ra
     Ok(rays)
 }
 
-/// The bake's tracer on its own: the high mesh's BVH as [`bake_maps`] builds it.
+/// The bake's tracer on its own: the high mesh's BVH as [`bake_maps`] builds it, for
+/// [`bake_maps_traced`] and for casting other rays at the high mesh ([`BakeTracer::hit`]).
 pub struct BakeTracer(HighMesh);
+
+/// A ray's nearest hit on the high surface ([`BakeTracer::hit`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TracedHit {
+    /// Distance from the ray's origin, object units.
+    pub distance: f32,
+    /// The high mesh's vertex normals interpolated at the hit, unit (computed, angle-weighted, when
+    /// the mesh has none).
+    pub normal: Vec3,
+    /// The hit triangle's unit geometric normal (counter-clockwise winding).
+    pub face_normal: Vec3,
+    /// The hit triangle's index in the high mesh (`indices` / 3).
+    pub triangle: u32,
+    /// Its place in the BVH's order, for [`BakeTracer::on_plane`].
+    slot: u32,
+}
 
 impl BakeTracer {
     /// Checks `high` as the bake does and builds its BVH.
     pub fn build(high: &Mesh) -> Result<BakeTracer, BakeError> {
         HighMesh::build(high).map(BakeTracer)
+    }
+
+    /// The nearest hit along `origin + t * direction`, t in [0, `t_max`] (`direction` unit), as the
+    /// bake finds it.
+    pub fn hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<TracedHit> {
+        let hit = self.0.trace(origin, direction, t_max)?;
+        Some(TracedHit {
+            distance: hit.t,
+            normal: hit.normal,
+            face_normal: hit.face_normal,
+            triangle: hit.triangle,
+            slot: hit.slot.expect("a traced hit has its triangle's place in the BVH"),
+        })
+    }
+
+    /// Where `origin + t * direction` (`direction` unit) meets the plane of `hit`'s triangle, inside the
+    /// triangle or not: the distance t and the vertex normals interpolated there (extrapolated outside),
+    /// unit. What a rasteriser's centroid interpolation evaluates for a pixel the triangle covers only
+    /// in part. `None` for a ray parallel to the plane.
+    pub fn on_plane(&self, hit: &TracedHit, origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
+        self.0.on_plane(hit.slot, origin, direction)
     }
 
     /// The distance to the nearest hit of every ray (`f32::INFINITY` for a miss), in parallel in

@@ -19,7 +19,8 @@
 //! each hit) goes into the ORM map's red channel. A multi-material high becomes one set of maps.
 //!
 //! For comparing tracers: [`primary_rays`] gives the rays a bake casts first (as [`Rays`]), and
-//! [`BakeTracer`] casts any rays through the bake's BVH.
+//! [`BakeTracer`] casts any rays through the bake's BVH. Built once, it also serves several bakes of one
+//! high mesh ([`bake_maps_traced`]).
 
 mod ambient;
 mod bake;
@@ -38,7 +39,10 @@ mod surface;
 mod texels;
 mod tracer;
 
-pub use bake::{BakeOutput, BakeTracer, Rays, bake_maps, bake_maps_with_material, primary_rays};
+pub use bake::{
+    BakeOutput, BakeTracer, Rays, TracedHit, bake_maps, bake_maps_traced, bake_maps_with_material,
+    primary_rays,
+};
 pub use encode::decode_normal;
 pub use error::{BakeError, Which};
 pub use material::{HighHit, HighMaterial, MaterialSample, perturbed_normal};

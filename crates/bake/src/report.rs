@@ -75,6 +75,7 @@ pub struct BakeReport {
 /// into [`BakeReport`] (`bvh_build_seconds`, ...).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct BakeTimings {
+    /// The high mesh's BVH (0 when the caller built it: [`crate::bake_maps_traced`]).
     pub bvh_build_seconds: f64,
     /// Distance probes (0 when both distances were given).
     pub distances_seconds: f64,

@@ -39,6 +39,8 @@ pub(crate) struct Hit {
     pub triangle: u32,
     /// Weights of the triangle's corners 0, 1, 2 at the hit.
     pub barycentrics: Vec3,
+    /// The triangle's place in the BVH's order, for [`HighMesh::on_plane`] (`None` for a closest point).
+    pub slot: Option<u32>,
 }
 
 /// The deepest CWBVH (root at depth 0) obvhs 0.4 traverses correctly: its traversal stack holds 32
@@ -195,6 +197,7 @@ impl HighMesh {
             face_normal,
             triangle: closest.triangle,
             barycentrics: w,
+            slot: None,
         };
         Some((hit, a * w.x + b * w.y + c * w.z))
     }
@@ -220,7 +223,25 @@ impl HighMesh {
             .try_normalize()
             .unwrap_or(face_normal);
         let triangle = self.bvh.primitive_indices()[id];
-        Some(Hit { t: hit.t, normal, face_normal, triangle, barycentrics })
+        Some(Hit { t: hit.t, normal, face_normal, triangle, barycentrics, slot: Some(id as u32) })
+    }
+
+    /// Where `origin + t * direction` meets the plane of the triangle at `slot` (an index into the
+    /// BVH's order, [`Hit::slot`]),, inside the triangle or not: the distance t and the vertex normals
+    /// interpolated (or extrapolated) there, unit. `None` for a ray parallel to the plane.
+    pub(crate) fn on_plane(&self, slot: u32, origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
+        let triangle = &self.triangles[slot as usize];
+        let ng = Vec3::from(triangle.ng);
+        let across = ng.dot(direction);
+        if across.abs() <= f32::MIN_POSITIVE {
+            return None;
+        }
+        let t = (Vec3::from(triangle.v0) - origin).dot(ng) / across;
+        let ray = Ray::new(origin.into(), direction.into(), 0.0, f32::INFINITY);
+        let uv = triangle.compute_barycentric(&ray);
+        let [a, b, c] = self.corners[slot as usize].map(|i| self.normals[i as usize]);
+        let normal = (a * (1.0 - uv.x - uv.y) + b * uv.x + c * uv.y).try_normalize()?;
+        Some((t, normal))
     }
 
     /// Whether anything of the high surface lies along `origin + t * direction`, t in [0, t_max]
@@ -228,6 +249,20 @@ impl HighMesh {
     pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
         let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
         !self.bvh.ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
+    }
+
+    /// Whether `high` has the triangle and vertex counts of the mesh this was built from: the cheap
+    /// check that a caller's tracer is not another mesh's.
+    pub(crate) fn built_from(&self, high: &Mesh) -> bool {
+        self.triangles.len() == high.triangle_count() && self.normals.len() == high.vertex_count()
+    }
+
+    pub(crate) fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    pub(crate) fn vertex_count(&self) -> usize {
+        self.normals.len()
     }
 
     /// Length of the high mesh's bounding-box diagonal, object units.

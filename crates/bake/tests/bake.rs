@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3, Vec4};
 use lodbake_bake::NoProgress;
 use lodbake_bake::{
     BakeError, BakeOptions, BakeOutput, BakeTracer, Bits, Green, MapSet, Space, TexelCoverage, bake_maps,
-    decode_normal, primary_rays, texel_centre_points,
+    bake_maps_traced, decode_normal, primary_rays, texel_centre_points,
 };
 use lodbake_mesh::Mesh;
 use lodbake_procedural::BumpySphere;
@@ -156,6 +156,33 @@ fn primary_rays_are_the_bakes_and_its_tracer_hits_the_plane_under_them() {
     }
     let distances = BakeTracer::build(&high).unwrap().nearest_hits(&rays);
     assert!(distances.iter().all(|&t| (t - 0.15).abs() < 1e-5), "{:?}", &distances[..4]);
+}
+
+#[test]
+fn a_bake_through_a_tracer_built_before_is_the_same_bake_and_its_hits_are_the_surfaces() {
+    let (_, high, low) = sphere();
+    let options = BakeOptions { size: 64, samples: 2, ..BakeOptions::default() };
+    let tracer = BakeTracer::build(high).unwrap();
+    let traced = bake_maps_traced(&tracer, high, None, low, &options, &NoProgress).unwrap();
+    let built = bake(high, low, &options);
+    assert_eq!(traced.normal_map, built.normal_map);
+    assert_eq!(traced.height_map, built.height_map);
+    assert_eq!(traced.report.rays, built.report.rays);
+    assert_eq!(traced.report.timings.bvh_build_seconds, 0.0);
+    // Another mesh's tracer is refused, not traced against.
+    let other = BakeTracer::build(low).unwrap();
+    let refused = bake_maps_traced(&other, high, None, low, &options, &NoProgress);
+    assert!(matches!(refused, Err(BakeError::BadOption(_))), "{:?}", refused.err());
+    // A ray from outside straight at the centre meets the sphere's surface, its normal facing back.
+    let (origin, direction) = (Vec3::new(0.0, 0.0, 3.0), Vec3::NEG_Z);
+    let hit = tracer.hit(origin, direction, 10.0).unwrap();
+    let radius = high.positions.iter().map(|p| p.length()).fold(0.0f32, f32::max);
+    assert!(hit.distance >= 3.0 - radius && hit.distance < 3.0, "{hit:?}");
+    assert!(hit.face_normal.dot(direction) < 0.0 && hit.normal.dot(direction) < 0.0, "{hit:?}");
+    // On the hit triangle's plane, the hit itself: the same distance and normal.
+    let (t, normal) = tracer.on_plane(&hit, origin, direction).unwrap();
+    assert!((t - hit.distance).abs() < 1e-4 && normal.abs_diff_eq(hit.normal, 1e-4), "{t} {normal}");
+    assert_eq!(tracer.hit(origin, Vec3::Z, 10.0), None);
 }
 
 #[test]

@@ -112,6 +112,18 @@ impl Renderer {
         self.adapter_info.device_type == wgpu::DeviceType::Cpu
     }
 
+    /// How the adapter converts sRGB, for traced renders that must match its rasterised ones
+    /// ([`crate::trace_phong`]): llvmpipe's approximations on lavapipe (its GL and Vulkan drivers name
+    /// it), the standard elsewhere.
+    pub fn srgb_arithmetic(&self) -> crate::SrgbArithmetic {
+        let info = &self.adapter_info;
+        if info.name.starts_with("llvmpipe") || info.driver == "llvmpipe" {
+            crate::SrgbArithmetic::Llvmpipe
+        } else {
+            crate::SrgbArithmetic::Exact
+        }
+    }
+
     /// Runs `work` with the device's validation and out-of-memory errors turned into [`RenderError::Gpu`]
     /// instead of wgpu's default panic.
     pub(crate) fn checked<T>(&self, work: impl FnOnce() -> T) -> Result<T, RenderError> {

@@ -322,7 +322,7 @@ fn padded_bytes_per_row(width: u32) -> u32 {
 
 /// The resolve averaged covered samples with the transparent-black background in linear light, which is a
 /// premultiplied colour: divide it by the coverage (alpha), in linear, to get the surface's own colour.
-fn unpremultiply(pixel: &mut [u8]) {
+pub(crate) fn unpremultiply(pixel: &mut [u8]) {
     let alpha = pixel[3];
     if alpha == 0 || alpha == 255 {
         return;

@@ -15,7 +15,8 @@
 //! one bind group each), [`Renderer::upload_pbr_mesh`] (MikkTSpace tangents where a normal map needs
 //! them), [`Renderer::render_scene`] (the draw list). The shaders are under `src/shaders/`, one file per
 //! shading mode plus `common.wgsl` (uniforms, Blinn-Phong), whose CPU twin is [`blinn_phong`]; `pbr.wgsl`
-//! states the glTF BRDF it evaluates.
+//! states the glTF BRDF it evaluates. [`trace_phong`] draws the Phong image without the GPU, by rays through
+//! lodbake-bake's BVH, for meshes too large to rasterise quickly in software.
 
 mod camera;
 mod device;
@@ -28,6 +29,7 @@ mod pbr_scene;
 mod pbr_upload;
 mod pipelines;
 mod textures;
+mod traced;
 mod upload;
 
 pub use camera::{FIELD_OF_VIEW_DEG, View};
@@ -35,6 +37,7 @@ pub use device::{RenderError, Renderer};
 pub use label::{PANEL_LABEL_HEIGHT, draw_text, label_panels, three_panel_figure};
 pub use lighting::{Colours, blinn_phong, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
 pub use pbr::{PbrMaterial, PbrMesh, TextureRef};
+pub use traced::{SrgbArithmetic, trace_phong};
 // The scene crate's types that [`PbrMaterial`] and [`TextureRef`] hold, so that a caller building them
 // needs no other import.
 pub use lodbake_scene::{AlphaMode, MagFilter, MinFilter, Sampler, TextureTransform, Wrap};

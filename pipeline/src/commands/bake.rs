@@ -265,7 +265,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let progress = out.progress("bake", 0);
     let names = stages::BakeNames { high: &args.high.to_string_lossy(), low: &args.low.to_string_lossy() };
     let material = material.as_ref().map(|m| m as &dyn lodbake_bake::HighMaterial);
-    let baked = stages::bake(&high.mesh, material, &low.mesh, &options, &BarProgress(&progress), &names)?;
+    let baked =
+        stages::bake(&high.mesh, None, material, &low.mesh, &options, &BarProgress(&progress), &names)?;
 
     let png =
         |suffix: &str, image: &image::DynamicImage| stages::png_bytes(&sibling(&args.output, suffix), image);

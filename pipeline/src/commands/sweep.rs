@@ -88,7 +88,9 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let high = &high;
     let renderer = stages::Renderer::new()?;
     let views = stages::views(high.bounds(), &render);
-    let originals = renderer.render_views(&renderer.upload(high, None)?, &views, render.size)?;
+    // One BVH of the input for its renders and every bake.
+    let tracer = stages::tracer(high, &args.input.to_string_lossy())?;
+    let originals = renderer.render_original(high, &tracer, &views, render.size)?;
     let image_options = lodbake_metrics::ImageMetricsOptions::default();
     // Mean FLIP, SSIM and PSNR of a mesh's renders over the views.
     let scores =
@@ -126,8 +128,15 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
                 high: &args.input.to_string_lossy(),
                 low: &format!("{target} triangles"),
             };
-            let baked =
-                stages::bake(high, None, &with_tangents, &options, &lodbake_bake::NoProgress, &names)?;
+            let baked = stages::bake(
+                high,
+                Some(&tracer),
+                None,
+                &with_tangents,
+                &options,
+                &lodbake_bake::NoProgress,
+                &names,
+            )?;
             let bake_seconds = start.elapsed().as_secs_f64();
             let normal =
                 baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
