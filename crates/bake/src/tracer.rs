@@ -16,12 +16,14 @@ use glam::{Vec3, Vec3A};
 use lodbake_mesh::{Mesh, MeshRef, NormalWeighting, SurfaceIndex};
 use obvhs::{
     BvhBuildParams,
+    aabb::Aabb,
     bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH},
     cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
     ploc::PlocBuilder,
     ray::{Ray, RayHit},
     rt_triangle::RtTriangle,
 };
+use rayon::prelude::*;
 use std::borrow::Cow;
 use std::collections::BinaryHeap;
 use std::sync::OnceLock;
@@ -58,12 +60,12 @@ impl Bvh {
     /// radius, one triangle per leaf, no reinsertion), checking the depth before the conversion can be
     /// trusted. fastest_build: on the 4M bumpy sphere it takes 1.9 CPU s against fast_build's 2.8, and the
     /// bake's 10.7M rays cost the same CPU time with either (5.1 s; bake_4m bench, single-threaded build).
-    fn build(triangles: &[RtTriangle]) -> Bvh {
+    fn build(boxes: &[Aabb]) -> Bvh {
         let params = BvhBuildParams::fastest_build();
-        let mut binary = PlocBuilder::with_capacity(triangles.len()).build(
+        let mut binary = PlocBuilder::with_capacity(boxes.len()).build(
             params.ploc_search_distance,
-            triangles,
-            (0..triangles.len() as u32).collect(),
+            boxes,
+            (0..boxes.len() as u32).collect(),
             params.sort_precision,
             params.search_depth_threshold,
         );
@@ -160,15 +162,19 @@ impl HighMesh {
             }
         };
         let positions = &high.positions;
-        let triangles: Vec<RtTriangle> = high
-            .triangles()
-            .map(|[a, b, c]| {
-                let p = |i: u32| Vec3A::from(positions[i as usize]);
-                RtTriangle::new(p(a), p(b), p(c))
-            })
-            .collect();
-        let bvh = Bvh::build(&triangles);
-        let triangles = bvh.primitive_indices().iter().map(|&i| triangles[i as usize]).collect();
+        let triangle = |i: u32| {
+            let p = |corner: u32| Vec3A::from(positions[corner as usize]);
+            let [a, b, c] = high.triangle(i as usize);
+            RtTriangle::new(p(a), p(b), p(c))
+        };
+        // The build needs only the boxes (32 bytes a triangle against an RtTriangle's 64), and the
+        // triangles are then made once, in the BVH's order: 1.5 GB less at 16M triangles than making
+        // them first and gathering a sorted copy.
+        let boxes: Vec<Aabb> =
+            (0..high.triangle_count() as u32).into_par_iter().map(|i| triangle(i).aabb()).collect();
+        let bvh = Bvh::build(&boxes);
+        drop(boxes);
+        let triangles = bvh.primitive_indices().par_iter().map(|&i| triangle(i)).collect();
         let corners = bvh.primitive_indices().iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
             bvh,
