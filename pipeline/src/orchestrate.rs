@@ -163,23 +163,9 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
     };
     let material_maps = lodbake_bake::MapSet { ao: plan.bake.ao, ..material_maps };
     // One BVH of the original for every level's bake and, for a large plain mesh on a software
-    // rasteriser, its renders (stages::TRACE_FROM_TRIANGLES).
-    let tracer = steps.run("original BVH", |_| stages::tracer(high, &input.source))?;
-    let (original_renders, original_names) = steps.run("render original", |_| {
-        let renders = match &input.scene {
-            Some(scene) => {
-                renderer.render_views(&renderer.upload_scene(scene, None)?, &views, plan.render.size)?
-            }
-            None => renderer.render_original(high, &tracer, &views, plan.render.size)?,
-        };
-        let mut names = Vec::new();
-        for (k, image) in renders.iter().enumerate() {
-            names.push(format!("original_view{k}.png"));
-            stages::add_png(&mut set, &names[k], image)?;
-        }
-        Ok::<_, CliError>((renders, names))
-    })?;
-
+    // rasteriser, its renders (stages::TRACE_FROM_TRIANGLES); built after the first simplification, so
+    // that the two peaks do not add up.
+    let mut tracer = None;
     let mut built = Vec::new();
     for (i, level) in plan.levels.iter().enumerate() {
         let name = stages::level_name(i);
@@ -198,6 +184,9 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 stages::tangents(&with_uvs, lodbake_tangent::TangentMode::MikkTSpace)
             })
             .map_err(about_input)?;
+        if tracer.is_none() {
+            tracer = Some(steps.run("original BVH", |_| stages::tracer(high, &input.source))?);
+        }
         let baked = steps.run(&format!("{name} bake"), |bar| {
             let options = lodbake_bake::BakeOptions {
                 size: level.map_size,
@@ -207,7 +196,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             };
             let names = stages::BakeNames { high: &input.source, low: &name };
             let material = material.as_ref().map(|m| m as &dyn lodbake_bake::HighMaterial);
-            stages::bake(high, Some(&tracer), material, &low, &options, &BarProgress(bar), &names)
+            stages::bake(high, tracer.as_ref(), material, &low, &options, &BarProgress(bar), &names)
         })?;
         let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
         built.push(BuiltLevel {
@@ -234,6 +223,27 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         });
     }
 
+    let tracer = match tracer {
+        Some(tracer) => tracer,
+        None => steps.run("original BVH", |_| stages::tracer(high, &input.source))?,
+    };
+    let (original_renders, original_names) = steps.run("render original", |_| {
+        let renders = match &input.scene {
+            Some(scene) => {
+                renderer.render_views(&renderer.upload_scene(scene, None)?, &views, plan.render.size)?
+            }
+            None => renderer.render_original(high, &tracer, &views, plan.render.size)?,
+        };
+        let mut names = Vec::new();
+        for (k, image) in renders.iter().enumerate() {
+            names.push(format!("original_view{k}.png"));
+            stages::add_png(&mut set, &names[k], image)?;
+        }
+        Ok::<_, CliError>((renders, names))
+    })?;
+    // Every bake and render of the original is done: the BVH (some 100 bytes an input triangle) goes
+    // before the metrics' own closest-point index of the input is built.
+    drop(tracer);
     let map_names = steps.run("write", |_| write_levels(&mut set, &plan.output.glb, &built))?;
     let glb = set.staged_path(&plan.output.glb);
     let reloaded = steps.run("reload", |_| reload_levels(&glb, built.len()))?;
