@@ -6,7 +6,7 @@
 //! bits, +Y or -Y green), a 16-bit height map with its range in object units, the per-texel coverage and
 //! a [`BakeReport`] of counts and timings. Progress goes to the caller's [`Progress`].
 //!
-//! How: an obvhs CWBVH over the high triangles; every low triangle rasterised conservatively in UV space;
+//! How: an obvhs binary BVH (PLOC) over the high triangles; every low triangle rasterised conservatively in UV space;
 //! per covered texel, stratified jittered samples, each a ray from the cage along the interpolated low
 //! normal towards the surface; the hit's interpolated high normal taken into the sample's (T, B, N)
 //! frame, averaged and renormalised per texel; empty texels near charts dilated from the nearest covered

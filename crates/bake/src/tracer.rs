@@ -1,15 +1,16 @@
-//! The high mesh as a ray target: an obvhs CWBVH (8-wide compressed BVH, its fastest CPU traversal) over
-//! its triangles, stored in BVH order so that a leaf's triangles are contiguous and no index indirection
-//! is paid per intersection; a hit returns the distance, the interpolated high vertex normal and where on
-//! which triangle it lies (for material lookups), and occlusion rays stop at the first triangle met.
-//! Where rays find nothing both ways, the closest point of the surface stands in ([`HighMesh::nearest`],
-//! lodbake-mesh's exact closest-point BVH, built on first use).
+//! The high mesh as a ray target: an obvhs binary BVH (PLOC) over its triangles, stored in BVH order so
+//! that a leaf's triangles are contiguous and no index indirection is paid per intersection; a hit
+//! returns the distance, the interpolated high vertex normal and where on which triangle it lies (for
+//! material lookups), and occlusion rays stop at the first triangle met. Where rays find nothing both
+//! ways, the closest point of the surface stands in ([`HighMesh::nearest`], lodbake-mesh's exact
+//! closest-point BVH, built on first use).
 //!
-//! obvhs 0.4's CWBVH traversal keeps its stack in 32 entries: on a deeper tree a release build silently
-//! skips subtrees (rays miss what is there) and a debug build's validation panics. Degenerate surfaces
-//! build such trees (a fan of 2,000 slivers around one vertex: every box holds the centre, and the
-//! clustering chains them). Such a mesh is traversed as the binary BVH the CWBVH is made from, whose stack
-//! is sized by its depth.
+//! Why not obvhs's 8-wide CWBVH, made from this binary tree: on the bake's 10.7M rays at 4M triangles
+//! the binary tree traces as fast (2.05 Mrays/s on one thread against 1.99) and builds in 1.4 s against
+//! 3.0, and the conversion's cost table (56 bytes a binary node, 1.8 GB at 16M triangles) is the
+//! largest allocation of a large bake. Its traversal stack is sized by the tree's depth, so degenerate
+//! surfaces (a fan of 2,000 slivers chains into a tree 2,000 deep) are traversed correctly, where the
+//! CWBVH's 32 entries skipped subtrees.
 
 use crate::BakeError;
 use glam::{Vec3, Vec3A};
@@ -18,7 +19,6 @@ use obvhs::{
     BvhBuildParams,
     aabb::Aabb,
     bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH},
-    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
     ploc::PlocBuilder,
     ray::{Ray, RayHit},
     rt_triangle::RtTriangle,
@@ -45,78 +45,21 @@ pub(crate) struct Hit {
     pub slot: Option<u32>,
 }
 
-/// The deepest CWBVH (root at depth 0) obvhs 0.4 traverses correctly: its traversal stack holds 32
-/// entries (`TRAVERSAL_STACK_SIZE`, private), and its validation asserts a depth below that.
-const CWBVH_MAX_DEPTH: usize = 31;
-
-/// The BVH over the high triangles: the 8-wide one, or for a degenerate mesh the binary one.
-enum Bvh {
-    Wide(CwBvh),
-    Binary(Bvh2),
-}
-
-impl Bvh {
-    /// Builds what `build_cwbvh` with `BvhBuildParams::fastest_build()` builds (PLOC, minimal search
-    /// radius, one triangle per leaf, no reinsertion), checking the depth before the conversion can be
-    /// trusted. fastest_build: on the 4M bumpy sphere it takes 1.9 CPU s against fast_build's 2.8, and the
-    /// bake's 10.7M rays cost the same CPU time with either (5.1 s; bake_4m bench, single-threaded build).
-    fn build(boxes: &[Aabb]) -> Bvh {
-        let params = BvhBuildParams::fastest_build();
-        let mut binary = PlocBuilder::with_capacity(boxes.len()).build(
-            params.ploc_search_distance,
-            boxes,
-            (0..boxes.len() as u32).collect(),
-            params.sort_precision,
-            params.search_depth_threshold,
-        );
-        let wide = bvh2_to_cwbvh(&binary, params.max_prims_per_leaf, true, false);
-        if cwbvh_depth(&wide) <= CWBVH_MAX_DEPTH {
-            return Bvh::Wide(wide);
-        }
-        binary.max_depth = (bvh2_depth(&binary) + 1).max(DEFAULT_MAX_STACK_DEPTH);
-        Bvh::Binary(binary)
-    }
-
-    fn primitive_indices(&self) -> &[u32] {
-        match self {
-            Bvh::Wide(bvh) => &bvh.primitive_indices,
-            Bvh::Binary(bvh) => &bvh.primitive_indices,
-        }
-    }
-
-    /// The nearest hit of `ray`, `intersect` testing primitive `id` (an index into
-    /// [`Bvh::primitive_indices`]) and returning its distance (`f32::INFINITY` for none).
-    fn ray_traverse(&self, ray: Ray, hit: &mut RayHit, intersect: impl FnMut(&Ray, usize) -> f32) -> bool {
-        match self {
-            Bvh::Wide(bvh) => bvh.ray_traverse(ray, hit, intersect),
-            Bvh::Binary(bvh) => bvh.ray_traverse(ray, hit, intersect),
-        }
-    }
-
-    /// Whether `ray` misses every primitive, stopping at the first one met.
-    fn ray_traverse_miss(&self, ray: Ray, intersect: impl FnMut(&Ray, usize) -> f32) -> bool {
-        match self {
-            Bvh::Wide(bvh) => bvh.ray_traverse_miss(ray, intersect),
-            Bvh::Binary(bvh) => bvh.ray_traverse_miss(ray, intersect),
-        }
-    }
-}
-
-/// The depth of the deepest inner node of `bvh` (the root is at 0), as obvhs's validation counts it;
-/// without recursion, so a degenerate tree cannot overflow the thread's stack.
-fn cwbvh_depth(bvh: &CwBvh) -> usize {
-    let mut deepest = 0;
-    let mut pending = if bvh.nodes.is_empty() { Vec::new() } else { vec![(0u32, 0usize)] };
-    while let Some((index, depth)) = pending.pop() {
-        deepest = deepest.max(depth);
-        let node = &bvh.nodes[index as usize];
-        for child in 0..8 {
-            if !node.is_child_empty(child) && !node.is_leaf(child) {
-                pending.push((node.child_node_index(child), depth + 1));
-            }
-        }
-    }
-    deepest
+/// Builds what `build_bvh2` with `BvhBuildParams::fastest_build()` builds (PLOC, minimal search radius,
+/// one triangle per leaf, no reinsertion) over the triangles' `boxes`, with the traversal stack sized by
+/// its depth. fastest_build: on the 4M bumpy sphere it took 1.9 CPU s against fast_build's 2.8, and the
+/// bake's 10.7M rays cost the same CPU time with either (5.1 s; bake_4m bench, single-threaded build).
+fn build_bvh(boxes: &[Aabb]) -> Bvh2 {
+    let params = BvhBuildParams::fastest_build();
+    let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
+        params.ploc_search_distance,
+        boxes,
+        (0..boxes.len() as u32).collect(),
+        params.sort_precision,
+        params.search_depth_threshold,
+    );
+    bvh.max_depth = (bvh2_depth(&bvh) + 1).max(DEFAULT_MAX_STACK_DEPTH);
+    bvh
 }
 
 /// The number of nodes on the longest root-to-leaf path of `bvh` (what `Bvh2::depth` gives), without
@@ -135,8 +78,8 @@ fn bvh2_depth(bvh: &Bvh2) -> usize {
 }
 
 pub(crate) struct HighMesh {
-    bvh: Bvh,
-    /// Triangles in `bvh.primitive_indices()` order.
+    bvh: Bvh2,
+    /// Triangles in `bvh.primitive_indices` order.
     triangles: Vec<RtTriangle>,
     /// Vertex indices of `triangles`, same order.
     corners: Vec<[u32; 3]>,
@@ -172,10 +115,10 @@ impl HighMesh {
         // them first and gathering a sorted copy.
         let boxes: Vec<Aabb> =
             (0..high.triangle_count() as u32).into_par_iter().map(|i| triangle(i).aabb()).collect();
-        let bvh = Bvh::build(&boxes);
+        let bvh = build_bvh(&boxes);
         drop(boxes);
-        let triangles = bvh.primitive_indices().par_iter().map(|&i| triangle(i)).collect();
-        let corners = bvh.primitive_indices().iter().map(|&i| high.triangle(i as usize)).collect();
+        let triangles = bvh.primitive_indices.par_iter().map(|&i| triangle(i)).collect();
+        let corners = bvh.primitive_indices.iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
             bvh,
             triangles,
@@ -228,7 +171,7 @@ impl HighMesh {
         let normal = (a * barycentrics.x + b * barycentrics.y + c * barycentrics.z)
             .try_normalize()
             .unwrap_or(face_normal);
-        let triangle = self.bvh.primitive_indices()[id];
+        let triangle = self.bvh.primitive_indices[id];
         Some(Hit { t: hit.t, normal, face_normal, triangle, barycentrics, slot: Some(id as u32) })
     }
 
@@ -303,10 +246,10 @@ mod tests {
     }
 
     /// A 2,000-corner disk fan-triangulated from its first corner (the hostile corpus's
-    /// `obj_polygon_2000_corners.obj`): its CWBVH is deeper than obvhs traverses, so the binary BVH is
-    /// used, and every ray straight down onto the disk hits it at the right distance and triangle.
+    /// `obj_polygon_2000_corners.obj`): its BVH is far deeper than a fixed 32-entry stack, and every ray
+    /// straight down onto the disk hits it at the right distance and triangle.
     #[test]
-    fn a_fan_of_slivers_too_deep_for_the_cwbvh_is_traced_through_the_binary_bvh() {
+    fn a_fan_of_slivers_deeper_than_a_fixed_stack_is_traced_whole() {
         const CORNERS: u32 = 2000;
         let positions = (0..CORNERS)
             .map(|i| {
@@ -317,8 +260,7 @@ mod tests {
         let indices = (1..CORNERS - 1).flat_map(|i| [0, i, i + 1]).collect();
         let mesh = Mesh::new(positions, indices);
         let high = HighMesh::build(&mesh).unwrap();
-        let Bvh::Binary(binary) = &high.bvh else { panic!("the fan's CWBVH was used") };
-        assert!(bvh2_depth(binary) > CWBVH_MAX_DEPTH, "depth {}", bvh2_depth(binary));
+        assert!(bvh2_depth(&high.bvh) > 32, "depth {}", bvh2_depth(&high.bvh));
         for i in 0..400 {
             // Points on a spiral inside the disk, away from its rim (the chords cut it).
             let (radius, angle) = (0.9 * (i as f32 + 0.5) / 400.0, 2.399_963 * i as f32);
