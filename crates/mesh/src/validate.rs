@@ -1,6 +1,7 @@
 //! Structural checks: what makes a mesh unusable is an error, what a stage can live with is counted.
 
 use crate::{Mesh, MeshRef};
+use rayon::slice::ParallelSliceMut;
 
 /// A mesh no stage can work on. Messages are one line and say what is wrong, for the caller to prefix
 /// with the file name.
@@ -109,7 +110,8 @@ impl Mesh {
             key.sort_unstable();
             sorted_triangles.push((key[0] as u128) << 64 | (key[1] as u128) << 32 | key[2] as u128);
         }
-        sorted_triangles.sort_unstable();
+        // On every core: at 16M triangles the sort was a third of reading the file.
+        sorted_triangles.par_sort_unstable();
         report.duplicate_triangles = sorted_triangles.windows(2).filter(|w| w[0] == w[1]).count();
         report.unreferenced_vertices = used.iter().filter(|&&u| !u).count();
         if report.degenerate_triangles == report.triangles {
