@@ -18,7 +18,7 @@ use lodbake_mesh::{Mesh, MeshRef, NormalWeighting, SurfaceIndex};
 use obvhs::{
     BvhBuildParams,
     aabb::Aabb,
-    bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH},
+    bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH, node::Bvh2Node},
     ploc::PlocBuilder,
     ray::{Ray, RayHit},
     rt_triangle::RtTriangle,
@@ -46,15 +46,29 @@ pub(crate) struct Hit {
 }
 
 /// Builds what `build_bvh2` with `BvhBuildParams::fastest_build()` builds (PLOC, minimal search radius,
-/// one triangle per leaf, no reinsertion) over the triangles' `boxes`, with the traversal stack sized by
-/// its depth. fastest_build: on the 4M bumpy sphere it took 1.9 CPU s against fast_build's 2.8, and the
-/// bake's 10.7M rays cost the same CPU time with either (5.1 s; bake_4m bench, single-threaded build).
-fn build_bvh(boxes: &[Aabb]) -> Bvh2 {
+/// one triangle per leaf, no reinsertion) over `count` triangles, `bounds(i)` giving triangle i's box,
+/// with the traversal stack sized by its depth. The leaves go straight into the builder's node list,
+/// as `PlocBuilder::build_ploc` itself fills it, instead of through a list of boxes that the build
+/// would hold to its end (32 bytes a triangle, 0.5 GB at 16M). fastest_build: on the 4M bumpy sphere it
+/// took 1.9 CPU s against fast_build's 2.8, and the bake's 10.7M rays cost the same CPU time with
+/// either (5.1 s; bake_4m bench, single-threaded build).
+fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bvh2 {
     let params = BvhBuildParams::fastest_build();
-    let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
-        params.ploc_search_distance,
-        boxes,
-        (0..boxes.len() as u32).collect(),
+    let mut builder = PlocBuilder::new();
+    builder.current_nodes =
+        (0..count as u32).into_par_iter().map(|i| Bvh2Node::new(bounds(i), 1, i)).collect();
+    // Minimum and maximum are exact in any order: the total does not depend on the thread count.
+    let total = builder
+        .current_nodes
+        .par_iter()
+        .fold(Aabb::empty, |total, node| total.union(node.aabb()))
+        .reduce(Aabb::empty, |a, b| a.union(&b));
+    let mut bvh = Bvh2::zeroed(count);
+    bvh.reset_for_reuse(count, Some((0..count as u32).collect()));
+    // PlocSearchDistance::Minimum is the search distance 1; not a partial rebuild.
+    builder.build_ploc_from_leaves::<1, false>(
+        &mut bvh,
+        total,
         params.sort_precision,
         params.search_depth_threshold,
     );
@@ -110,13 +124,9 @@ impl HighMesh {
             let [a, b, c] = high.triangle(i as usize);
             RtTriangle::new(p(a), p(b), p(c))
         };
-        // The build needs only the boxes (32 bytes a triangle against an RtTriangle's 64), and the
-        // triangles are then made once, in the BVH's order: 1.5 GB less at 16M triangles than making
-        // them first and gathering a sorted copy.
-        let boxes: Vec<Aabb> =
-            (0..high.triangle_count() as u32).into_par_iter().map(|i| triangle(i).aabb()).collect();
-        let bvh = build_bvh(&boxes);
-        drop(boxes);
+        // The build needs only the boxes, and the triangles are then made once, in the BVH's order: 1.5
+        // GB less at 16M triangles than making them first and gathering a sorted copy.
+        let bvh = build_bvh(high.triangle_count(), |i| triangle(i).aabb());
         let triangles = bvh.primitive_indices.par_iter().map(|&i| triangle(i)).collect();
         let corners = bvh.primitive_indices.iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
