@@ -540,6 +540,11 @@ pub fn views(bounds: Aabb, plan: &RenderPlan) -> Vec<lodbake_render::View> {
 /// (a mean difference of half a level at 20k) while lavapipe is fast there anyway.
 pub const TRACE_FROM_TRIANGLES: usize = 1_000_000;
 
+/// The renderer's defaults (light, MSAA, Phong) from `view`, `size`^2 pixels.
+fn view_options(view: &lodbake_render::View, size: u32) -> lodbake_render::RenderOptions {
+    lodbake_render::RenderOptions { width: size, height: size, ..lodbake_render::RenderOptions::new(*view) }
+}
+
 /// The GPU (or lavapipe) renderer, opened once per run.
 pub struct Renderer(lodbake_render::Renderer);
 
@@ -660,12 +665,7 @@ impl Renderer {
         view: &lodbake_render::View,
         size: u32,
     ) -> Result<image::RgbaImage, CliError> {
-        let options = lodbake_render::RenderOptions {
-            width: size,
-            height: size,
-            ..lodbake_render::RenderOptions::new(*view)
-        };
-        self.render_with(scene, &options)
+        self.render_with(scene, &view_options(view, size))
     }
 
     /// The Phong views of a plain (untextured) original `high`, as [`Renderer::render_views`] draws
@@ -685,12 +685,7 @@ impl Renderer {
         views
             .iter()
             .map(|view| {
-                let options = lodbake_render::RenderOptions {
-                    width: size,
-                    height: size,
-                    ..lodbake_render::RenderOptions::new(*view)
-                };
-                lodbake_render::trace_phong(tracer, &options, srgb).map_err(render_error)
+                lodbake_render::trace_phong(tracer, &view_options(view, size), srgb).map_err(render_error)
             })
             .collect()
     }

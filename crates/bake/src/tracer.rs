@@ -63,7 +63,7 @@ fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bvh2 {
         .par_iter()
         .fold(Aabb::empty, |total, node| total.union(node.aabb()))
         .reduce(Aabb::empty, |a, b| a.union(&b));
-    let mut bvh = Bvh2::zeroed(count);
+    let mut bvh = Bvh2::default();
     bvh.reset_for_reuse(count, Some((0..count as u32).collect()));
     // PlocSearchDistance::Minimum is the search distance 1; not a partial rebuild.
     builder.build_ploc_from_leaves::<1, false>(
