@@ -1,6 +1,7 @@
-//! Release timings of `build_atlas` against the issue's budget ("atlas + tangents of a 500-triangle
-//! mesh well under a second"), with the quality figures, on the 500-triangle bumpy sphere and on
-//! 2,000- and 20,000-triangle versions. `cargo bench -p lodbake-uv`.
+//! Release timings of `build_atlas` against the budgets (a 500-triangle mesh well under a second; issue
+//! 16: 100k triangles under 2 s, 1M under 20 s, with no flips and no overlaps), with the quality
+//! figures, on the 500-triangle bumpy sphere and on 2k, 20k, 100k and 1M-triangle versions.
+//! `cargo bench -p lodbake-uv`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -14,10 +15,13 @@ fn main() {
         ("bumpy sphere 500", common::bumpy_sphere_500()),
         ("bumpy sphere 2k", common::low_poly(&sphere.mesh(20_000), 2000)),
         ("bumpy sphere 20k", sphere.mesh(20_000)),
+        ("bumpy sphere 100k", sphere.mesh(100_000)),
+        ("bumpy sphere 1M", sphere.mesh(1_000_000)),
     ];
     let options = AtlasOptions::default();
     for (name, mesh) in &cases {
-        let runs = 5;
+        // The large ones take seconds: one run is steady enough.
+        let runs = if mesh.triangle_count() > 50_000 { 1 } else { 5 };
         let mut best = f64::INFINITY;
         let mut last = None;
         for _ in 0..runs {
@@ -32,12 +36,11 @@ fn main() {
         let measuring = started.elapsed().as_secs_f64();
         let q = &report.quality;
         println!(
-            "{name}: {} triangles, best of {runs}: {:.1} ms ({:.3} of the 1 s budget), of which measuring {:.1} ms; {} charts, \
+            "{name}: {} triangles, best of {runs}: {:.1} ms, of which measuring {:.1} ms; {} charts, \
              utilisation {:.3} (goal >= 0.6), L2 stretch mean {:.4} (goal < 1.2) max {:.3}, flipped {}, \
              overlapping pairs {}, min gap {:.2} / border {:.2} texels (padding {})",
             report.triangles,
             best * 1e3,
-            best,
             measuring * 1e3,
             q.charts,
             q.utilisation,
