@@ -2,8 +2,9 @@
 //! that a leaf's triangles are contiguous and no index indirection is paid per intersection; a hit
 //! returns the distance, the interpolated high vertex normal and where on which triangle it lies (for
 //! material lookups), and occlusion rays stop at the first triangle met. Where rays find nothing both
-//! ways, the closest point of the surface stands in ([`HighMesh::nearest`], lodbake-mesh's exact
-//! closest-point BVH, built on first use).
+//! ways, the closest point of the surface stands in ([`HighMesh::nearest`]: lodbake-mesh's exact
+//! best-first search, through this same BVH). A closest-point index of its own would cost some 45
+//! bytes a triangle (0.7 GB at 16M), built for what is often a handful of samples.
 //!
 //! Why not obvhs's 8-wide CWBVH, made from this binary tree: on the bake's 10.7M rays at 4M triangles
 //! the binary tree traces as fast (2.05 Mrays/s on one thread against 1.99) and builds in 1.4 s against
@@ -14,7 +15,7 @@
 
 use crate::BakeError;
 use glam::{Vec3, Vec3A};
-use lodbake_mesh::{Mesh, MeshRef, NormalWeighting, SurfaceIndex};
+use lodbake_mesh::{BoxTree, Mesh, NormalWeighting, closest_in_tree};
 use obvhs::{
     BvhBuildParams,
     aabb::Aabb,
@@ -26,7 +27,6 @@ use obvhs::{
 use rayon::prelude::*;
 use std::borrow::Cow;
 use std::collections::BinaryHeap;
-use std::sync::OnceLock;
 
 /// A ray hit on the high surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,6 +91,38 @@ fn bvh2_depth(bvh: &Bvh2) -> usize {
     deepest
 }
 
+/// The BVH with the high mesh's own positions, as [`closest_in_tree`] searches it: the same triangles,
+/// corners and zero-area rule as lodbake-mesh's `SurfaceIndex`, so the same closest points.
+struct SurfaceTree<'a> {
+    mesh: &'a HighMesh,
+    high: &'a Mesh,
+}
+
+impl BoxTree for SurfaceTree<'_> {
+    fn root(&self) -> u64 {
+        0
+    }
+
+    fn bounds(&self, node: u64) -> lodbake_mesh::Aabb {
+        let aabb = self.mesh.bvh.nodes[node as usize].aabb();
+        lodbake_mesh::Aabb { min: aabb.min.into(), max: aabb.max.into() }
+    }
+
+    fn visit(&self, node: u64, mut triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2] {
+        let node = &self.mesh.bvh.nodes[node as usize];
+        if !node.is_leaf() {
+            return [Some(node.first_index as u64), Some(node.first_index as u64 + 1)];
+        }
+        for slot in node.first_index..node.first_index + node.prim_count {
+            let [a, b, c] = self.mesh.corners[slot as usize].map(|i| self.high.positions[i as usize]);
+            if (b - a).cross(c - a) != Vec3::ZERO {
+                triangle(self.mesh.bvh.primitive_indices[slot as usize], [a, b, c]);
+            }
+        }
+        [None, None]
+    }
+}
+
 pub(crate) struct HighMesh {
     bvh: Bvh2,
     /// Triangles in `bvh.primitive_indices` order.
@@ -101,9 +133,6 @@ pub(crate) struct HighMesh {
     /// Whether the high mesh came without normals and they were computed (angle-weighted).
     pub normals_computed: bool,
     diagonal: f32,
-    /// For [`HighMesh::nearest`]; built by the first sample that needs it, which most bakes never have
-    /// (about 45 bytes a high triangle).
-    closest_points: OnceLock<Option<SurfaceIndex>>,
 }
 
 impl HighMesh {
@@ -136,15 +165,16 @@ impl HighMesh {
             normals_computed: high.normals.is_none(),
             normals: normals.into_owned(),
             diagonal: high.bounds().diagonal(),
-            closest_points: OnceLock::new(),
         })
     }
 
     /// The point of the high surface closest to `p`, as a hit at distance `t` from `p`, and the point
     /// itself; `high` is the mesh this was built from. `None` only for a surface of zero area.
     pub(crate) fn nearest(&self, high: &Mesh, p: Vec3) -> Option<(Hit, Vec3)> {
-        let index = self.closest_points.get_or_init(|| SurfaceIndex::new(MeshRef::from(high))).as_ref()?;
-        let closest = index.closest(p, &mut BinaryHeap::new());
+        let closest = closest_in_tree(&SurfaceTree { mesh: self, high }, p, &mut BinaryHeap::new());
+        if closest.triangle == u32::MAX {
+            return None;
+        }
         let [a, b, c] = high.triangle_positions(closest.triangle as usize);
         let face_normal = (b - a).cross(c - a).try_normalize().unwrap_or(Vec3::Z);
         let w = closest.barycentric;
@@ -253,6 +283,36 @@ mod tests {
         assert!(high.occluded(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 2.0));
         assert!(!high.occluded(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 0.5));
         assert!(!high.occluded(Vec3::new(0.2, 0.2, 1.0), Vec3::Z, 2.0));
+    }
+
+    /// The closest points through the ray BVH are lodbake-mesh's `SurfaceIndex`'s, bit for bit, also
+    /// with zero-area triangles (left out by both) and queries inside, on and far off the surface.
+    #[test]
+    fn nearest_through_the_ray_bvh_equals_the_surface_index() {
+        let mut mesh = lodbake_procedural::BumpySphere::default().mesh(2_000);
+        // Two zero-area triangles: a repeated corner and three collinear ones.
+        let n = mesh.positions.len() as u32;
+        mesh.positions.extend([Vec3::new(2.0, 0.0, 0.0), Vec3::new(2.5, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0)]);
+        mesh.normals.as_mut().unwrap().extend([Vec3::X; 3]);
+        mesh.indices.extend([n, n + 1, n + 2, n, n, n + 1]);
+        let high = HighMesh::build(&mesh).unwrap();
+        let index = lodbake_mesh::SurfaceIndex::new((&mesh).into()).unwrap();
+        let mut queue = BinaryHeap::new();
+        for q in 0..500 {
+            let f = q as f32;
+            let p = Vec3::new((f * 0.37).sin(), (f * 0.61).cos(), (f * 0.13).sin())
+                * (0.2 + (q % 9) as f32 * 0.25);
+            let expected = index.closest(p, &mut queue);
+            let (hit, _) = high.nearest(&mesh, p).unwrap();
+            assert_eq!(
+                (hit.triangle, hit.barycentrics, hit.t),
+                (expected.triangle, expected.barycentric, expected.distance_squared.sqrt()),
+                "query {q} at {p}"
+            );
+        }
+        // On the degenerate triangles (the last two), the closest point lies on a real one.
+        let (hit, _) = high.nearest(&mesh, Vec3::new(2.5, 0.0, 0.0)).unwrap();
+        assert!(hit.triangle < mesh.triangle_count() as u32 - 2 && hit.t > 0.5, "{hit:?}");
     }
 
     /// A 2,000-corner disk fan-triangulated from its first corner (the hostile corpus's

@@ -12,7 +12,8 @@
 //! The traversal is best-first (a priority queue of boxes by distance, nearest first) and stops at the
 //! first box strictly farther than the best triangle so far; among equally close triangles the lowest
 //! index wins. The answer is therefore the exact closest point whatever the tree's shape, and the same
-//! on any number of threads.
+//! on any number of threads. [`closest_in_tree`] is that search over any [`BoxTree`]: the bake runs it
+//! through the BVH it already has for its rays, rather than holding this index beside it.
 
 use crate::point_triangle::closest_point_barycentric;
 use crate::{Aabb, MeshRef, Vec3};
@@ -87,49 +88,95 @@ impl SurfaceIndex {
 
     /// The closest point of the surface to `p`. `queue` is scratch space, reused across queries.
     pub fn closest(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
-        let mut best =
-            ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: f32::INFINITY };
-        let root_level = self.levels.len() - 1;
-        queue.clear();
-        queue.push(Reverse(QueueEntry::new(
-            box_distance_squared(&self.levels[root_level][0], p),
-            root_level,
-            0,
-        )));
-        // Nearest box first: once the nearest remaining box is farther than the best triangle, every
-        // other one is too.
-        while let Some(Reverse(entry)) = queue.pop() {
-            if entry.distance_squared() > best.distance_squared {
-                break;
+        closest_in_tree(self, p, queue)
+    }
+}
+
+/// A node of a [`SurfaceIndex`]: its level (0 for the leaves) in the high 32 bits, its place in the
+/// level in the low ones.
+fn level_node(level: usize, node: usize) -> u64 {
+    ((level as u64) << 32) | node as u64
+}
+
+impl BoxTree for SurfaceIndex {
+    fn root(&self) -> u64 {
+        level_node(self.levels.len() - 1, 0)
+    }
+
+    fn bounds(&self, node: u64) -> Aabb {
+        self.levels[(node >> 32) as usize][node as u32 as usize]
+    }
+
+    fn visit(&self, node: u64, mut triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2] {
+        let (level, node) = ((node >> 32) as usize, node as u32 as usize);
+        if level > 0 {
+            // The last box of a level may have one child.
+            let children = self.levels[level - 1].len();
+            return [2 * node, 2 * node + 1]
+                .map(|child| (child < children).then(|| level_node(level - 1, child)));
+        }
+        let first = node * LEAF_SIZE;
+        let last = (first + LEAF_SIZE).min(self.corners.len());
+        for (&corners, &t) in self.corners[first..last].iter().zip(&self.triangles[first..last]) {
+            triangle(t, corners);
+        }
+        [None, None]
+    }
+}
+
+/// A binary tree of boxes over some of a mesh's triangles, for [`closest_in_tree`]. Nodes are named by
+/// any `u64` the tree chooses.
+pub trait BoxTree {
+    /// The node whose box holds everything.
+    fn root(&self) -> u64;
+    /// The box of `node`, which holds every triangle below it.
+    fn bounds(&self, node: u64) -> Aabb;
+    /// The children of an inner node (one or two); for a leaf none, after calling `triangle` with the
+    /// mesh index and the corners of each of its triangles. Triangles of zero area must be left out
+    /// (the closest-point formula divides by the area).
+    fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2];
+}
+
+/// The closest point to `p` of the triangles in `tree`, by best-first search: a priority queue of boxes
+/// by distance, nearest first, that stops at the first box strictly farther than the best triangle so
+/// far; among equally close triangles the lowest mesh index wins. The answer is therefore the exact
+/// closest point whatever the tree's shape, the same from any tree over the same triangles, on any
+/// number of threads. `queue` is scratch space, reused across queries. With no triangle, the triangle
+/// is `u32::MAX` at an infinite distance.
+pub fn closest_in_tree(
+    tree: &impl BoxTree,
+    p: Vec3,
+    queue: &mut BinaryHeap<Reverse<QueueEntry>>,
+) -> ClosestPoint {
+    let mut best =
+        ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: f32::INFINITY };
+    let root = tree.root();
+    queue.clear();
+    queue.push(Reverse(QueueEntry::new(box_distance_squared(&tree.bounds(root), p), root)));
+    // Nearest box first: once the nearest remaining box is farther than the best triangle, every other
+    // one is too.
+    while let Some(Reverse(entry)) = queue.pop() {
+        if entry.distance_squared() > best.distance_squared {
+            break;
+        }
+        let children = tree.visit(entry.node, |triangle, [a, b, c]| {
+            let barycentric = closest_point_barycentric(p, a, b, c);
+            let on_surface = a * barycentric.x + b * barycentric.y + c * barycentric.z;
+            let distance_squared = on_surface.distance_squared(p);
+            if distance_squared < best.distance_squared
+                || (distance_squared == best.distance_squared && triangle < best.triangle)
+            {
+                best = ClosestPoint { triangle, barycentric, distance_squared };
             }
-            let (level, node) = (entry.level as usize, entry.node as usize);
-            if level == 0 {
-                let first = node * LEAF_SIZE;
-                let last = (first + LEAF_SIZE).min(self.corners.len());
-                for (&[a, b, c], &triangle) in
-                    self.corners[first..last].iter().zip(&self.triangles[first..last])
-                {
-                    let barycentric = closest_point_barycentric(p, a, b, c);
-                    let on_surface = a * barycentric.x + b * barycentric.y + c * barycentric.z;
-                    let distance_squared = on_surface.distance_squared(p);
-                    if distance_squared < best.distance_squared
-                        || (distance_squared == best.distance_squared && triangle < best.triangle)
-                    {
-                        best = ClosestPoint { triangle, barycentric, distance_squared };
-                    }
-                }
-                continue;
-            }
-            let children = &self.levels[level - 1];
-            for (child, bounds) in children.iter().enumerate().skip(2 * node).take(2) {
-                let distance_squared = box_distance_squared(bounds, p);
-                if distance_squared <= best.distance_squared {
-                    queue.push(Reverse(QueueEntry::new(distance_squared, level - 1, child)));
-                }
+        });
+        for child in children.into_iter().flatten() {
+            let distance_squared = box_distance_squared(&tree.bounds(child), p);
+            if distance_squared <= best.distance_squared {
+                queue.push(Reverse(QueueEntry::new(distance_squared, child)));
             }
         }
-        best
     }
+    best
 }
 
 /// A box waiting in the best-first queue, ordered by its distance to the query.
@@ -138,13 +185,12 @@ pub struct QueueEntry {
     /// Bits of the non-negative squared distance: for non-negative floats, integer order is numeric
     /// order, and an integer key makes the ordering total.
     distance_bits: u32,
-    level: u32,
-    node: u32,
+    node: u64,
 }
 
 impl QueueEntry {
-    fn new(distance_squared: f32, level: usize, node: usize) -> QueueEntry {
-        QueueEntry { distance_bits: distance_squared.to_bits(), level: level as u32, node: node as u32 }
+    fn new(distance_squared: f32, node: u64) -> QueueEntry {
+        QueueEntry { distance_bits: distance_squared.to_bits(), node }
     }
 
     fn distance_squared(&self) -> f32 {
