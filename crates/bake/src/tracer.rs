@@ -138,7 +138,9 @@ pub(crate) struct HighMesh {
 impl HighMesh {
     /// Checks `high` (indices, finite values, some non-degenerate triangle) and builds the BVH.
     pub(crate) fn build(high: &Mesh) -> Result<HighMesh, BakeError> {
-        high.validate().map_err(|source| BakeError::InvalidMesh { mesh: crate::Which::High, source })?;
+        // Not `validate`: its counts of duplicates cost a sort of every triangle (2 s at 16M), and the
+        // pipeline has them from reading the file.
+        high.check_surface().map_err(|source| BakeError::InvalidMesh { mesh: crate::Which::High, source })?;
         let normals = match &high.normals {
             Some(n) => Cow::Borrowed(n),
             None => {
@@ -157,7 +159,7 @@ impl HighMesh {
         // GB less at 16M triangles than making them first and gathering a sorted copy.
         let bvh = build_bvh(high.triangle_count(), |i| triangle(i).aabb());
         let triangles = bvh.primitive_indices.par_iter().map(|&i| triangle(i)).collect();
-        let corners = bvh.primitive_indices.iter().map(|&i| high.triangle(i as usize)).collect();
+        let corners = bvh.primitive_indices.par_iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
             bvh,
             triangles,

@@ -1,7 +1,7 @@
 //! Structural checks: what makes a mesh unusable is an error, what a stage can live with is counted.
 
 use crate::{Mesh, MeshRef};
-use rayon::slice::ParallelSliceMut;
+use rayon::prelude::*;
 
 /// A mesh no stage can work on. Messages are one line and say what is wrong, for the caller to prefix
 /// with the file name.
@@ -85,6 +85,25 @@ impl Mesh {
         MeshRef::from(self).check_structure()
     }
 
+    /// [`Mesh::check_structure`], then that some triangle has an area (what [`Mesh::validate`] refuses
+    /// as [`MeshError::AllDegenerate`]), without its counts: for stages that need a surface. On every
+    /// core, and stops at the first such triangle.
+    pub fn check_surface(&self) -> Result<(), MeshError> {
+        self.check_structure()?;
+        let triangles = self.triangle_count();
+        if (0..triangles).into_par_iter().all(|t| self.is_degenerate(t)) {
+            return Err(MeshError::AllDegenerate(triangles));
+        }
+        Ok(())
+    }
+
+    /// Whether triangle `t` repeats a vertex or has zero area.
+    fn is_degenerate(&self, t: usize) -> bool {
+        let tri = self.triangle(t);
+        let [a, b, c] = self.triangle_positions(t);
+        tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || (b - a).cross(c - a) == glam::Vec3::ZERO
+    }
+
     /// [`Mesh::check_structure`], then counts degenerate and duplicate triangles and unused vertices.
     /// A mesh whose triangles are all degenerate is an error: nothing downstream can use it.
     pub fn validate(&self) -> Result<ValidationReport, MeshError> {
@@ -98,12 +117,7 @@ impl Mesh {
             for &i in &tri {
                 used[i as usize] = true;
             }
-            let [a, b, c] = self.triangle_positions(t);
-            if tri[0] == tri[1]
-                || tri[1] == tri[2]
-                || tri[0] == tri[2]
-                || (b - a).cross(c - a) == glam::Vec3::ZERO
-            {
+            if self.is_degenerate(t) {
                 report.degenerate_triangles += 1;
             }
             let mut key = tri;
@@ -193,5 +207,22 @@ mod tests {
         assert_eq!(Mesh::default().validate(), Err(MeshError::Empty));
         let m = Mesh::new(vec![Vec3::ZERO; 3], vec![0, 1, 2]);
         assert_eq!(m.validate(), Err(MeshError::AllDegenerate(1)));
+    }
+
+    /// `check_surface` refuses what `validate` refuses, without counting.
+    #[test]
+    fn check_surface_needs_one_triangle_with_an_area() {
+        let mut m = quad();
+        m.positions[3] = Vec3::new(2.0, 0.0, 0.0);
+        m.indices = vec![0, 0, 1, 0, 1, 3];
+        assert_eq!(m.check_surface(), Err(MeshError::AllDegenerate(2)));
+        assert_eq!(m.check_surface(), m.validate().map(|_| ()));
+        m.indices.extend([0, 1, 2]);
+        assert_eq!(m.check_surface(), Ok(()));
+        m.indices[7] = 9;
+        assert_eq!(
+            m.check_surface(),
+            Err(MeshError::IndexOutOfRange { triangle: 2, index: 9, vertex_count: 4 })
+        );
     }
 }
