@@ -125,8 +125,11 @@ impl BoxTree for SurfaceTree<'_> {
 
 pub(crate) struct HighMesh {
     bvh: Bvh2,
-    /// Triangles in `bvh.primitive_indices` order.
-    triangles: Vec<RtTriangle>,
+    /// Corner positions of the triangles, in `bvh.primitive_indices` order: 36 bytes a triangle, where
+    /// the `RtTriangle` that a ray test needs is 64 (0.5 GB more at 16M triangles, 1.4 GB at 50M).
+    /// It is made from them for each test ([`HighMesh::ray_triangle`]): the same values, for a few
+    /// more operations and less memory read.
+    triangles: Vec<[Vec3; 3]>,
     /// Vertex indices of `triangles`, same order.
     corners: Vec<[u32; 3]>,
     normals: Vec<Vec3>,
@@ -149,16 +152,15 @@ impl HighMesh {
                 Cow::Owned(copy.normals.expect("just computed"))
             }
         };
-        let positions = &high.positions;
-        let triangle = |i: u32| {
-            let p = |corner: u32| Vec3A::from(positions[corner as usize]);
-            let [a, b, c] = high.triangle(i as usize);
-            RtTriangle::new(p(a), p(b), p(c))
+        // The box of the triangle as the ray test sees it (corners 1 and 2 rebuilt from its edges).
+        let bounds = |i: u32| {
+            let [a, b, c] = high.triangle_positions(i as usize).map(Vec3A::from);
+            RtTriangle::new(a, b, c).aabb()
         };
-        // The build needs only the boxes, and the triangles are then made once, in the BVH's order: 1.5
-        // GB less at 16M triangles than making them first and gathering a sorted copy.
-        let bvh = build_bvh(high.triangle_count(), |i| triangle(i).aabb());
-        let triangles = bvh.primitive_indices.par_iter().map(|&i| triangle(i)).collect();
+        // The build needs only the boxes, and the triangles are then gathered once, in the BVH's order.
+        let bvh = build_bvh(high.triangle_count(), bounds);
+        let triangles =
+            bvh.primitive_indices.par_iter().map(|&i| high.triangle_positions(i as usize)).collect();
         let corners = bvh.primitive_indices.par_iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
             bvh,
@@ -200,11 +202,11 @@ impl HighMesh {
         // so such a ray (the negated normal of an axis-aligned plane) misses everything.
         let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
         let mut hit = RayHit::none();
-        if !self.bvh.ray_traverse(ray, &mut hit, |ray, id| self.triangles[id].intersect(ray)) {
+        if !self.bvh.ray_traverse(ray, &mut hit, |ray, id| self.ray_triangle(id).intersect(ray)) {
             return None;
         }
         let id = hit.primitive_id as usize;
-        let triangle = &self.triangles[id];
+        let triangle = self.ray_triangle(id);
         // RtTriangle's barycentrics are the weights of corners 1 and 2 (the Möller-Trumbore u, v).
         let uv = triangle.compute_barycentric(&ray);
         let barycentrics = Vec3::new(1.0 - uv.x - uv.y, uv.x, uv.y);
@@ -221,7 +223,7 @@ impl HighMesh {
     /// BVH's order, [`Hit::slot`]),, inside the triangle or not: the distance t and the vertex normals
     /// interpolated (or extrapolated) there, unit. `None` for a ray parallel to the plane.
     pub(crate) fn on_plane(&self, slot: u32, origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
-        let triangle = &self.triangles[slot as usize];
+        let triangle = self.ray_triangle(slot as usize);
         let ng = Vec3::from(triangle.ng);
         let across = ng.dot(direction);
         if across.abs() <= f32::MIN_POSITIVE {
@@ -239,7 +241,14 @@ impl HighMesh {
     /// (`direction` unit): an any-hit traversal, cheaper than [`HighMesh::trace`].
     pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
         let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
-        !self.bvh.ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
+        !self.bvh.ray_traverse_miss(ray, |ray, id| self.ray_triangle(id).intersect(ray))
+    }
+
+    /// The triangle at `slot` of the BVH's order, ready for ray tests.
+    #[inline]
+    fn ray_triangle(&self, slot: usize) -> RtTriangle {
+        let [a, b, c] = self.triangles[slot].map(Vec3A::from);
+        RtTriangle::new(a, b, c)
     }
 
     /// Whether `high` has the triangle and vertex counts of the mesh this was built from: the cheap
