@@ -63,8 +63,15 @@ fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bvh2 {
         .par_iter()
         .fold(Aabb::empty, |total, node| total.union(node.aabb()))
         .reduce(Aabb::empty, |a, b| a.union(&b));
-    let mut bvh = Bvh2::default();
-    bvh.reset_for_reuse(count, Some((0..count as u32).collect()));
+    // The node list (2 per triangle, 3.2 GB at 50M) comes from `Bvh2::zeroed` as untouched zero pages,
+    // and each page is touched once here, on every core, so that the kernel's zeroing of fresh pages
+    // runs in parallel rather than inside PLOC's single-threaded merge loop. Resizing an empty list
+    // (`reset_for_reuse`) wrote every node on one thread: at 50M the build took 19.3 s that way, 18.5
+    // with untouched pages alone, 16.6 s with this.
+    let mut bvh = Bvh2::zeroed(count);
+    bvh.primitive_indices.par_iter_mut().enumerate().for_each(|(i, slot)| *slot = i as u32);
+    let nodes_per_page = (4096 / std::mem::size_of::<Bvh2Node>()).max(1);
+    bvh.nodes.par_chunks_mut(nodes_per_page).for_each(|page| page[0] = Bvh2Node::default());
     // PlocSearchDistance::Minimum is the search distance 1; not a partial rebuild.
     builder.build_ploc_from_leaves::<1, false>(
         &mut bvh,
