@@ -98,32 +98,27 @@ fn bvh2_depth(bvh: &Bvh2) -> usize {
     deepest
 }
 
-/// The BVH with the high mesh's own positions, as [`closest_in_tree`] searches it: the same triangles,
-/// corners and zero-area rule as lodbake-mesh's `SurfaceIndex`, so the same closest points.
-struct SurfaceTree<'a> {
-    mesh: &'a HighMesh,
-    high: &'a Mesh,
-}
-
-impl BoxTree for SurfaceTree<'_> {
+/// The BVH as [`closest_in_tree`] searches it: the same triangles, corners and zero-area rule as
+/// lodbake-mesh's `SurfaceIndex`, so the same closest points.
+impl BoxTree for HighMesh {
     fn root(&self) -> u64 {
         0
     }
 
     fn bounds(&self, node: u64) -> lodbake_mesh::Aabb {
-        let aabb = self.mesh.bvh.nodes[node as usize].aabb();
+        let aabb = self.bvh.nodes[node as usize].aabb();
         lodbake_mesh::Aabb { min: aabb.min.into(), max: aabb.max.into() }
     }
 
     fn visit(&self, node: u64, mut triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2] {
-        let node = &self.mesh.bvh.nodes[node as usize];
+        let node = &self.bvh.nodes[node as usize];
         if !node.is_leaf() {
             return [Some(node.first_index as u64), Some(node.first_index as u64 + 1)];
         }
         for slot in node.first_index..node.first_index + node.prim_count {
-            let [a, b, c] = self.mesh.corners[slot as usize].map(|i| self.high.positions[i as usize]);
+            let [a, b, c] = self.triangles[slot as usize];
             if (b - a).cross(c - a) != Vec3::ZERO {
-                triangle(self.mesh.bvh.primitive_indices[slot as usize], [a, b, c]);
+                triangle(self.bvh.primitive_indices[slot as usize], [a, b, c]);
             }
         }
         [None, None]
@@ -182,7 +177,7 @@ impl HighMesh {
     /// The point of the high surface closest to `p`, as a hit at distance `t` from `p`, and the point
     /// itself; `high` is the mesh this was built from. `None` only for a surface of zero area.
     pub(crate) fn nearest(&self, high: &Mesh, p: Vec3) -> Option<(Hit, Vec3)> {
-        let closest = closest_in_tree(&SurfaceTree { mesh: self, high }, p, &mut BinaryHeap::new());
+        let closest = closest_in_tree(self, p, &mut BinaryHeap::new());
         if closest.triangle == u32::MAX {
             return None;
         }
