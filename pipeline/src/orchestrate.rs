@@ -241,9 +241,9 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         }
         Ok::<_, CliError>((renders, names))
     })?;
-    // Every bake and render of the original is done: the BVH (some 100 bytes an input triangle) goes
-    // before the metrics' own closest-point index of the input is built.
-    drop(tracer);
+    // The BVH (some 130 bytes an input triangle) stays for the geometric errors, which search the
+    // original's closest points in it rather than in an index of their own (45 bytes a triangle and a
+    // sort, for each level).
     let map_names = steps.run("write", |_| write_levels(&mut set, &plan.output.glb, &built))?;
     let glb = set.staged_path(&plan.output.glb);
     let reloaded = steps.run("reload", |_| reload_levels(&glb, built.len()))?;
@@ -289,7 +289,8 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             Ok::<_, CliError>(reports)
         })?;
         let geometric = steps.run(&format!("{} geometric error", level.name), |_| {
-            stages::geometric_error(high, &low.mesh, &lodbake_metrics::GeometricErrorOptions::default())
+            let options = lodbake_metrics::GeometricErrorOptions::default();
+            stages::geometric_error(high, Some(&tracer), &low.mesh, &options)
         })?;
         let summary = LevelSummary::of_views(&views_report, geometric.hausdorff_rel, geometric.rms_rel);
         levels.push(LevelReport {

@@ -324,7 +324,7 @@ pub fn simplify_level(
             samples_per_side: CHOICE_SAMPLES_PER_SIDE,
             ..Default::default()
         };
-        Ok(geometric_error(high, low, &options)?.hausdorff_rel)
+        Ok(geometric_error(high, None, low, &options)?.hausdorff_rel)
     };
     let kept_error_rel = if measured { hausdorff_rel(&kept)? } else { kept_report.error_rel as f64 };
     let choice = lodbake_proxy::choose_lod(
@@ -729,14 +729,20 @@ pub fn compare(
         .map_err(|e| CliError::bad_input(format!("compare: {e}")))
 }
 
-/// The Metro-style geometric error between two meshes; meshes without a surface are bad input.
+/// The Metro-style geometric error between two meshes; meshes without a surface are bad input. With
+/// the reference's tracer (the bake's BVH), its closest points are searched there instead of in an
+/// index built for them (same figures).
 pub fn geometric_error(
     reference: &Mesh,
+    reference_tracer: Option<&lodbake_bake::BakeTracer>,
     test: &Mesh,
     options: &lodbake_metrics::GeometricErrorOptions,
 ) -> Result<lodbake_metrics::GeometricError, CliError> {
-    lodbake_metrics::geometric_error(reference, test, options)
-        .map_err(|e| CliError::bad_input(format!("geometric error: {e}")))
+    match reference_tracer {
+        Some(tracer) => lodbake_metrics::geometric_error_in_tree(reference, tracer, test, options),
+        None => lodbake_metrics::geometric_error(reference, test, options),
+    }
+    .map_err(|e| CliError::bad_input(format!("geometric error: {e}")))
 }
 
 // --- reports -----------------------------------------------------------------------------------------
@@ -859,7 +865,7 @@ mod tests {
         let baked = bake(&high, None, None, &low, &options, &lodbake_bake::NoProgress, &names).unwrap();
         check("bake", &baked.report);
         let options = lodbake_metrics::GeometricErrorOptions { samples_per_side: 100, ..Default::default() };
-        check("geometric error", &geometric_error(&high, &low, &options).unwrap());
+        check("geometric error", &geometric_error(&high, None, &low, &options).unwrap());
     }
 
     #[test]

@@ -449,8 +449,28 @@ pub fn primary_rays(high: &Mesh, low: &Mesh, options: &BakeOptions) -> Result<Ra
 }
 
 /// The bake's tracer on its own: the high mesh's BVH as [`bake_maps`] builds it, for
-/// [`bake_maps_traced`] and for casting other rays at the high mesh ([`BakeTracer::hit`]).
+/// [`bake_maps_traced`], for casting other rays at the high mesh ([`BakeTracer::hit`]), and for
+/// closest points on it ([`lodbake_mesh::closest_in_tree`]: the same points as a `SurfaceIndex` of the
+/// high mesh gives, without building one).
 pub struct BakeTracer(HighMesh);
+
+impl lodbake_mesh::BoxTree for BakeTracer {
+    fn mesh_triangle_count(&self) -> usize {
+        self.0.mesh_triangle_count()
+    }
+
+    fn root(&self) -> u64 {
+        self.0.root()
+    }
+
+    fn bounds(&self, node: u64) -> lodbake_mesh::Aabb {
+        self.0.bounds(node)
+    }
+
+    fn visit(&self, node: u64, triangle: impl FnMut(u32, [lodbake_mesh::Vec3; 3])) -> [Option<u64>; 2] {
+        self.0.visit(node, triangle)
+    }
+}
 
 /// A ray's nearest hit on the high surface ([`BakeTracer::hit`]).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -101,6 +101,10 @@ fn bvh2_depth(bvh: &Bvh2) -> usize {
 /// The BVH as [`closest_in_tree`] searches it: the same triangles, corners and zero-area rule as
 /// lodbake-mesh's `SurfaceIndex`, so the same closest points.
 impl BoxTree for HighMesh {
+    fn mesh_triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
     fn root(&self) -> u64 {
         0
     }

@@ -45,6 +45,8 @@ pub struct SurfaceIndex {
     /// `levels[0]` holds the leaf boxes (`LEAF_SIZE` consecutive triangles each); box `i` of level
     /// `k + 1` bounds boxes `2i` and `2i + 1` of level `k`. The last level is the root alone.
     levels: Vec<Vec<Aabb>>,
+    /// The indexed mesh's triangle count, zero-area ones included.
+    mesh_triangles: usize,
 }
 
 impl SurfaceIndex {
@@ -83,7 +85,7 @@ impl SurfaceIndex {
                 below.par_chunks(2).map(|pair| pair.iter().fold(Aabb::EMPTY, |b, &c| union(b, c))).collect();
             levels.push(above);
         }
-        Some(SurfaceIndex { corners, triangles, levels })
+        Some(SurfaceIndex { corners, triangles, levels, mesh_triangles: mesh.triangle_count() })
     }
 
     /// The closest point of the surface to `p`. `queue` is scratch space, reused across queries.
@@ -99,6 +101,10 @@ fn level_node(level: usize, node: usize) -> u64 {
 }
 
 impl BoxTree for SurfaceIndex {
+    fn mesh_triangle_count(&self) -> usize {
+        self.mesh_triangles
+    }
+
     fn root(&self) -> u64 {
         level_node(self.levels.len() - 1, 0)
     }
@@ -127,6 +133,9 @@ impl BoxTree for SurfaceIndex {
 /// A binary tree of boxes over some of a mesh's triangles, for [`closest_in_tree`]. Nodes are named by
 /// any `u64` the tree chooses.
 pub trait BoxTree {
+    /// Triangles of the mesh the tree was built over (the indices it reports are below this), for a
+    /// caller's check that the tree is of the mesh it has.
+    fn mesh_triangle_count(&self) -> usize;
     /// The node whose box holds everything.
     fn root(&self) -> u64;
     /// The box of `node`, which holds every triangle below it.
@@ -135,6 +144,25 @@ pub trait BoxTree {
     /// mesh index and the corners of each of its triangles. Triangles of zero area must be left out
     /// (the closest-point formula divides by the area).
     fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2];
+}
+
+/// A borrowed tree is searched as the tree itself.
+impl<T: BoxTree> BoxTree for &T {
+    fn mesh_triangle_count(&self) -> usize {
+        (**self).mesh_triangle_count()
+    }
+
+    fn root(&self) -> u64 {
+        (**self).root()
+    }
+
+    fn bounds(&self, node: u64) -> Aabb {
+        (**self).bounds(node)
+    }
+
+    fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2] {
+        (**self).visit(node, triangle)
+    }
 }
 
 /// The closest point to `p` of the triangles in `tree`, by best-first search: a priority queue of boxes

@@ -11,6 +11,11 @@ pub enum MetricsError {
     /// surface to sample or to measure against). `which` is "reference" or "test".
     #[error("{which} mesh: {problem}")]
     InvalidMesh { which: &'static str, problem: lodbake_mesh::MeshError },
+    /// A tree given for the reference's closest points was built over another mesh.
+    #[error(
+        "the reference's tree is over {tree_triangles} triangles, the reference has {reference_triangles}"
+    )]
+    TreeMismatch { tree_triangles: usize, reference_triangles: usize },
     /// The sample count must be at least 1.
     #[error("samples per side must be at least 1")]
     NoSamples,

@@ -3,7 +3,7 @@
 
 use crate::MetricsError;
 use crate::sampling::{SurfacePoint, sample_surface};
-use lodbake_mesh::{Mesh, MeshError, MeshRef, NormalWeighting, SurfaceIndex, Vec3};
+use lodbake_mesh::{BoxTree, Mesh, MeshError, MeshRef, NormalWeighting, SurfaceIndex, Vec3, closest_in_tree};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::borrow::Cow;
@@ -79,6 +79,36 @@ pub fn geometric_error(
     test: &Mesh,
     options: &GeometricErrorOptions,
 ) -> Result<GeometricError, MetricsError> {
+    measure(reference, test, options, |reference| SurfaceIndex::new(MeshRef::from(reference)))
+}
+
+/// [`geometric_error`] with the closest points on `reference` searched in `reference_tree`, a tree
+/// already built over its triangles (such as the bake's BVH, `lodbake_bake::BakeTracer`), instead of an
+/// index of its own: the same figures, without building one (about 45 bytes and a sort per reference
+/// triangle). A tree of another triangle count is refused as [`MetricsError::TreeMismatch`].
+pub fn geometric_error_in_tree(
+    reference: &Mesh,
+    reference_tree: &(impl BoxTree + Sync),
+    test: &Mesh,
+    options: &GeometricErrorOptions,
+) -> Result<GeometricError, MetricsError> {
+    if reference_tree.mesh_triangle_count() != reference.triangle_count() {
+        return Err(MetricsError::TreeMismatch {
+            tree_triangles: reference_tree.mesh_triangle_count(),
+            reference_triangles: reference.triangle_count(),
+        });
+    }
+    measure(reference, test, options, |_| Some(reference_tree))
+}
+
+/// Both sides, the reference's closest points through what `reference_index` gives for it (`None`: no
+/// triangle of non-zero area).
+fn measure<T: BoxTree + Sync>(
+    reference: &Mesh,
+    test: &Mesh,
+    options: &GeometricErrorOptions,
+    reference_index: impl FnOnce(&Mesh) -> Option<T>,
+) -> Result<GeometricError, MetricsError> {
     if options.samples_per_side == 0 {
         return Err(MetricsError::NoSamples);
     }
@@ -94,8 +124,7 @@ pub fn geometric_error(
         which,
         problem: MeshError::AllDegenerate(mesh.triangle_count()),
     };
-    let reference_index =
-        SurfaceIndex::new(MeshRef::from(&*reference)).ok_or_else(|| no_surface("reference", &reference))?;
+    let reference_index = reference_index(&reference).ok_or_else(|| no_surface("reference", &reference))?;
     let test_index = SurfaceIndex::new(MeshRef::from(&*test)).ok_or_else(|| no_surface("test", &test))?;
     let diagonal = f64::from(reference.bounds().diagonal());
 
@@ -196,14 +225,14 @@ impl SideSums {
         from: &Mesh,
         samples: &[SurfacePoint],
         to: &Mesh,
-        index: &SurfaceIndex,
+        index: &(impl BoxTree + Sync),
         per_sample: &mut Vec<(f32, f32)>,
     ) -> SideSums {
         samples
             .par_iter()
             .map_init(BinaryHeap::new, |queue, sample| {
                 let p = point_on(from, sample.triangle, sample.barycentric);
-                let closest = index.closest(p, queue);
+                let closest = closest_in_tree(index, p, queue);
                 let n_from = normal_on(from, sample.triangle, sample.barycentric);
                 let n_to = normal_on(to, closest.triangle, closest.barycentric);
                 // atan2 of |cross| and dot stays accurate near 0 degrees, where acos(dot) does not.

@@ -21,6 +21,8 @@ mod sampling;
 mod ssim;
 
 pub use error::MetricsError;
-pub use geometric::{GeometricError, GeometricErrorOptions, OneSidedError, geometric_error};
+pub use geometric::{
+    GeometricError, GeometricErrorOptions, OneSidedError, geometric_error, geometric_error_in_tree,
+};
 pub use image_metrics::{ImageComparison, ImageMetrics, ImageMetricsOptions, compare_images};
 pub use nv_flip::DEFAULT_PIXELS_PER_DEGREE;

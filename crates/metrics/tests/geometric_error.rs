@@ -1,7 +1,7 @@
 //! Geometric error against distances known in closed form: scaled spheres, translated and tilted planes.
 
-use lodbake_mesh::{Mesh, MeshError, Vec3};
-use lodbake_metrics::{GeometricErrorOptions, MetricsError, geometric_error};
+use lodbake_mesh::{Mesh, MeshError, MeshRef, SurfaceIndex, Vec3};
+use lodbake_metrics::{GeometricErrorOptions, MetricsError, geometric_error, geometric_error_in_tree};
 
 /// A latitude-longitude sphere of `radius` around `centre`, welded (one vertex per pole), with its
 /// analytic normals.
@@ -183,4 +183,24 @@ fn degenerate_triangles_are_skipped_and_broken_meshes_are_errors() {
     let err = geometric_error(&one, &flat, &options(1000)).unwrap_err();
     assert!(matches!(err, MetricsError::InvalidMesh { which: "reference", .. }), "{err}");
     assert_eq!(geometric_error(&flat, &flat, &options(0)).unwrap_err(), MetricsError::NoSamples);
+}
+
+/// The reference's closest points searched in a tree given by the caller give the same figures, and a
+/// tree of another mesh is refused.
+#[test]
+fn a_given_tree_of_the_reference_gives_the_same_figures() {
+    let reference = uv_sphere(1.0, Vec3::ZERO, 24, 48);
+    let test = transformed(&uv_sphere(1.0, Vec3::ZERO, 8, 16), |p| p * 1.02 + Vec3::X * 0.01);
+    let tree = SurfaceIndex::new(MeshRef::from(&reference)).unwrap();
+    let own = geometric_error(&reference, &test, &options(20_000)).unwrap();
+    assert_eq!(geometric_error_in_tree(&reference, &tree, &test, &options(20_000)).unwrap(), own);
+    assert!(own.hausdorff_rel > 0.005, "{own:?}");
+    let other = SurfaceIndex::new(MeshRef::from(&test)).unwrap();
+    assert_eq!(
+        geometric_error_in_tree(&reference, &other, &test, &options(100)),
+        Err(MetricsError::TreeMismatch {
+            tree_triangles: test.triangle_count(),
+            reference_triangles: reference.triangle_count()
+        })
+    );
 }

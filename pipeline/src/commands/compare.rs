@@ -123,7 +123,7 @@ fn compare_meshes(args: &Args, out: &Output) -> Result<(), CliError> {
     let load_seconds = start.elapsed().as_secs_f64();
     let options =
         GeometricErrorOptions { samples_per_side: args.samples, ..GeometricErrorOptions::default() };
-    let error = stages::geometric_error(&reference, &test, &options)
+    let error = stages::geometric_error(&reference, None, &test, &options)
         .map_err(|e| e.about(format!("{} vs {}", args.reference.display(), args.test.display())))?;
     let report = MeshReport {
         reference: args.reference.clone(),
