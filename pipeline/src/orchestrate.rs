@@ -241,7 +241,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         }
         Ok::<_, CliError>((renders, names))
     })?;
-    // The BVH (some 130 bytes an input triangle) stays for the geometric errors, which search the
+    // The BVH (some 115 bytes an input triangle) stays for the geometric errors, which search the
     // original's closest points in it rather than in an index of their own (45 bytes a triangle and a
     // sort, for each level).
     let map_names = steps.run("write", |_| write_levels(&mut set, &plan.output.glb, &built))?;

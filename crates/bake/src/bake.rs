@@ -455,6 +455,8 @@ pub fn primary_rays(high: &Mesh, low: &Mesh, options: &BakeOptions) -> Result<Ra
 pub struct BakeTracer(HighMesh);
 
 impl lodbake_mesh::BoxTree for BakeTracer {
+    type Children = [Option<u64>; 4];
+
     fn mesh_triangle_count(&self) -> usize {
         self.0.mesh_triangle_count()
     }
@@ -467,7 +469,7 @@ impl lodbake_mesh::BoxTree for BakeTracer {
         self.0.bounds(node)
     }
 
-    fn visit(&self, node: u64, triangle: impl FnMut(u32, [lodbake_mesh::Vec3; 3])) -> [Option<u64>; 2] {
+    fn visit(&self, node: u64, triangle: impl FnMut(u32, [lodbake_mesh::Vec3; 3])) -> Self::Children {
         self.0.visit(node, triangle)
     }
 }

@@ -6,11 +6,11 @@
 //! bits, +Y or -Y green), a 16-bit height map with its range in object units, the per-texel coverage and
 //! a [`BakeReport`] of counts and timings. Progress goes to the caller's [`Progress`].
 //!
-//! How: an obvhs binary BVH (PLOC) over the high triangles; every low triangle rasterised conservatively in UV space;
-//! per covered texel, stratified jittered samples, each a ray from the cage along the interpolated low
-//! normal towards the surface; the hit's interpolated high normal taken into the sample's (T, B, N)
-//! frame, averaged and renormalised per texel; empty texels near charts dilated from the nearest covered
-//! one. Tiles of 16 x 16 texels run in parallel on rayon; results never depend on the thread count.
+//! How: an obvhs binary BVH (PLOC) over the high triangles, collapsed to 4-wide nodes; every low
+//! triangle rasterised conservatively in UV space; per covered texel, stratified jittered samples, each
+//! a ray from the cage along the interpolated low normal towards the surface; the hit's interpolated
+//! high normal taken into the sample's (T, B, N) frame, averaged and renormalised per texel; empty
+//! texels near charts dilated from the nearest covered one. Tiles of 16 x 16 texels run in parallel on rayon; results never depend on the thread count.
 //!
 //! Material baking ([`bake_maps_with_material`]): the same rays find the high point's material through
 //! a caller's [`HighMaterial`] (its textures sampled at the hit's texture coordinates), averaged into
@@ -24,6 +24,7 @@
 
 mod ambient;
 mod bake;
+mod bvh4;
 mod coverage;
 mod dilate;
 mod distances;

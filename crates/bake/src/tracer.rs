@@ -1,27 +1,30 @@
-//! The high mesh as a ray target: an obvhs binary BVH (PLOC) over its triangles, stored in BVH order so
-//! that a leaf's triangles are contiguous and no index indirection is paid per intersection; a hit
+//! The high mesh as a ray target: an obvhs binary BVH (PLOC) over its triangles, collapsed into a
+//! 4-wide tree ([`Bvh4`]) whose nodes test four boxes at once, with the triangles stored in the tree's
+//! order so that no index indirection is paid per intersection; a hit
 //! returns the distance, the interpolated high vertex normal and where on which triangle it lies (for
 //! material lookups), and occlusion rays stop at the first triangle met. Where rays find nothing both
 //! ways, the closest point of the surface stands in ([`HighMesh::nearest`]: lodbake-mesh's exact
 //! best-first search, through this same BVH). A closest-point index of its own would cost some 45
 //! bytes a triangle (0.7 GB at 16M), built for what is often a handful of samples.
 //!
-//! Why not obvhs's 8-wide CWBVH, made from this binary tree: on the bake's 10.7M rays at 4M triangles
-//! the binary tree traces as fast (2.05 Mrays/s on one thread against 1.99) and builds in 1.4 s against
-//! 3.0, and the conversion's cost table (56 bytes a binary node, 1.8 GB at 16M triangles) is the
-//! largest allocation of a large bake. Its traversal stack is sized by the tree's depth, so degenerate
-//! surfaces (a fan of 2,000 slivers chains into a tree 2,000 deep) are traversed correctly, where the
+//! Why not obvhs's 8-wide CWBVH, made from the binary tree: on the bake's 10.7M rays at 4M triangles
+//! it traced no faster than the binary tree (1.99 Mrays/s on one thread against 2.05), built in 3.0 s
+//! against 1.4, and its conversion's cost table (56 bytes a binary node, 1.8 GB at 16M triangles) was
+//! the largest allocation of a large bake; the 4-wide collapse is one pass over the binary tree and
+//! needs nothing beside it. The traversal stack is sized by the tree's depth, so degenerate surfaces (a
+//! fan of 2,000 slivers chains into a binary tree 2,000 deep) are traversed correctly, where the
 //! CWBVH's 32 entries skipped subtrees.
 
 use crate::BakeError;
+use crate::bvh4::{Bvh4, Lane};
 use glam::{Vec3, Vec3A};
 use lodbake_mesh::{BoxTree, Mesh, NormalWeighting, closest_in_tree};
 use obvhs::{
     BvhBuildParams,
     aabb::Aabb,
-    bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH, node::Bvh2Node},
+    bvh2::{Bvh2, node::Bvh2Node},
     ploc::PlocBuilder,
-    ray::{Ray, RayHit},
+    ray::Ray,
     rt_triangle::RtTriangle,
 };
 use rayon::prelude::*;
@@ -46,8 +49,8 @@ pub(crate) struct Hit {
 }
 
 /// Builds what `build_bvh2` with `BvhBuildParams::fastest_build()` builds (PLOC, minimal search radius,
-/// one triangle per leaf, no reinsertion) over `count` triangles, `bounds(i)` giving triangle i's box,
-/// with the traversal stack sized by its depth. The leaves go straight into the builder's node list,
+/// one triangle per leaf, no reinsertion) over `count` triangles, `bounds(i)` giving triangle i's box.
+/// The leaves go straight into the builder's node list,
 /// as `PlocBuilder::build_ploc` itself fills it, instead of through a list of boxes that the build
 /// would hold to its end (32 bytes a triangle, 0.5 GB at 16M). fastest_build: on the 4M bumpy sphere it
 /// took 1.9 CPU s against fast_build's 2.8, and the bake's 10.7M rays cost the same CPU time with
@@ -79,59 +82,63 @@ fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bvh2 {
         params.sort_precision,
         params.search_depth_threshold,
     );
-    bvh.max_depth = (bvh2_depth(&bvh) + 1).max(DEFAULT_MAX_STACK_DEPTH);
     bvh
 }
 
-/// The number of nodes on the longest root-to-leaf path of `bvh` (what `Bvh2::depth` gives), without
-/// recursion.
-fn bvh2_depth(bvh: &Bvh2) -> usize {
-    let mut deepest = 0;
-    let mut pending = if bvh.nodes.is_empty() { Vec::new() } else { vec![(0u32, 1usize)] };
-    while let Some((index, depth)) = pending.pop() {
-        deepest = deepest.max(depth);
-        let node = &bvh.nodes[index as usize];
-        if !node.is_leaf() {
-            pending.extend([(node.first_index, depth + 1), (node.first_index + 1, depth + 1)]);
-        }
-    }
-    deepest
-}
+/// [`BoxTree`] names the whole tree so, and any other node as its parent's index and lane.
+const WHOLE_TREE: u64 = u64::MAX;
 
 /// The BVH as [`closest_in_tree`] searches it: the same triangles, corners and zero-area rule as
-/// lodbake-mesh's `SurfaceIndex`, so the same closest points.
+/// lodbake-mesh's `SurfaceIndex`, so the same closest points. A node is a lane of a 4-wide node
+/// (`index << 2 | lane`), or [`WHOLE_TREE`].
 impl BoxTree for HighMesh {
+    type Children = [Option<u64>; 4];
+
     fn mesh_triangle_count(&self) -> usize {
         self.triangles.len()
     }
 
     fn root(&self) -> u64 {
-        0
+        WHOLE_TREE
     }
 
     fn bounds(&self, node: u64) -> lodbake_mesh::Aabb {
-        let aabb = self.bvh.nodes[node as usize].aabb();
+        let aabb = if node == WHOLE_TREE {
+            *self.bvh.bounds()
+        } else {
+            self.bvh.lane_bounds((node >> 2) as u32, (node & 3) as usize)
+        };
         lodbake_mesh::Aabb { min: aabb.min.into(), max: aabb.max.into() }
     }
 
-    fn visit(&self, node: u64, mut triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2] {
-        let node = &self.bvh.nodes[node as usize];
-        if !node.is_leaf() {
-            return [Some(node.first_index as u64), Some(node.first_index as u64 + 1)];
-        }
-        for slot in node.first_index..node.first_index + node.prim_count {
-            let [a, b, c] = self.triangles[slot as usize];
-            if (b - a).cross(c - a) != Vec3::ZERO {
-                triangle(self.bvh.primitive_indices[slot as usize], [a, b, c]);
+    fn visit(&self, node: u64, mut triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 4] {
+        let inner = if node == WHOLE_TREE {
+            self.bvh.root()
+        } else {
+            match self.bvh.lane((node >> 2) as u32, (node & 3) as usize) {
+                Lane::Inner(index) => Some(index),
+                Lane::Primitive(slot) => {
+                    let [a, b, c] = self.triangles[slot as usize];
+                    if (b - a).cross(c - a) != Vec3::ZERO {
+                        triangle(self.primitive_indices[slot as usize], [a, b, c]);
+                    }
+                    None
+                }
+                Lane::Empty => None,
             }
-        }
-        [None, None]
+        };
+        let Some(index) = inner else { return [None; 4] };
+        std::array::from_fn(|lane| {
+            (self.bvh.lane(index, lane) != Lane::Empty).then_some((index as u64) << 2 | lane as u64)
+        })
     }
 }
 
 pub(crate) struct HighMesh {
-    bvh: Bvh2,
-    /// Corner positions of the triangles, in `bvh.primitive_indices` order: 36 bytes a triangle, where
+    bvh: Bvh4,
+    /// The high mesh's index of the triangle at each slot of the tree's order.
+    primitive_indices: Vec<u32>,
+    /// Corner positions of the triangles, in `primitive_indices` order: 36 bytes a triangle, where
     /// the `RtTriangle` that a ray test needs is 64 (0.5 GB more at 16M triangles, 1.4 GB at 50M).
     /// It is made from them for each test ([`HighMesh::ray_triangle`]): the same values, for a few
     /// more operations and less memory read.
@@ -163,13 +170,17 @@ impl HighMesh {
             let [a, b, c] = high.triangle_positions(i as usize).map(Vec3A::from);
             RtTriangle::new(a, b, c).aabb()
         };
-        // The build needs only the boxes, and the triangles are then gathered once, in the BVH's order.
-        let bvh = build_bvh(high.triangle_count(), bounds);
-        let triangles =
-            bvh.primitive_indices.par_iter().map(|&i| high.triangle_positions(i as usize)).collect();
-        let corners = bvh.primitive_indices.par_iter().map(|&i| high.triangle(i as usize)).collect();
+        // The build needs only the boxes. The binary tree (64 bytes a triangle) is gone before the
+        // triangles are gathered, once, in its order, so that the two are never held together.
+        let mut binary = build_bvh(high.triangle_count(), bounds);
+        let bvh = Bvh4::from_bvh2(&binary);
+        let primitive_indices = std::mem::take(&mut binary.primitive_indices);
+        drop(binary);
+        let triangles = primitive_indices.par_iter().map(|&i| high.triangle_positions(i as usize)).collect();
+        let corners = primitive_indices.par_iter().map(|&i| high.triangle(i as usize)).collect();
         Ok(HighMesh {
             bvh,
+            primitive_indices,
             triangles,
             corners,
             normals_computed: high.normals.is_none(),
@@ -207,11 +218,8 @@ impl HighMesh {
         // (`d < 0`) but the slab test from its inverse (-inf for -0.0), and the two disagree on -0.0,
         // so such a ray (the negated normal of an axis-aligned plane) misses everything.
         let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
-        let mut hit = RayHit::none();
-        if !self.bvh.ray_traverse(ray, &mut hit, |ray, id| self.ray_triangle(id).intersect(ray)) {
-            return None;
-        }
-        let id = hit.primitive_id as usize;
+        let (id, t) = self.bvh.nearest(ray, |slot, ray| self.ray_triangle(slot as usize).intersect(ray))?;
+        let id = id as usize;
         let triangle = self.ray_triangle(id);
         // RtTriangle's barycentrics are the weights of corners 1 and 2 (the Möller-Trumbore u, v).
         let uv = triangle.compute_barycentric(&ray);
@@ -221,8 +229,8 @@ impl HighMesh {
         let normal = (a * barycentrics.x + b * barycentrics.y + c * barycentrics.z)
             .try_normalize()
             .unwrap_or(face_normal);
-        let triangle = self.bvh.primitive_indices[id];
-        Some(Hit { t: hit.t, normal, face_normal, triangle, barycentrics, slot: Some(id as u32) })
+        let triangle = self.primitive_indices[id];
+        Some(Hit { t, normal, face_normal, triangle, barycentrics, slot: Some(id as u32) })
     }
 
     /// Where `origin + t * direction` meets the plane of the triangle at `slot` (an index into the
@@ -247,7 +255,7 @@ impl HighMesh {
     /// (`direction` unit): an any-hit traversal, cheaper than [`HighMesh::trace`].
     pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
         let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
-        !self.bvh.ray_traverse_miss(ray, |ray, id| self.ray_triangle(id).intersect(ray))
+        self.bvh.any(ray, |slot, ray| self.ray_triangle(slot as usize).intersect(ray))
     }
 
     /// The triangle at `slot` of the BVH's order, ready for ray tests.
@@ -332,6 +340,52 @@ mod tests {
         assert!(hit.triangle < mesh.triangle_count() as u32 - 2 && hit.t > 0.5, "{hit:?}");
     }
 
+    /// The 4-wide traversal against every triangle tried: a soup of 3,000 small triangles strewn in a
+    /// cube and 2,000 rays through it, short and long; the nearest distance is the least over all
+    /// triangles, its triangle is one at that distance, and `occluded` says whether there is one.
+    #[test]
+    fn traversal_finds_what_trying_every_triangle_finds() {
+        let mut state = 0x2545_f491_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32
+        };
+        let mut positions = Vec::new();
+        for _ in 0..3_000 {
+            let center = Vec3::new(next(), next(), next()) * 2.0 - 1.0;
+            for _ in 0..3 {
+                positions.push(center + (Vec3::new(next(), next(), next()) - 0.5) * 0.2);
+            }
+        }
+        let mesh = Mesh::new(positions, (0..9_000).collect());
+        let high = HighMesh::build(&mesh).unwrap();
+        let mut hits = 0;
+        for ray in 0..2_000 {
+            let origin = Vec3::new(next(), next(), next()) * 3.0 - 1.5;
+            let direction = (Vec3::new(next(), next(), next()) - 0.5).normalize();
+            let t_max = if ray % 2 == 0 { 0.5 } else { f32::INFINITY };
+            let probe = Ray::new(origin.into(), direction.into(), 0.0, t_max);
+            let distances: Vec<f32> = (0..mesh.triangle_count())
+                .map(|i| {
+                    let [a, b, c] = mesh.triangle_positions(i).map(Vec3A::from);
+                    RtTriangle::new(a, b, c).intersect(&probe)
+                })
+                .collect();
+            let nearest = distances.iter().copied().fold(f32::INFINITY, f32::min);
+            let hit = high.trace(origin, direction, t_max);
+            assert_eq!(hit.map(|h| h.t), nearest.is_finite().then_some(nearest), "ray {ray}");
+            if let Some(hit) = hit {
+                assert_eq!(distances[hit.triangle as usize], hit.t, "ray {ray}");
+                hits += 1;
+            }
+            assert_eq!(high.occluded(origin, direction, t_max), nearest.is_finite(), "ray {ray}");
+        }
+        // Both outcomes are tried often.
+        assert!((200..1_800).contains(&hits), "{hits} hits");
+    }
+
     /// A 2,000-corner disk fan-triangulated from its first corner (the hostile corpus's
     /// `obj_polygon_2000_corners.obj`): its BVH is far deeper than a fixed 32-entry stack, and every ray
     /// straight down onto the disk hits it at the right distance and triangle.
@@ -347,7 +401,8 @@ mod tests {
         let indices = (1..CORNERS - 1).flat_map(|i| [0, i, i + 1]).collect();
         let mesh = Mesh::new(positions, indices);
         let high = HighMesh::build(&mesh).unwrap();
-        assert!(bvh2_depth(&high.bvh) > 32, "depth {}", bvh2_depth(&high.bvh));
+        // Deeper than obvhs's fixed 32 entries, and than the traversal's largest stack array (192).
+        assert!(high.bvh.depth() > 64, "depth {}", high.bvh.depth());
         for i in 0..400 {
             // Points on a spiral inside the disk, away from its rim (the chords cut it).
             let (radius, angle) = (0.9 * (i as f32 + 0.5) / 400.0, 2.399_963 * i as f32);

@@ -101,6 +101,8 @@ fn level_node(level: usize, node: usize) -> u64 {
 }
 
 impl BoxTree for SurfaceIndex {
+    type Children = [Option<u64>; 2];
+
     fn mesh_triangle_count(&self) -> usize {
         self.mesh_triangles
     }
@@ -140,14 +142,19 @@ pub trait BoxTree {
     fn root(&self) -> u64;
     /// The box of `node`, which holds every triangle below it.
     fn bounds(&self, node: u64) -> Aabb;
-    /// The children of an inner node (one or two); for a leaf none, after calling `triangle` with the
-    /// mesh index and the corners of each of its triangles. Triangles of zero area must be left out
-    /// (the closest-point formula divides by the area).
-    fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2];
+    /// What [`BoxTree::visit`] gives: a fixed array of slots, one a child at most (`[Option<u64>; 2]`
+    /// for a binary tree), so that a search needs no allocation per node.
+    type Children: IntoIterator<Item = Option<u64>>;
+    /// The children of an inner node; for a leaf none, after calling `triangle` with the mesh index
+    /// and the corners of each of its triangles. Triangles of zero area must be left out (the
+    /// closest-point formula divides by the area).
+    fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> Self::Children;
 }
 
 /// A borrowed tree is searched as the tree itself.
 impl<T: BoxTree> BoxTree for &T {
+    type Children = T::Children;
+
     fn mesh_triangle_count(&self) -> usize {
         (**self).mesh_triangle_count()
     }
@@ -160,7 +167,7 @@ impl<T: BoxTree> BoxTree for &T {
         (**self).bounds(node)
     }
 
-    fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> [Option<u64>; 2] {
+    fn visit(&self, node: u64, triangle: impl FnMut(u32, [Vec3; 3])) -> T::Children {
         (**self).visit(node, triangle)
     }
 }

@@ -1,0 +1,239 @@
+//! A 4-wide BVH made from obvhs's binary one, and its ray traversals: each node holds its four
+//! children's boxes axis by axis (four x minima in one SIMD vector, and so on), so one ray meets all
+//! four boxes in a dozen vector operations where the binary tree tests one box at a time and reduces
+//! it across lanes. This is the layout of Embree's BVH4; its collapse takes, at each node, the child
+//! of largest surface area apart until there are four (Wald et al., "Getting Rid of Packets", 2008).
+//!
+//! What goes in: a [`Bvh2`] whose leaves hold one primitive each (what `tracer::build_bvh` builds).
+//! What comes out: nodes of 112 bytes, about one for two primitives (some 56 bytes a primitive, against
+//! the binary tree's 64), traversed for the nearest hit ([`Bvh4::nearest`]) or for any hit
+//! ([`Bvh4::any`]), and walked node by node for closest-point searches ([`Bvh4::lane_bounds`],
+//! [`Bvh4::lane`]). Primitives are named by their slot, the binary tree's `primitive_indices` order.
+
+use glam::Vec4;
+use obvhs::{aabb::Aabb, bvh2::Bvh2, fast_stack, faststack::FastStack, ray::Ray};
+
+/// A lane's child is this bit and a primitive's slot, or an inner node's index without it.
+const LEAF: u32 = 1 << 31;
+/// The child of a lane that holds nothing.
+const EMPTY: u32 = u32::MAX;
+
+/// Four children's boxes, axis by axis, and what each child is. An empty lane's box is +inf..+inf:
+/// a ray with a finite `tmax` misses it whatever its direction (its near distance is +inf along a
+/// positive axis, its far distance -inf along a negative one).
+#[derive(Clone, Copy)]
+#[repr(C)]
+pub(crate) struct Node4 {
+    min: [Vec4; 3],
+    max: [Vec4; 3],
+    child: [u32; 4],
+}
+
+impl Node4 {
+    const EMPTY: Node4 = Node4 { min: [Vec4::INFINITY; 3], max: [Vec4::INFINITY; 3], child: [EMPTY; 4] };
+
+    fn set_lane(&mut self, lane: usize, aabb: &Aabb, child: u32) {
+        for axis in 0..3 {
+            self.min[axis][lane] = aabb.min[axis];
+            self.max[axis][lane] = aabb.max[axis];
+        }
+        self.child[lane] = child;
+    }
+}
+
+/// What a lane of a node holds ([`Bvh4::lane`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Lane {
+    Inner(u32),
+    Primitive(u32),
+    Empty,
+}
+
+pub(crate) struct Bvh4 {
+    nodes: Vec<Node4>,
+    /// The box of everything (the root's four lanes together).
+    bounds: Aabb,
+    /// Entries a traversal's stack may need: three a level (the lanes not taken at once), and one.
+    stack_size: usize,
+}
+
+impl Bvh4 {
+    /// The 4-wide tree over the same primitives and boxes as `bvh`.
+    ///
+    /// Panics if a leaf of `bvh` holds more than one primitive (the tracer's builder makes one a
+    /// leaf; a lane names one primitive).
+    pub(crate) fn from_bvh2(bvh: &Bvh2) -> Bvh4 {
+        let Some(root) = bvh.nodes.first() else {
+            return Bvh4 { nodes: Vec::new(), bounds: Aabb::empty(), stack_size: 1 };
+        };
+        // A 4-wide node takes up to three of the binary tree's inner nodes (half its nodes), but
+        // leaves stop the collapse: on the 4M bumpy sphere the nodes have three lanes on average, one
+        // node for two triangles (56 bytes a triangle against the binary tree's 64).
+        let mut nodes = Vec::with_capacity(bvh.nodes.len() / 4 + 1);
+        nodes.push(Node4::EMPTY);
+        // (binary node, its 4-wide node, depth)
+        let mut pending = vec![(0u32, 0u32, 1usize)];
+        let mut depth = 1;
+        while let Some((binary, index, level)) = pending.pop() {
+            depth = depth.max(level);
+            let mut node = Node4::EMPTY;
+            let (lanes, count) = collapse(bvh, binary);
+            for (lane, &child) in lanes[..count].iter().enumerate() {
+                let child_node = &bvh.nodes[child as usize];
+                let id = if child_node.is_leaf() {
+                    assert_eq!(child_node.prim_count, 1, "a BVH4 lane names one primitive");
+                    LEAF | child_node.first_index
+                } else {
+                    let id = nodes.len() as u32;
+                    nodes.push(Node4::EMPTY);
+                    pending.push((child, id, level + 1));
+                    id
+                };
+                node.set_lane(lane, child_node.aabb(), id);
+            }
+            nodes[index as usize] = node;
+        }
+        nodes.shrink_to_fit();
+        Bvh4 { nodes, bounds: *root.aabb(), stack_size: 3 * depth + 1 }
+    }
+
+    /// The nearest primitive along `ray` and its distance: `intersect(slot, ray)` gives the distance
+    /// to primitive `slot` within `ray.tmin..=ray.tmax` (anything else for a miss), and `ray.tmax`
+    /// shrinks to each nearer hit. Equally near primitives: the first met wins.
+    pub(crate) fn nearest(
+        &self,
+        mut ray: Ray,
+        mut intersect: impl FnMut(u32, &Ray) -> f32,
+    ) -> Option<(u32, f32)> {
+        let mut nearest = None;
+        self.traverse(&mut ray, |slot, ray| {
+            let t = intersect(slot, ray);
+            if t < ray.tmax {
+                ray.tmax = t;
+                nearest = Some((slot, t));
+            }
+            false
+        });
+        nearest
+    }
+
+    /// Whether some primitive lies along `ray` (`intersect` as for [`Bvh4::nearest`]); stops at the
+    /// first.
+    pub(crate) fn any(&self, mut ray: Ray, mut intersect: impl FnMut(u32, &Ray) -> f32) -> bool {
+        let mut found = false;
+        self.traverse(&mut ray, |slot, ray| {
+            found = intersect(slot, ray) <= ray.tmax;
+            found
+        });
+        found
+    }
+
+    /// Visits the primitives whose lanes `ray` meets, nearer boxes first; `visit` may shrink
+    /// `ray.tmax` and returns whether to stop.
+    #[inline]
+    fn traverse(&self, ray: &mut Ray, mut visit: impl FnMut(u32, &mut Ray) -> bool) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        // Empty lanes are missed only by a finite tmax.
+        ray.tmax = ray.tmax.min(f32::MAX);
+        let origin = [ray.origin.x, ray.origin.y, ray.origin.z].map(Vec4::splat);
+        let inverse = [ray.inv_direction.x, ray.inv_direction.y, ray.inv_direction.z].map(Vec4::splat);
+        fast_stack!((u32, f32), (96, 192), self.stack_size, stack, {
+            stack.push((0, ray.tmin));
+            while let Some((index, near)) = stack.pop() {
+                if near > ray.tmax {
+                    continue;
+                }
+                let node = &self.nodes[index as usize];
+                let mut near_of = Vec4::splat(ray.tmin);
+                let mut far_of = Vec4::splat(ray.tmax);
+                for axis in 0..3 {
+                    let a = (node.min[axis] - origin[axis]) * inverse[axis];
+                    let b = (node.max[axis] - origin[axis]) * inverse[axis];
+                    near_of = near_of.max(a.min(b));
+                    far_of = far_of.min(a.max(b));
+                }
+                let mut hits = near_of.cmple(far_of).bitmask();
+                // Inner children to push, farthest first so that the nearest is popped next.
+                let mut inner = [(0u32, 0f32); 4];
+                let mut count = 0;
+                while hits != 0 {
+                    let lane = hits.trailing_zeros() as usize;
+                    hits &= hits - 1;
+                    let child = node.child[lane];
+                    if child & LEAF != 0 {
+                        if visit(child & !LEAF, ray) {
+                            return;
+                        }
+                    } else {
+                        inner[count] = (child, near_of[lane]);
+                        count += 1;
+                    }
+                }
+                let inner = &mut inner[..count];
+                inner.sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
+                for &entry in inner.iter() {
+                    stack.push(entry);
+                }
+            }
+        });
+    }
+
+    /// The box of everything.
+    pub(crate) fn bounds(&self) -> &Aabb {
+        &self.bounds
+    }
+
+    /// The root node's index (its lanes hold the whole tree), `None` for a tree of nothing.
+    pub(crate) fn root(&self) -> Option<u32> {
+        (!self.nodes.is_empty()).then_some(0)
+    }
+
+    /// What lane `lane` (0 to 3) of node `node` holds.
+    pub(crate) fn lane(&self, node: u32, lane: usize) -> Lane {
+        match self.nodes[node as usize].child[lane] {
+            EMPTY => Lane::Empty,
+            child if child & LEAF != 0 => Lane::Primitive(child & !LEAF),
+            child => Lane::Inner(child),
+        }
+    }
+
+    /// The box of lane `lane` of node `node` (+inf..+inf for an empty lane).
+    pub(crate) fn lane_bounds(&self, node: u32, lane: usize) -> Aabb {
+        let node = &self.nodes[node as usize];
+        let corner = |c: &[Vec4; 3]| glam::Vec3A::new(c[0][lane], c[1][lane], c[2][lane]);
+        Aabb { min: corner(&node.min), max: corner(&node.max) }
+    }
+
+    /// Levels of nodes on the longest path from the root.
+    #[cfg(test)]
+    pub(crate) fn depth(&self) -> usize {
+        (self.stack_size - 1) / 3
+    }
+}
+
+/// Up to four nodes of `bvh` below `binary` that together hold everything under it: its two children,
+/// then the inner one of largest surface area replaced by its own two, until there are four or only
+/// leaves. A leaf `binary` (a tree of one primitive) is its own one lane.
+fn collapse(bvh: &Bvh2, binary: u32) -> ([u32; 4], usize) {
+    let node = &bvh.nodes[binary as usize];
+    if node.is_leaf() {
+        return ([binary, 0, 0, 0], 1);
+    }
+    let mut lanes = [node.first_index, node.first_index + 1, 0, 0];
+    let mut count = 2;
+    while count < 4 {
+        let widest =
+            (0..count).filter(|&lane| !bvh.nodes[lanes[lane] as usize].is_leaf()).max_by(|&a, &b| {
+                let area = |lane: usize| bvh.nodes[lanes[lane] as usize].aabb().half_area();
+                area(a).total_cmp(&area(b))
+            });
+        let Some(widest) = widest else { break };
+        let first = bvh.nodes[lanes[widest] as usize].first_index;
+        lanes[widest] = first;
+        lanes[count] = first + 1;
+        count += 1;
+    }
+    (lanes, count)
+}
