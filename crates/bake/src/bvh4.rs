@@ -12,6 +12,7 @@
 
 use glam::Vec4;
 use obvhs::{aabb::Aabb, bvh2::Bvh2, fast_stack, faststack::FastStack, ray::Ray};
+use rayon::prelude::*;
 
 /// A lane's child is this bit and a primitive's slot, or an inner node's index without it.
 const LEAF: u32 = 1 << 31;
@@ -21,7 +22,7 @@ const EMPTY: u32 = u32::MAX;
 /// Four children's boxes, axis by axis, and what each child is. An empty lane's box is +inf..+inf:
 /// a ray with a finite `tmax` misses it whatever its direction (its near distance is +inf along a
 /// positive axis, its far distance -inf along a negative one).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub(crate) struct Node4 {
     min: [Vec4; 3],
@@ -58,7 +59,11 @@ pub(crate) struct Bvh4 {
 }
 
 impl Bvh4 {
-    /// The 4-wide tree over the same primitives and boxes as `bvh`.
+    /// The 4-wide tree over the same primitives and boxes as `bvh`: its first [`PARALLEL_BELOW`]
+    /// levels on one thread, then the subtrees below them on every core, each counted and then written
+    /// into its own part of one list. The list starts as untouched zero pages, so that the kernel's
+    /// zeroing of them (first touch runs at about 0.5 GB/s a core here) is spread over the cores too.
+    /// The same nodes in the same order whatever the thread count.
     ///
     /// Panics if a leaf of `bvh` holds more than one primitive (the tracer's builder makes one a
     /// leaf; a lane names one primitive).
@@ -66,34 +71,34 @@ impl Bvh4 {
         let Some(root) = bvh.nodes.first() else {
             return Bvh4 { nodes: Vec::new(), bounds: Aabb::empty(), stack_size: 1 };
         };
-        // A 4-wide node takes up to three of the binary tree's inner nodes (half its nodes), but
-        // leaves stop the collapse: on the 4M bumpy sphere the nodes have three lanes on average, one
-        // node for two triangles (56 bytes a triangle against the binary tree's 64).
-        let mut nodes = Vec::with_capacity(bvh.nodes.len() / 4 + 1);
-        nodes.push(Node4::EMPTY);
-        // (binary node, its 4-wide node, depth)
-        let mut pending = vec![(0u32, 0u32, 1usize)];
-        let mut depth = 1;
-        while let Some((binary, index, level)) = pending.pop() {
-            depth = depth.max(level);
-            let mut node = Node4::EMPTY;
-            let (lanes, count) = collapse(bvh, binary);
-            for (lane, &child) in lanes[..count].iter().enumerate() {
-                let child_node = &bvh.nodes[child as usize];
-                let id = if child_node.is_leaf() {
-                    assert_eq!(child_node.prim_count, 1, "a BVH4 lane names one primitive");
-                    LEAF | child_node.first_index
-                } else {
-                    let id = nodes.len() as u32;
-                    nodes.push(Node4::EMPTY);
-                    pending.push((child, id, level + 1));
-                    id
-                };
-                node.set_lane(lane, child_node.aabb(), id);
+        let mut top_nodes = Vec::new();
+        let top = walk(bvh, 0, 0, Some(PARALLEL_BELOW), |index, node| {
+            if top_nodes.len() <= index {
+                top_nodes.resize(index + 1, Node4::EMPTY);
             }
-            nodes[index as usize] = node;
+            top_nodes[index] = node;
+        });
+        let counts: Vec<usize> =
+            top.cut.par_iter().map(|cut| walk(bvh, cut.binary, 0, None, |_, _| {}).nodes).collect();
+        let mut nodes: Vec<Node4> = bytemuck::zeroed_vec(top.nodes + counts.iter().sum::<usize>());
+        let (head, mut rest) = nodes.split_at_mut(top.nodes);
+        head.copy_from_slice(&top_nodes);
+        let mut parts = Vec::with_capacity(counts.len());
+        let mut offset = top.nodes;
+        for (cut, &count) in top.cut.iter().zip(&counts) {
+            let (part, tail) = rest.split_at_mut(count);
+            head[cut.node as usize].child[cut.lane] = offset as u32;
+            parts.push((cut.binary, offset as u32, part));
+            (rest, offset) = (tail, offset + count);
         }
-        nodes.shrink_to_fit();
+        let depth = parts
+            .into_par_iter()
+            .map(|(binary, first, part)| {
+                PARALLEL_BELOW + walk(bvh, binary, first, None, |index, node| part[index] = node).depth
+            })
+            .max()
+            .unwrap_or(0)
+            .max(top.depth);
         Bvh4 { nodes, bounds: *root.aabb(), stack_size: 3 * depth + 1 }
     }
 
@@ -213,6 +218,66 @@ impl Bvh4 {
     }
 }
 
+/// Levels of 4-wide nodes made on one thread before the subtrees below them are made in parallel: up
+/// to 4^3 = 64 subtrees, enough to keep 16 cores busy to the end.
+const PARALLEL_BELOW: usize = 3;
+
+/// What [`walk`] found of a subtree.
+struct Walk {
+    /// 4-wide nodes made.
+    nodes: usize,
+    /// Levels of them.
+    depth: usize,
+    /// The inner lanes left empty at the cut level, in order, for the subtrees below them.
+    cut: Vec<Cut>,
+}
+
+/// A lane whose subtree is made apart: `child[lane]` of the walk's node `node` is to name the 4-wide
+/// node made from `binary`.
+struct Cut {
+    binary: u32,
+    node: u32,
+    lane: usize,
+}
+
+/// Makes the 4-wide nodes of the binary subtree at `binary`, down to `cut_at` levels (its inner lanes
+/// there left to [`Walk::cut`]) or to its leaves, giving each to `place` with its index in the walk
+/// (0 for the subtree's root); an inner lane names its child as `first` plus that index.
+fn walk(
+    bvh: &Bvh2,
+    binary: u32,
+    first: u32,
+    cut_at: Option<usize>,
+    mut place: impl FnMut(usize, Node4),
+) -> Walk {
+    let mut walk = Walk { nodes: 1, depth: 1, cut: Vec::new() };
+    // (binary node, its index in the walk, level)
+    let mut pending = vec![(binary, 0u32, 1usize)];
+    while let Some((binary, index, level)) = pending.pop() {
+        walk.depth = walk.depth.max(level);
+        let mut node = Node4::EMPTY;
+        let (lanes, count) = collapse(bvh, binary);
+        for (lane, &child) in lanes[..count].iter().enumerate() {
+            let child_node = &bvh.nodes[child as usize];
+            let id = if child_node.is_leaf() {
+                assert_eq!(child_node.prim_count, 1, "a BVH4 lane names one primitive");
+                LEAF | child_node.first_index
+            } else if cut_at == Some(level) {
+                walk.cut.push(Cut { binary: child, node: index, lane });
+                EMPTY
+            } else {
+                let child_index = walk.nodes as u32;
+                walk.nodes += 1;
+                pending.push((child, child_index, level + 1));
+                first + child_index
+            };
+            node.set_lane(lane, child_node.aabb(), id);
+        }
+        place(index as usize, node);
+    }
+    walk
+}
+
 /// Up to four nodes of `bvh` below `binary` that together hold everything under it: its two children,
 /// then the inner one of largest surface area replaced by its own two, until there are four or only
 /// leaves. A leaf `binary` (a tree of one primitive) is its own one lane.
@@ -221,18 +286,23 @@ fn collapse(bvh: &Bvh2, binary: u32) -> ([u32; 4], usize) {
     if node.is_leaf() {
         return ([binary, 0, 0, 0], 1);
     }
+    // A leaf's area is -inf: never taken apart.
+    let area = |index: u32| {
+        let node = &bvh.nodes[index as usize];
+        if node.is_leaf() { f32::NEG_INFINITY } else { node.aabb().half_area() }
+    };
     let mut lanes = [node.first_index, node.first_index + 1, 0, 0];
+    let mut areas = [area(lanes[0]), area(lanes[1]), 0.0, 0.0];
     let mut count = 2;
     while count < 4 {
         let widest =
-            (0..count).filter(|&lane| !bvh.nodes[lanes[lane] as usize].is_leaf()).max_by(|&a, &b| {
-                let area = |lane: usize| bvh.nodes[lanes[lane] as usize].aabb().half_area();
-                area(a).total_cmp(&area(b))
-            });
-        let Some(widest) = widest else { break };
+            (1..count).fold(0, |widest, lane| if areas[lane] > areas[widest] { lane } else { widest });
+        if areas[widest] == f32::NEG_INFINITY {
+            break;
+        }
         let first = bvh.nodes[lanes[widest] as usize].first_index;
-        lanes[widest] = first;
-        lanes[count] = first + 1;
+        (lanes[widest], lanes[count]) = (first, first + 1);
+        (areas[widest], areas[count]) = (area(first), area(first + 1));
         count += 1;
     }
     (lanes, count)
