@@ -162,17 +162,22 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         _ => lodbake_bake::MapSet::NONE,
     };
     let material_maps = lodbake_bake::MapSet { ao: plan.bake.ao, ..material_maps };
-    // One BVH of the original for every level's bake and, for a large plain mesh on a software
-    // rasteriser, its renders (stages::TRACE_FROM_TRIANGLES); built after the first simplification, so
-    // that the two peaks do not add up.
-    let mut tracer = None;
+    // One BVH of the original for everything that searches it: every level's simplification (the
+    // closest points of its fitting passes and of its measured keep-or-proxy choice) and bake, the
+    // original's renders for a large plain mesh on a software rasteriser (stages::TRACE_FROM_TRIANGLES)
+    // and the geometric errors. Built before the first simplification, the BVH is held through it,
+    // but the simplification no longer builds an index of the input of its own (45 bytes a triangle
+    // and a sort; at 50M triangles 2.2 GB and most of its fitting's 12 s).
+    let tracer = steps.run("original BVH", |_| stages::tracer(high, &input.source))?;
     let mut built = Vec::new();
     for (i, level) in plan.levels.iter().enumerate() {
         let name = stages::level_name(i);
         // A stage's complaint is about the input mesh: say which.
         let about_input = |e: CliError| e.about(&input.source);
         let (simplified, simplify_report, lod_source, proxy) = steps
-            .run(&format!("{name} simplify"), |_| stages::simplify_level(high, level.target_triangles))
+            .run(&format!("{name} simplify"), |_| {
+                stages::simplify_level(high, Some(&tracer), level.target_triangles)
+            })
             .map_err(about_input)?;
         let (with_uvs, atlas_report) = steps
             .run(&format!("{name} atlas"), |_| {
@@ -184,9 +189,6 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 stages::tangents(&with_uvs, lodbake_tangent::TangentMode::MikkTSpace)
             })
             .map_err(about_input)?;
-        if tracer.is_none() {
-            tracer = Some(steps.run("original BVH", |_| stages::tracer(high, &input.source))?);
-        }
         let baked = steps.run(&format!("{name} bake"), |bar| {
             let options = lodbake_bake::BakeOptions {
                 size: level.map_size,
@@ -196,7 +198,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             };
             let names = stages::BakeNames { high: &input.source, low: &name };
             let material = material.as_ref().map(|m| m as &dyn lodbake_bake::HighMaterial);
-            stages::bake(high, tracer.as_ref(), material, &low, &options, &BarProgress(bar), &names)
+            stages::bake(high, Some(&tracer), material, &low, &options, &BarProgress(bar), &names)
         })?;
         let normal = baked.normal_map.ok_or_else(|| CliError::internal("bake: no normal map came back"))?;
         built.push(BuiltLevel {
@@ -223,10 +225,6 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
         });
     }
 
-    let tracer = match tracer {
-        Some(tracer) => tracer,
-        None => steps.run("original BVH", |_| stages::tracer(high, &input.source))?,
-    };
     let (original_renders, original_names) = steps.run("render original", |_| {
         let renders = match &input.scene {
             Some(scene) => {

@@ -250,14 +250,20 @@ fn simplify_error(e: lodbake_simplify::SimplifyError) -> CliError {
     CliError::bad_input(format!("simplify: {e}"))
 }
 
-/// Simplifies `high` to `target`.
+/// Simplifies `high` to `target`; the fitting passes search `high_tracer` (the bake's BVH of `high`)
+/// for closest points where the caller has it.
 pub fn simplify(
     high: &Mesh,
+    high_tracer: Option<&lodbake_bake::BakeTracer>,
     target: Target,
     options: &SimplifyOptions,
     extras: &lodbake_simplify::SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), CliError> {
-    lodbake_simplify::simplify_with(high, target, options, extras).map_err(simplify_error)
+    match high_tracer {
+        Some(tracer) => lodbake_simplify::simplify_with_surface(high, tracer, target, options, extras),
+        None => lodbake_simplify::simplify_with(high, target, options, extras),
+    }
+    .map_err(simplify_error)
 }
 
 /// The remeshing proxy of `high` (see lodbake-proxy), built once and simplified to each of `targets`,
@@ -310,21 +316,24 @@ const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
 /// that reaches the target within 10% closest to the input (the finest that reaches it, over
 /// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, both
 /// candidates' distances reported ([`lodbake_proxy::with_distances`]). Returns the mesh, its report,
-/// the choice and, for a proxy, how it was built.
+/// the choice and, for a proxy, how it was built. `high_tracer`, the bake's BVH of `high` where the
+/// caller has it, gives the fitting passes and the measurements their closest points on `high`
+/// ([`lodbake_simplify::simplify_with_surface`]); without it each builds an index of its own.
 pub fn simplify_level(
     high: &Mesh,
+    high_tracer: Option<&lodbake_bake::BakeTracer>,
     target_triangles: usize,
 ) -> Result<(Mesh, SimplifyReport, lodbake_proxy::LodChoice, Option<lodbake_proxy::ProxyReport>), CliError> {
     let options = SimplifyOptions::default();
     let target = Target::Triangles(target_triangles);
-    let (kept, kept_report) = simplify(high, target, &options, &new_atlas_extras())?;
+    let (kept, kept_report) = simplify(high, high_tracer, target, &options, &new_atlas_extras())?;
     let measured = high.triangle_count() <= MEASURED_CHOICE_MAX_TRIANGLES;
     let hausdorff_rel = |low: &Mesh| -> Result<f64, CliError> {
         let options = lodbake_metrics::GeometricErrorOptions {
             samples_per_side: CHOICE_SAMPLES_PER_SIDE,
             ..Default::default()
         };
-        Ok(geometric_error(high, None, low, &options)?.hausdorff_rel)
+        Ok(geometric_error(high, high_tracer, low, &options)?.hausdorff_rel)
     };
     let kept_error_rel = if measured { hausdorff_rel(&kept)? } else { kept_report.error_rel as f64 };
     let choice = lodbake_proxy::choose_lod(
@@ -853,7 +862,7 @@ mod tests {
         }
         let high = generate(Generator::BumpySphere, 2000);
         let (low, simplified) =
-            simplify(&high, Target::Triangles(100), &SimplifyOptions::default(), &new_atlas_extras())
+            simplify(&high, None, Target::Triangles(100), &SimplifyOptions::default(), &new_atlas_extras())
                 .unwrap();
         check("simplify", &simplified);
         let (low, atlas_report) = atlas(&low, &atlas_options_for_map(256)).unwrap();

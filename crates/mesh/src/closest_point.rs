@@ -172,6 +172,27 @@ impl<T: BoxTree> BoxTree for &T {
     }
 }
 
+/// Closest points on one mesh's surface behind a trait object: what code that must not be generic over
+/// the tree (a stage's options, a library's entry point) takes from a caller who holds one, such as the
+/// bake's BVH. Every [`BoxTree`] is one, through [`closest_in_tree`].
+pub trait ClosestPoints: Sync {
+    /// Triangles of the mesh the points are on (the indices [`ClosestPoint::triangle`] names are below
+    /// this), for a caller's check that it is the mesh it has.
+    fn mesh_triangle_count(&self) -> usize;
+    /// The closest point to `p`, as [`closest_in_tree`] finds it; `queue` is scratch space.
+    fn closest_point(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint;
+}
+
+impl<T: BoxTree + Sync> ClosestPoints for T {
+    fn mesh_triangle_count(&self) -> usize {
+        BoxTree::mesh_triangle_count(self)
+    }
+
+    fn closest_point(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
+        closest_in_tree(self, p, queue)
+    }
+}
+
 /// The closest point to `p` of the triangles in `tree`, by best-first search: a priority queue of boxes
 /// by distance, nearest first, that stops at the first box strictly farther than the best triangle so
 /// far; among equally close triangles the lowest mesh index wins. The answer is therefore the exact

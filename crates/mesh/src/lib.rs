@@ -18,7 +18,7 @@ mod validate;
 mod weld;
 
 pub use borrowed::MeshRef;
-pub use closest_point::{BoxTree, ClosestPoint, QueueEntry, SurfaceIndex, closest_in_tree};
+pub use closest_point::{BoxTree, ClosestPoint, ClosestPoints, QueueEntry, SurfaceIndex, closest_in_tree};
 pub use glam::{Vec2, Vec3, Vec4};
 pub use normals::NormalWeighting;
 pub use point_triangle::closest_point_barycentric;

@@ -17,7 +17,7 @@
 //! depend on the thread count.
 
 use crate::repair::position_remap;
-use lodbake_mesh::{Mesh, MeshRef, SurfaceIndex, Vec3};
+use lodbake_mesh::{ClosestPoints, Mesh, MeshRef, SurfaceIndex, Vec3};
 use rayon::prelude::*;
 use std::collections::BinaryHeap;
 
@@ -44,17 +44,27 @@ pub(crate) struct Fit {
 
 /// Moves `low`'s vertices (except those `fixed`) over `passes` passes to lower the RMS distance
 /// between `high`'s surface and `low`'s, both ways; samples farther than `max_distance` from the other
-/// surface are ignored (pieces pruned or collapsed away).
+/// surface are ignored (pieces pruned or collapsed away). Closest points on `high` come from
+/// `high_surface` where the caller has them for a mesh of `high`'s triangle count, else from a
+/// [`SurfaceIndex`] built here (45 bytes a triangle, most of this function's time on a large input).
 pub(crate) fn fit_to_surface(
     low: &mut Mesh,
     high: MeshRef,
+    high_surface: Option<&dyn ClosestPoints>,
     fixed: &[bool],
     passes: usize,
     max_distance: f32,
 ) -> Fit {
     let step = high.positions.len().div_ceil(MAX_SAMPLES).max(1);
     let samples: Vec<Vec3> = high.positions.iter().step_by(step).copied().collect();
-    let input = SurfaceIndex::new(high);
+    let built;
+    let input = match high_surface.filter(|s| s.mesh_triangle_count() == high.triangle_count()) {
+        Some(given) => Some(given),
+        None => {
+            built = SurfaceIndex::new(high);
+            built.as_ref().map(|index| index as &dyn ClosestPoints)
+        }
+    };
     let remap = position_remap(&low.positions);
     // One unknown per distinct position.
     let mut unknown_of = vec![u32::MAX; low.vertex_count()];
@@ -84,7 +94,7 @@ pub(crate) fn fit_to_surface(
     let match_both = |x: &[Vec3]| {
         let mut matches = match_samples(&samples, x, &triangles, max_distance);
         let forward = matches.len();
-        if let Some(input) = &input {
+        if let Some(input) = input {
             matches.extend(match_result_samples(&result_samples, x, &triangles, input, high, max_distance));
         }
         let backward = matches.len() - forward;
@@ -223,7 +233,7 @@ fn match_result_samples(
     samples: &[(u32, [f32; 3])],
     x: &[Vec3],
     triangles: &[[u32; 3]],
-    input: &SurfaceIndex,
+    input: &dyn ClosestPoints,
     high: MeshRef,
     max_distance: f32,
 ) -> Vec<Match> {
@@ -232,7 +242,7 @@ fn match_result_samples(
         .map_init(BinaryHeap::new, |queue, &(triangle, barycentric)| {
             let [a, b, c] = triangles[triangle as usize].map(|v| x[v as usize]);
             let p = a * barycentric[0] + b * barycentric[1] + c * barycentric[2];
-            let closest = input.closest(p, queue);
+            let closest = input.closest_point(p, queue);
             if closest.distance_squared > max_distance * max_distance {
                 return None;
             }
@@ -369,7 +379,7 @@ mod tests {
             Vec3::new(0.0, 1.0, 0.01),
         ];
         let mut low = Mesh::new(positions, vec![0, 1, 2, 0, 2, 3]);
-        let fit = fit_to_surface(&mut low, MeshRef::from(&high), &[false; 4], 3, 0.1);
+        let fit = fit_to_surface(&mut low, MeshRef::from(&high), None, &[false; 4], 3, 0.1);
         assert!((fit.rms_before - 0.01).abs() < 1e-6, "{fit:?}");
         assert!(fit.rms_after < 1e-4, "{fit:?}");
         for p in &low.positions {
@@ -387,7 +397,7 @@ mod tests {
         positions.push(Vec3::new(0.5, 0.5, 0.05));
         let mut low = Mesh::new(positions, vec![0, 1, 4, 1, 3, 4, 3, 2, 4, 2, 0, 4]);
         let fixed = [true, true, true, true, false];
-        let fit = fit_to_surface(&mut low, MeshRef::from(&high), &fixed, 3, 0.1);
+        let fit = fit_to_surface(&mut low, MeshRef::from(&high), None, &fixed, 3, 0.1);
         assert!(low.positions[4].z.abs() < 1e-3, "{}", low.positions[4]);
         assert!(fit.rms_before > 0.01 && fit.rms_after < 1e-3, "{fit:?}");
     }

@@ -45,7 +45,7 @@ pub use lod_chain::{simplify_lod_chain, simplify_lod_chain_with};
 pub use lodbake_mesh::Mesh;
 pub use parts::{Part, merge_parts, simplify_parts};
 pub use report::{SimplifyError, SimplifyReport};
-pub use simplify::{Traced, simplify, simplify_traced, simplify_with};
+pub use simplify::{Traced, simplify, simplify_traced, simplify_with, simplify_with_surface};
 pub use target::Target;
 
 use serde::Serialize;

@@ -57,6 +57,7 @@ pub fn simplify_lod_chain_with(
                     simplify_level(
                         previous.into(),
                         None,
+                        None,
                         Target::MaxError { value: budget, absolute: true },
                         options,
                         extras,
@@ -67,7 +68,7 @@ pub fn simplify_lod_chain_with(
                     pass_through(previous.into(), target, warning, Instant::now())
                 }
             }
-            step_target => simplify_level(previous.into(), None, step_target, options, extras, first)?,
+            step_target => simplify_level(previous.into(), None, None, step_target, options, extras, first)?,
         };
         report.target = target;
         accumulated += report.error_object_units;

@@ -77,7 +77,7 @@ pub fn simplify_parts(
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
     let merged = merge_parts(parts)?;
     let Traced { mesh, mut report, .. } =
-        simplify_level((&merged).into(), None, target, options, extras, true)?;
+        simplify_level((&merged).into(), None, None, target, options, extras, true)?;
     let some_uvs = parts.iter().any(|p| p.mesh.uvs.is_some());
     if some_uvs && merged.uvs.is_none() && !report.dropped_attributes.contains(&"TEXCOORD_0") {
         report.dropped_attributes.push("TEXCOORD_0");

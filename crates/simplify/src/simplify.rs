@@ -10,7 +10,7 @@ use crate::{
     ADAPTIVE_MAX_ERROR_RATIO, NormalMode, Regularization, SimplifyError, SimplifyOptions, SimplifyReport,
     Target,
 };
-use lodbake_mesh::{Mesh, MeshRef, Vec2, Vec3, WeldOptions};
+use lodbake_mesh::{ClosestPoints, Mesh, MeshRef, Vec2, Vec3, WeldOptions};
 use meshopt::{SimplifyOptions as Flags, SimplifyVertex};
 use std::time::Instant;
 
@@ -39,7 +39,23 @@ pub fn simplify_with<'a>(
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
 ) -> Result<(Mesh, SimplifyReport), SimplifyError> {
-    let traced = simplify_level(mesh.into(), None, target, options, extras, true)?;
+    let traced = simplify_level(mesh.into(), None, None, target, options, extras, true)?;
+    Ok((traced.mesh, traced.report))
+}
+
+/// [`simplify_with`], its fitting passes ([`SimplifyExtras::fit_passes`]) taking closest points on
+/// `mesh` from `surface`, a tree the caller already holds over `mesh`'s very triangles (the bake's BVH,
+/// `lodbake_bake::BakeTracer`), instead of indexing `mesh` themselves: at 50M triangles that index
+/// takes 2.2 GB and most of the fitting's 12 s. The same result. A surface of another triangle count
+/// is not used.
+pub fn simplify_with_surface<'a>(
+    mesh: impl Into<MeshRef<'a>>,
+    surface: &dyn ClosestPoints,
+    target: Target,
+    options: &SimplifyOptions,
+    extras: &SimplifyExtras,
+) -> Result<(Mesh, SimplifyReport), SimplifyError> {
+    let traced = simplify_level(mesh.into(), None, Some(surface), target, options, extras, true)?;
     Ok((traced.mesh, traced.report))
 }
 
@@ -64,14 +80,16 @@ pub fn simplify_traced<'a>(
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
 ) -> Result<Traced, SimplifyError> {
-    simplify_level(mesh.into(), seam_keys, target, options, extras, true)
+    simplify_level(mesh.into(), seam_keys, None, target, options, extras, true)
 }
 
-/// [`simplify_traced`]; `given_normals` says whether `mesh`'s normals came from the caller (worth a
-/// warning when they are replaced) rather than from the previous level of an LOD chain.
+/// [`simplify_traced`], with [`simplify_with_surface`]'s `surface` where given; `given_normals` says
+/// whether `mesh`'s normals came from the caller (worth a warning when they are replaced) rather than
+/// from the previous level of an LOD chain.
 pub(crate) fn simplify_level(
     mesh: MeshRef<'_>,
     seam_keys: Option<&[u32]>,
+    surface: Option<&dyn ClosestPoints>,
     target: Target,
     options: &SimplifyOptions,
     extras: &SimplifyExtras,
@@ -270,7 +288,7 @@ pub(crate) fn simplify_level(
             if options.lock_border { border_vertices(&work) } else { vec![false; work.vertex_count()] };
         // Samples farther than this belong to pieces pruned or collapsed away: not the result's to fit.
         let reach = (2.0 * error).max(FIT_MIN_REACH_REL * diagonal);
-        let fit = fit_to_surface(&mut work, mesh, &fixed, extras.fit_passes, reach);
+        let fit = fit_to_surface(&mut work, mesh, surface, &fixed, extras.fit_passes, reach);
         report.fit_rms_before_rel = (fit.rms_before / diagonal as f64) as f32;
         report.fit_rms_after_rel = (fit.rms_after / diagonal as f64) as f32;
         report.fit_seconds = fit_start.elapsed().as_secs_f64();

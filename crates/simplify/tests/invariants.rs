@@ -6,6 +6,7 @@ use lodbake_procedural::{BumpySphere, ReliefPlane};
 use lodbake_simplify::{
     ADAPTIVE_MAX_ERROR_RATIO, NormalMode, Regularization, SimplifyError, SimplifyExtras, SimplifyOptions,
     SimplifyReport, Target, simplify, simplify_lod_chain, simplify_traced, simplify_with,
+    simplify_with_surface,
 };
 
 fn run(mesh: &Mesh, target: Target, options: &SimplifyOptions) -> (Mesh, SimplifyReport) {
@@ -432,6 +433,43 @@ fn fitting_passes_bring_the_result_closer_to_the_input() {
         (d / samples.len() as f64).sqrt()
     };
     assert!(rms(&low) < 0.8 * rms(&plain), "{} vs {}", rms(&low), rms(&plain));
+}
+
+/// Closest points handed in (here an index that counts its queries) fit exactly as the index the passes
+/// build themselves, and are used; an index of another mesh is not.
+#[test]
+fn a_given_surface_is_searched_by_the_fitting_passes_with_the_same_result() {
+    use lodbake_mesh::{ClosestPoint, ClosestPoints, QueueEntry, SurfaceIndex};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    struct Counted(SurfaceIndex, AtomicUsize);
+    impl ClosestPoints for Counted {
+        fn mesh_triangle_count(&self) -> usize {
+            ClosestPoints::mesh_triangle_count(&self.0)
+        }
+        fn closest_point(
+            &self,
+            p: Vec3,
+            queue: &mut std::collections::BinaryHeap<std::cmp::Reverse<QueueEntry>>,
+        ) -> ClosestPoint {
+            self.1.fetch_add(1, Ordering::Relaxed);
+            self.0.closest_point(p, queue)
+        }
+    }
+    let high = BumpySphere::default().mesh(20_000);
+    let other = BumpySphere::default().mesh(5_000);
+    let (target, options) = (Target::Triangles(300), SimplifyOptions::default());
+    let fitted = SimplifyExtras { fit_passes: 3, ..Default::default() };
+    let (own, own_report) = simplify_with(&high, target, &options, &fitted).unwrap();
+    assert!(own_report.fit_rms_after_rel < own_report.fit_rms_before_rel, "{own_report:?}");
+    let given = Counted(SurfaceIndex::new((&high).into()).unwrap(), AtomicUsize::new(0));
+    let (low, report) = simplify_with_surface(&high, &given, target, &options, &fitted).unwrap();
+    assert_eq!(low, own);
+    assert_eq!(report.fit_rms_after_rel, own_report.fit_rms_after_rel);
+    // 16 samples a result triangle (at least 4,000), matched once a pass and once after the last.
+    assert!(given.1.load(Ordering::Relaxed) >= 4 * 4_000, "{} queries", given.1.load(Ordering::Relaxed));
+    let elsewhere = Counted(SurfaceIndex::new((&other).into()).unwrap(), AtomicUsize::new(0));
+    assert_eq!(simplify_with_surface(&high, &elsewhere, target, &options, &fitted).unwrap().0, own);
+    assert_eq!(elsewhere.1.load(Ordering::Relaxed), 0);
 }
 
 /// Distance from `p` to triangle abc: to its plane when the projection falls inside, else to the

@@ -284,7 +284,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let extras = config.extras_for(&loaded.mesh);
     let mut lod_source = None;
     let (levels, proxy) = if let (true, Target::Triangles(n)) = (args.auto_proxy, targets[0]) {
-        let (low, report, choice, proxy) = stages::simplify_level(&loaded.mesh, n).map_err(about_input)?;
+        let (low, report, choice, proxy) =
+            stages::simplify_level(&loaded.mesh, None, n).map_err(about_input)?;
         lod_source = Some(choice);
         (vec![(low, report)], proxy)
     } else if let Some(proxy) = &config.proxy {
@@ -294,7 +295,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     } else if *chain {
         (stages::simplify_lod_chain(&loaded.mesh, targets, options, &extras).map_err(about_input)?, None)
     } else {
-        (vec![stages::simplify(&loaded.mesh, targets[0], options, &extras).map_err(about_input)?], None)
+        (vec![stages::simplify(&loaded.mesh, None, targets[0], options, &extras).map_err(about_input)?], None)
     };
 
     let start = Instant::now();

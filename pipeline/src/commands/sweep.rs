@@ -88,7 +88,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let high = &high;
     let renderer = stages::Renderer::new()?;
     let views = stages::views(high.bounds(), &render);
-    // One BVH of the input for its renders and every bake.
+    // One BVH of the input for its renders, every simplification's closest points and every bake.
     let tracer = stages::tracer(high, &args.input.to_string_lossy())?;
     let originals = renderer.render_original(high, &tracer, &views, render.size)?;
     let image_options = lodbake_metrics::ImageMetricsOptions::default();
@@ -110,6 +110,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     for &target in &targets {
         let (low, _) = stages::simplify(
             high,
+            Some(&tracer),
             Target::Triangles(target),
             &SimplifyOptions::default(),
             &stages::new_atlas_extras(),
