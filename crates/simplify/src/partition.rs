@@ -124,15 +124,31 @@ pub(crate) fn presimplify(
     Presimplified { error, shared_vertices }
 }
 
-/// The sub-mesh of `triangles` with compact vertices, and the input vertex of each of its vertices.
+/// The sub-mesh of `triangles` with compact vertices (in input order), and the input vertex of each of
+/// its vertices. The vertices used are marked one bit each, with the count of marks before each word of
+/// 64, so that a vertex's local index is its rank among them: no sort of the corners, no search (the 16
+/// partitions of the 16M bumpy sphere took 2.9 s of CPU with a sort and binary searches, 0.5 s so).
 fn extract(mesh: &Mesh, triangles: &[u32]) -> (Vec<u32>, Mesh) {
     let corners = || triangles.iter().flat_map(|&t| &mesh.indices[3 * t as usize..3 * t as usize + 3]);
-    let mut globals: Vec<u32> = corners().copied().collect();
-    globals.sort_unstable();
-    globals.dedup();
-    let indices = corners()
-        .map(|g| globals.binary_search(g).expect("every corner is in the sorted list") as u32)
-        .collect();
+    let mut used = vec![0u64; mesh.vertex_count().div_ceil(64)];
+    for &g in corners() {
+        used[g as usize / 64] |= 1 << (g % 64);
+    }
+    let mut before = Vec::with_capacity(used.len());
+    let mut globals = Vec::new();
+    for (word, &bits) in used.iter().enumerate() {
+        before.push(globals.len() as u32);
+        let mut rest = bits;
+        while rest != 0 {
+            globals.push((64 * word) as u32 + rest.trailing_zeros());
+            rest &= rest - 1;
+        }
+    }
+    let rank = |g: u32| {
+        let (word, bit) = (g as usize / 64, g % 64);
+        before[word] + (used[word] & ((1u64 << bit) - 1)).count_ones()
+    };
+    let indices = corners().map(|&g| rank(g)).collect();
     let piece = Mesh {
         positions: globals.iter().map(|&g| mesh.positions[g as usize]).collect(),
         normals: gather(&mesh.normals, &globals),
@@ -224,6 +240,37 @@ mod tests {
         assert_eq!(auto_partition_count(1_000_000), 2);
         assert_eq!(auto_partition_count(4_000_000), 8);
         assert_eq!(auto_partition_count(100_000_000), MAX_AUTO_PARTITIONS);
+    }
+
+    /// The sub-mesh's vertices are the used ones, each once, in input order, and its corners name the
+    /// same input vertices as the triangles taken; vertices 0, 63, 64 and the last word's are among
+    /// them.
+    #[test]
+    fn extracted_vertices_are_the_used_ones_in_input_order() {
+        let positions: Vec<Vec3> = (0..200).map(|i| Vec3::new(i as f32, (i * i % 7) as f32, 0.0)).collect();
+        let mut indices = vec![0, 63, 64, 199, 64, 63];
+        let mut state = 7u32;
+        for _ in 0..300 {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            indices.push((state >> 8) % 200);
+        }
+        let mesh = Mesh::new(positions, indices);
+        let taken: Vec<u32> = (0..mesh.triangle_count() as u32).filter(|t| t % 3 != 2).collect();
+        let (globals, piece) = extract(&mesh, &taken);
+        let mut used: Vec<u32> =
+            taken.iter().flat_map(|&t| mesh.indices[3 * t as usize..3 * t as usize + 3].to_vec()).collect();
+        used.sort_unstable();
+        used.dedup();
+        assert_eq!(globals, used);
+        assert!(globals.starts_with(&[0]) && globals.contains(&63) && globals.contains(&64));
+        assert_eq!(globals.last(), Some(&199));
+        for (k, &t) in taken.iter().enumerate() {
+            for c in 0..3 {
+                let local = piece.indices[3 * k + c] as usize;
+                assert_eq!(globals[local], mesh.indices[3 * t as usize + c]);
+                assert_eq!(piece.positions[local], mesh.positions[globals[local] as usize]);
+            }
+        }
     }
 
     #[test]
