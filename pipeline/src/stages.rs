@@ -518,7 +518,7 @@ pub fn bake(
 
 /// `high`'s BVH, built once for every bake of it and for its traced renders; a mesh the bake cannot use
 /// is bad input named `name`.
-pub fn tracer(high: &Mesh, name: &str) -> Result<lodbake_bake::BakeTracer, CliError> {
+pub fn tracer<'a>(high: &'a Mesh, name: &str) -> Result<lodbake_bake::BakeTracer<'a>, CliError> {
     lodbake_bake::BakeTracer::build(high).map_err(|e| bake_error(e, &BakeNames { high: name, low: name }))
 }
 

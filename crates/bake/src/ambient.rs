@@ -111,7 +111,8 @@ mod tests {
     fn open_box_matches_the_view_factors_to_its_opening() {
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let high = pool.install(|| HighMesh::build(&open_box()).unwrap());
+            let mesh = open_box();
+            let high = pool.install(|| HighMesh::build(&mesh).unwrap());
             let down = -Vec3::Z;
             // Floor centre: four 0.5 x 0.5 rectangles of the opening.
             let centre = occlusion_at(&high, Vec3::new(0.5, 0.5, 0.5), down, 4096);

@@ -123,7 +123,7 @@ pub fn bake_maps_traced(
 /// The bake, through `high_mesh` when the caller built it (else built here).
 fn bake(
     high: &Mesh,
-    high_mesh: Option<&HighMesh>,
+    high_mesh: Option<&HighMesh<'_>>,
     material: Option<&dyn HighMaterial>,
     low: &Mesh,
     options: &BakeOptions,
@@ -321,13 +321,13 @@ struct Setup<'h> {
 
 /// The high mesh's BVH: built by the bake, or the caller's ([`bake_maps_traced`]).
 enum HighBvh<'h> {
-    Built(Box<HighMesh>),
-    Given(&'h HighMesh),
+    Built(Box<HighMesh<'h>>),
+    Given(&'h HighMesh<'h>),
 }
 
-impl std::ops::Deref for HighBvh<'_> {
-    type Target = HighMesh;
-    fn deref(&self) -> &HighMesh {
+impl<'h> std::ops::Deref for HighBvh<'h> {
+    type Target = HighMesh<'h>;
+    fn deref(&self) -> &HighMesh<'h> {
         match self {
             HighBvh::Built(high) => high,
             HighBvh::Given(high) => high,
@@ -337,8 +337,8 @@ impl std::ops::Deref for HighBvh<'_> {
 
 impl<'h> Setup<'h> {
     fn new(
-        high: &Mesh,
-        high_mesh: Option<&'h HighMesh>,
+        high: &'h Mesh,
+        high_mesh: Option<&'h HighMesh<'h>>,
         low: &Mesh,
         options: &BakeOptions,
         progress: &dyn Progress,
@@ -451,10 +451,12 @@ pub fn primary_rays(high: &Mesh, low: &Mesh, options: &BakeOptions) -> Result<Ra
 /// The bake's tracer on its own: the high mesh's BVH as [`bake_maps`] builds it, for
 /// [`bake_maps_traced`], for casting other rays at the high mesh ([`BakeTracer::hit`]), and for
 /// closest points on it ([`lodbake_mesh::closest_in_tree`]: the same points as a `SurfaceIndex` of the
-/// high mesh gives, without building one).
-pub struct BakeTracer(HighMesh);
+/// high mesh gives, without building one). It borrows the high mesh's vertex normals, which it
+/// interpolates at each hit, rather than copying them (96 MB at 16M triangles), so it lives no longer
+/// than the mesh.
+pub struct BakeTracer<'a>(HighMesh<'a>);
 
-impl lodbake_mesh::BoxTree for BakeTracer {
+impl lodbake_mesh::BoxTree for BakeTracer<'_> {
     type Children = [Option<u64>; 4];
 
     fn mesh_triangle_count(&self) -> usize {
@@ -490,9 +492,9 @@ pub struct TracedHit {
     slot: u32,
 }
 
-impl BakeTracer {
+impl<'a> BakeTracer<'a> {
     /// Checks `high` as the bake does and builds its BVH.
-    pub fn build(high: &Mesh) -> Result<BakeTracer, BakeError> {
+    pub fn build(high: &'a Mesh) -> Result<BakeTracer<'a>, BakeError> {
         HighMesh::build(high).map(BakeTracer)
     }
 
@@ -573,7 +575,7 @@ struct TileResult {
 struct TileTracer<'a> {
     raster: &'a UvRaster,
     low: &'a [LowTriangle],
-    high: &'a HighMesh,
+    high: &'a HighMesh<'a>,
     /// The mesh `high` was built from, for its closest points.
     high_source: &'a Mesh,
     /// Each low triangle's chart ([`crate::BakeReport::charts`]).

@@ -91,7 +91,7 @@ const WHOLE_TREE: u64 = u64::MAX;
 /// The BVH as [`closest_in_tree`] searches it: the same triangles, corners and zero-area rule as
 /// lodbake-mesh's `SurfaceIndex`, so the same closest points. A node is a lane of a 4-wide node
 /// (`index << 2 | lane`), or [`WHOLE_TREE`].
-impl BoxTree for HighMesh {
+impl BoxTree for HighMesh<'_> {
     type Children = [Option<u64>; 4];
 
     fn mesh_triangle_count(&self) -> usize {
@@ -134,7 +134,7 @@ impl BoxTree for HighMesh {
     }
 }
 
-pub(crate) struct HighMesh {
+pub(crate) struct HighMesh<'a> {
     bvh: Bvh4,
     /// The high mesh's index of the triangle at each slot of the tree's order.
     primitive_indices: Vec<u32>,
@@ -145,20 +145,22 @@ pub(crate) struct HighMesh {
     triangles: Vec<[Vec3; 3]>,
     /// Vertex indices of `triangles`, same order.
     corners: Vec<[u32; 3]>,
-    normals: Vec<Vec3>,
+    /// The high mesh's vertex normals, borrowed (12 bytes a vertex: 96 MB at 16M triangles), or computed
+    /// (angle-weighted) for a mesh without them.
+    normals: Cow<'a, [Vec3]>,
     /// Whether the high mesh came without normals and they were computed (angle-weighted).
     pub normals_computed: bool,
     diagonal: f32,
 }
 
-impl HighMesh {
+impl<'a> HighMesh<'a> {
     /// Checks `high` (indices, finite values, some non-degenerate triangle) and builds the BVH.
-    pub(crate) fn build(high: &Mesh) -> Result<HighMesh, BakeError> {
+    pub(crate) fn build(high: &'a Mesh) -> Result<HighMesh<'a>, BakeError> {
         // Not `validate`: its counts of duplicates cost a sort of every triangle (2 s at 16M), and the
         // pipeline has them from reading the file.
         high.check_surface().map_err(|source| BakeError::InvalidMesh { mesh: crate::Which::High, source })?;
         let normals = match &high.normals {
-            Some(n) => Cow::Borrowed(n),
+            Some(n) => Cow::Borrowed(n.as_slice()),
             None => {
                 let mut copy = Mesh::new(high.positions.clone(), high.indices.clone());
                 copy.compute_normals(NormalWeighting::Angle);
@@ -184,7 +186,7 @@ impl HighMesh {
             triangles,
             corners,
             normals_computed: high.normals.is_none(),
-            normals: normals.into_owned(),
+            normals,
             diagonal: high.bounds().diagonal(),
         })
     }
