@@ -301,8 +301,9 @@ pub const KEEP_TOPOLOGY_MAX_ERROR_REL: f64 = 0.05;
 /// Inputs up to this many triangles have the kept topology's Hausdorff distance measured for the choice,
 /// and the proxy's when it is built: meshoptimizer's estimate does not see parts that collapsed away
 /// (BrainStem at 500 triangles: estimate 4.0% of the diagonal, measured 28.8%, the proxy 7.6%).
-/// Larger inputs are scans, one piece, where the estimate holds, and the measurement would cost a
-/// second closest-point index of the input next to the metrics stage's.
+/// Larger inputs are scans, one piece, where the estimate holds; measured, a proxy (when one is needed)
+/// would be built at every one of [`PROXY_RESOLUTIONS`] over the whole input, and a caller without the
+/// bake's tracer would build a closest-point index of the input for the measurements.
 pub const MEASURED_CHOICE_MAX_TRIANGLES: usize = 2_000_000;
 
 /// Samples per side of the choice's Hausdorff measurements: a tenth of `compare`'s default, enough to

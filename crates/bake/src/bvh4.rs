@@ -71,18 +71,13 @@ impl Bvh4 {
         let Some(root) = bvh.nodes.first() else {
             return Bvh4 { nodes: Vec::new(), bounds: Aabb::empty(), stack_size: 1 };
         };
-        let mut top_nodes = Vec::new();
-        let top = walk(bvh, 0, 0, Some(PARALLEL_BELOW), |index, node| {
-            if top_nodes.len() <= index {
-                top_nodes.resize(index + 1, Node4::EMPTY);
-            }
-            top_nodes[index] = node;
-        });
+        let mut top_nodes = [Node4::EMPTY; TOP_NODES_MAX];
+        let top = walk(bvh, 0, 0, Some(PARALLEL_BELOW), |index, node| top_nodes[index] = node);
         let counts: Vec<usize> =
             top.cut.par_iter().map(|cut| walk(bvh, cut.binary, 0, None, |_, _| {}).nodes).collect();
         let mut nodes: Vec<Node4> = bytemuck::zeroed_vec(top.nodes + counts.iter().sum::<usize>());
         let (head, mut rest) = nodes.split_at_mut(top.nodes);
-        head.copy_from_slice(&top_nodes);
+        head.copy_from_slice(&top_nodes[..top.nodes]);
         let mut parts = Vec::with_capacity(counts.len());
         let mut offset = top.nodes;
         for (cut, &count) in top.cut.iter().zip(&counts) {
@@ -221,6 +216,8 @@ impl Bvh4 {
 /// Levels of 4-wide nodes made on one thread before the subtrees below them are made in parallel: up
 /// to 4^3 = 64 subtrees, enough to keep 16 cores busy to the end.
 const PARALLEL_BELOW: usize = 3;
+/// Nodes in those levels at most: 1 + 4 + 16.
+const TOP_NODES_MAX: usize = (4usize.pow(PARALLEL_BELOW as u32) - 1) / 3;
 
 /// What [`walk`] found of a subtree.
 struct Walk {
