@@ -4,11 +4,11 @@ use crate::ambient::AmbientOcclusion;
 use crate::coverage::UvRaster;
 use crate::material::{HighHit, HighMaterial, MaterialSum, TexelMaterial};
 use crate::sampling::TexelSampler;
-use crate::surface::{LowTriangle, low_triangles};
+use crate::surface::{LowTriangle, SamplePoint, low_triangles};
 use crate::tracer::{HighMesh, Hit};
 use crate::{
-    BakeError, BakeOptions, BakeReport, BakeTimings, ChartMisses, Progress, Space, SurfacePoint,
-    TexelCoverage, dilate, distances, encode,
+    BakeError, BakeOptions, BakeReport, BakeTimings, ChartMisses, Progress, Space, TexelCoverage, dilate,
+    distances, encode,
 };
 use glam::{Vec2, Vec3};
 use image::DynamicImage;
@@ -658,19 +658,19 @@ impl TileTracer<'_> {
     }
 
     /// The low surface point of sample `s` of texel `index`, whose top-left corner is `corner`.
-    fn sample_point(&self, texel_triangles: &[u32], index: u32, corner: Vec2, s: u32) -> SurfacePoint {
+    fn sample_point(&self, texel_triangles: &[u32], index: u32, corner: Vec2, s: u32) -> SamplePoint {
         let at = corner + self.sampler.offset(index as u64, s);
         let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
-        self.low[triangle as usize].point(barycentrics)
+        self.low[triangle as usize].sample(barycentrics)
     }
 
     /// The ray that looks for the high surface from `point`: origin, unit direction and reach.
-    fn primary_ray(&self, point: &SurfacePoint) -> (Vec3, Vec3, f32) {
+    fn primary_ray(&self, point: &SamplePoint) -> (Vec3, Vec3, f32) {
         (point.position + point.normal * self.cage, -point.normal, self.cage + self.max_distance)
     }
 
     /// What one low surface point sees of the high surface.
-    fn sample(&self, point: &SurfacePoint, counts: &mut TileResult) -> Seen {
+    fn sample(&self, point: &SamplePoint, counts: &mut TileResult) -> Seen {
         counts.rays += 1;
         let (origin, direction, reach) = self.primary_ray(point);
         let seen = match self.high.trace(origin, direction, reach) {

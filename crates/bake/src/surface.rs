@@ -39,13 +39,32 @@ pub(crate) struct LowTriangle {
     pub tangent: [Vec4; 3],
 }
 
+/// A point of the low surface where a sample's rays start: what [`SurfacePoint`] has without the
+/// tangent frame, which only the texel's centre needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SamplePoint {
+    /// Object-space position on the (flat) low triangle.
+    pub position: Vec3,
+    /// Interpolated vertex normal, unit, outwards.
+    pub normal: Vec3,
+}
+
 impl LowTriangle {
+    /// The sample point at barycentrics `b` (weights of corners 0, 1, 2, summing to 1): the position
+    /// and normal of [`LowTriangle::point`], without the tangent it interpolates and orthogonalises
+    /// (a 2048^2 bake's 4 samples a texel are 17M points; its frames, one a texel, 4M).
+    pub(crate) fn sample(&self, b: Vec3) -> SamplePoint {
+        let lerp3 = |v: &[Vec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
+        let normal = lerp3(&self.normal).try_normalize().unwrap_or_else(|| {
+            let [a, b, c] = self.position;
+            (b - a).cross(c - a).try_normalize().unwrap_or(Vec3::Z)
+        });
+        SamplePoint { position: lerp3(&self.position), normal }
+    }
+
     /// The surface point at barycentrics `b` (weights of corners 0, 1, 2, summing to 1).
     pub(crate) fn point(&self, b: Vec3) -> SurfacePoint {
-        let lerp3 = |v: &[Vec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
-        let position = lerp3(&self.position);
-        let face = (self.position[1] - self.position[0]).cross(self.position[2] - self.position[0]);
-        let normal = lerp3(&self.normal).try_normalize().or(face.try_normalize()).unwrap_or(Vec3::Z);
+        let SamplePoint { position, normal } = self.sample(b);
         let t4 = self.tangent[0] * b.x + self.tangent[1] * b.y + self.tangent[2] * b.z;
         let t = t4.truncate();
         let tangent =
