@@ -31,6 +31,7 @@ use crate::stages::{self, ClockReadings};
 use indicatif::ProgressBar;
 use lodbake_io::{HeightRange, OutputSet};
 use lodbake_mesh::Mesh;
+use rayon::prelude::*;
 use std::path::Path;
 
 /// Runs stages one after the other, each with its own progress line (on a terminal) and its wall time
@@ -270,19 +271,38 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                     (renderer.upload(&low.mesh, None)?, renderer.upload(&low.mesh, Some(&low.normal_map))?)
                 }
             };
+            // The renderer draws the views one after another; their scores (FLIP above all: most of
+            // this stage's time) and PNGs are made on every core, then staged in the views' order.
+            let renders = views
+                .iter()
+                .map(|view| {
+                    let plain = renderer.render(&plain_scene, view, plan.render.size)?;
+                    Ok([plain, renderer.render(&mapped_scene, view, plan.render.size)?])
+                })
+                .collect::<Result<Vec<_>, CliError>>()?;
+            let stem = stages::level_stem(i);
+            let staged = &set;
+            let scored = renders
+                .par_iter()
+                .enumerate()
+                .map(|(k, [plain, mapped])| {
+                    let (without_map, with_map) = rayon::join(
+                        || score(staged, &original_renders[k], plain, &format!("{stem}_plain_view{k}")),
+                        || score(staged, &original_renders[k], mapped, &format!("{stem}_mapped_view{k}")),
+                    );
+                    Ok([without_map?, with_map?])
+                })
+                .collect::<Result<Vec<_>, CliError>>()?;
             let mut reports = Vec::new();
-            for (k, view) in views.iter().enumerate() {
-                let plain = renderer.render(&plain_scene, view, plan.render.size)?;
-                let mapped = renderer.render(&mapped_scene, view, plan.render.size)?;
-                let stem = stages::level_stem(i);
-                let without_map =
-                    score(&mut set, &original_renders[k], &plain, &format!("{stem}_plain_view{k}"))?;
-                let with_map =
-                    score(&mut set, &original_renders[k], &mapped, &format!("{stem}_mapped_view{k}"))?;
-                if i + 1 == built.len() && k == 0 {
-                    figure_panels = Some((plain, mapped, low.mesh.triangle_count()));
-                }
+            for (k, [without_map, with_map]) in scored.into_iter().enumerate() {
+                let without_map = without_map.stage(&mut set)?;
+                let with_map = with_map.stage(&mut set)?;
                 reports.push(ViewReport { azimuth_deg: plan.render.azimuths_deg[k], without_map, with_map });
+            }
+            if i + 1 == built.len()
+                && let Some([plain, mapped]) = renders.into_iter().next()
+            {
+                figure_panels = Some((plain, mapped, low.mesh.triangle_count()));
             }
             Ok::<_, CliError>(reports)
         })?;
@@ -444,43 +464,59 @@ fn reload_levels(glb: &Path, count: usize) -> Result<Vec<Reloaded>, CliError> {
         .collect()
 }
 
-/// Scores `test` against `reference`, staging the render as `NAME.png` and the heat map as
-/// `NAME_flip.png`.
+/// A render's scores and its two PNGs, encoded but not yet staged ([`Scored::stage`]).
+struct Scored {
+    scores: ImageScores,
+    /// (file name, PNG bytes) of the render and of its heat map.
+    files: [(String, Vec<u8>); 2],
+}
+
+impl Scored {
+    /// Stages the render and the heat map; their scores.
+    fn stage(self, set: &mut OutputSet) -> Result<ImageScores, CliError> {
+        for (name, bytes) in &self.files {
+            set.add(name, bytes)?;
+        }
+        Ok(self.scores)
+    }
+}
+
+/// Scores `test` against `reference`, with the render as `NAME.png` and the heat map as
+/// `NAME_flip.png` for `set` (which only names them here: any thread may score).
 fn score(
-    set: &mut OutputSet,
+    set: &OutputSet,
     reference: &image::RgbaImage,
     test: &image::RgbaImage,
     name: &str,
-) -> Result<ImageScores, CliError> {
+) -> Result<Scored, CliError> {
     let render = format!("{name}.png");
     let flip_heat_map = format!("{name}_flip.png");
-    stages::add_png(set, &render, test)?;
+    let render_png = stages::png_bytes(&set.staged_path(&render), test)?;
     let empty = |image: &image::RgbaImage| image.pixels().all(|p| p.0[3] == 0);
     if empty(reference) && empty(test) {
         // Seen edge-on (a flat asset from the side), neither shows anything: identical, nothing differs
         // (the heat map is that empty render); the level's means leave such views out.
-        stages::add_png(set, &flip_heat_map, test)?;
         let detail = serde_json::json!({ "foreground_pixels": 0 });
-        return Ok(ImageScores {
-            render,
-            flip_heat_map,
-            flip_mean: 0.0,
-            ssim: 1.0,
-            psnr_db: f64::INFINITY,
-            detail,
-        });
+        let files = [(render.clone(), render_png.clone()), (flip_heat_map.clone(), render_png)];
+        let scores =
+            ImageScores { render, flip_heat_map, flip_mean: 0.0, ssim: 1.0, psnr_db: f64::INFINITY, detail };
+        return Ok(Scored { scores, files });
     }
     let comparison = stages::compare(reference, test, &lodbake_metrics::ImageMetricsOptions::default())?;
-    stages::add_png(set, &flip_heat_map, &comparison.heatmap())?;
+    let files = [
+        (render.clone(), render_png),
+        (flip_heat_map.clone(), stages::png_bytes(&set.staged_path(&flip_heat_map), &comparison.heatmap())?),
+    ];
     let m = comparison.metrics;
-    Ok(ImageScores {
+    let scores = ImageScores {
         render,
         flip_heat_map,
         flip_mean: m.flip_mean,
         ssim: m.ssim,
         psnr_db: m.psnr_db,
         detail: serde_json::to_value(m).map_err(CliError::internal)?,
-    })
+    };
+    Ok(Scored { scores, files })
 }
 
 /// Stages report.json and, if asked, report.html (which reads the staged images back).
