@@ -5,14 +5,18 @@
 //! best of 3. With `-- --write DIR` the high mesh and the rays go to DIR as raw little-endian arrays
 //! (`high_positions.f32` n x 3, `high_indices.u32` m x 3, `ray_origins.f32` and `ray_directions.f32`
 //! k x 3, `ray_t_max.f32` k, and the hit distances found, `ray_hit_distances.f32` k, infinity for a
-//! miss) with `lodbake.json`, the figures printed here.
+//! miss; `high_normals.f32` n x 3) with `lodbake.json`, the figures printed here. With `-- --read DIR`
+//! the mesh and rays come from such a folder instead of being made again (a minute of meshing and
+//! simplifying), for comparing changes to the tracer in turns.
 //!
-//! `cargo bench -p lodbake-bake --bench rays [-- --write DIR]`
+//! `cargo bench -p lodbake-bake --bench rays [-- --write DIR | --read DIR]`
 
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use lodbake_bake::{BakeOptions, BakeTracer, primary_rays};
+use glam::Vec3;
+use lodbake_bake::{BakeOptions, BakeTracer, Rays, primary_rays};
+use lodbake_mesh::Mesh;
 use lodbake_procedural::BumpySphere;
 use std::io::Write;
 use std::path::Path;
@@ -34,19 +38,47 @@ fn write_raw(dir: &Path, name: &str, bytes: &[u8]) {
     file.write_all(bytes).expect("cannot write the output file");
 }
 
+fn read_raw(dir: &Path, name: &str) -> Vec<[u8; 4]> {
+    let path = dir.join(name);
+    let bytes = std::fs::read(&path)
+        .unwrap_or_else(|e| panic!("cannot read {} ({e}): write the folder first", path.display()));
+    bytes.chunks_exact(4).map(|word| word.try_into().expect("4 bytes")).collect()
+}
+
+fn read_vec3(dir: &Path, name: &str) -> Vec<Vec3> {
+    let floats: Vec<f32> = read_raw(dir, name).into_iter().map(f32::from_le_bytes).collect();
+    floats.chunks_exact(3).map(Vec3::from_slice).collect()
+}
+
+/// The high mesh and the rays that `--write` left in `dir`.
+fn read(dir: &Path) -> (Mesh, Rays) {
+    let indices = read_raw(dir, "high_indices.u32").into_iter().map(u32::from_le_bytes).collect();
+    let mut high = Mesh::new(read_vec3(dir, "high_positions.f32"), indices);
+    high.normals = Some(read_vec3(dir, "high_normals.f32"));
+    let rays = Rays {
+        origins: read_vec3(dir, "ray_origins.f32"),
+        directions: read_vec3(dir, "ray_directions.f32"),
+        t_max: read_raw(dir, "ray_t_max.f32").into_iter().map(f32::from_le_bytes).collect(),
+    };
+    (high, rays)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let write = args.iter().position(|a| a == "--write").and_then(|i| args.get(i + 1)).map(Path::new);
-    let high = BumpySphere::default().mesh(4_000_000);
-    let low = support::low_poly(&high, 500, 2048);
-    let rays = primary_rays(&high, &low, &BakeOptions::default()).expect("the bake's rays");
+    let folder =
+        |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).map(Path::new);
+    let write = folder("--write");
+    let (high, rays) = match folder("--read") {
+        Some(dir) => read(dir),
+        None => {
+            let high = BumpySphere::default().mesh(4_000_000);
+            let low = support::low_poly(&high, 500, 2048);
+            let rays = primary_rays(&high, &low, &BakeOptions::default()).expect("the bake's rays");
+            (high, rays)
+        }
+    };
     let threads = rayon::current_num_threads();
-    println!(
-        "{} high triangles, {} low triangles, {} rays (2048^2 x 4)",
-        high.triangle_count(),
-        low.triangle_count(),
-        rays.origins.len()
-    );
+    println!("{} high triangles, {} rays (2048^2 x 4)", high.triangle_count(), rays.origins.len());
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");
     // The build runs on every thread (obvhs's `parallel` feature), as the bake's does.
     let (build_seconds, tracer) = best_of_3(|| BakeTracer::build(&high).expect("BVH"));
@@ -67,6 +99,7 @@ fn main() {
         v.iter().flat_map(|p| p.to_array()).flat_map(f32::to_le_bytes).collect::<Vec<u8>>()
     };
     write_raw(dir, "high_positions.f32", &floats(&high.positions));
+    write_raw(dir, "high_normals.f32", &floats(high.normals.as_deref().expect("the sphere's normals")));
     write_raw(
         dir,
         "high_indices.u32",

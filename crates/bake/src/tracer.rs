@@ -236,7 +236,7 @@ impl<'a> HighMesh<'a> {
     }
 
     /// Where `origin + t * direction` meets the plane of the triangle at `slot` (an index into the
-    /// BVH's order, [`Hit::slot`]),, inside the triangle or not: the distance t and the vertex normals
+    /// BVH's order, [`Hit::slot`]), inside the triangle or not: the distance t and the vertex normals
     /// interpolated (or extrapolated) there, unit. `None` for a ray parallel to the plane.
     pub(crate) fn on_plane(&self, slot: u32, origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
         let triangle = self.ray_triangle(slot as usize);
