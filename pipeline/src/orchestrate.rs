@@ -65,6 +65,10 @@ pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<In
         InputSource::File { path, shown } if stages::has_materials_format(path) => {
             let textured = stages::load_textured(path, limits)?;
             if !stages::has_a_look(&textured.scene) {
+                // Read again as a plain mesh, for the loader's report of what it kept and dropped; the
+                // scene goes first, so that the two copies of the geometry are never held together
+                // (a 4M-triangle GLB's input stage peaked at 393 MB with both, twice a PLY's).
+                drop(textured);
                 let loaded = stages::load(path, limits)?;
                 let report = loaded.report.to_json(true);
                 return Ok(Input { mesh: loaded.mesh, scene: None, source: shown.clone(), report });
