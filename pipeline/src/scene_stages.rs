@@ -552,7 +552,8 @@ fn simplify_jointly(
     options: &SimplifyOptions,
 ) -> Result<(Vec<Primitive>, Vec<SimplifiedPrimitive>), CliError> {
     let batches = joint_batches(primitives);
-    let mut out: Vec<Primitive> = primitives.to_vec();
+    // Every primitive is in one batch, so each slot is filled below: nothing of the input is copied.
+    let mut out: Vec<Option<Primitive>> = primitives.iter().map(|_| None).collect();
     let mut reports = Vec::with_capacity(batches.len());
     for members in &batches {
         let target = match shares[members[0]] {
@@ -583,7 +584,7 @@ fn simplify_jointly(
                 tangent_reports
                     .push(PrimitiveTangents { at: PrimitiveIndex { mesh: m, primitive: k }, tangents });
             }
-            out[k] = output;
+            out[k] = Some(output);
         }
         reports.push(SimplifiedPrimitive {
             at: PrimitiveIndex { mesh: m, primitive: members[0] },
@@ -594,6 +595,7 @@ fn simplify_jointly(
                 .then(|| tangent_totals(TangentMode::MikkTSpace, &tangent_reports)),
         });
     }
+    let out = out.into_iter().map(|p| p.expect("every primitive is in a batch")).collect();
     Ok((out, reports))
 }
 
