@@ -56,8 +56,8 @@ impl LowTriangle {
     pub(crate) fn sample(&self, b: Vec3) -> SamplePoint {
         let lerp3 = |v: &[Vec3; 3]| v[0] * b.x + v[1] * b.y + v[2] * b.z;
         let normal = lerp3(&self.normal).try_normalize().unwrap_or_else(|| {
-            let [a, b, c] = self.position;
-            (b - a).cross(c - a).try_normalize().unwrap_or(Vec3::Z)
+            let [p0, p1, p2] = self.position;
+            (p1 - p0).cross(p2 - p0).try_normalize().unwrap_or(Vec3::Z)
         });
         SamplePoint { position: lerp3(&self.position), normal }
     }
