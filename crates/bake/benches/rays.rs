@@ -7,9 +7,11 @@
 //! k x 3, `ray_t_max.f32` k, and the hit distances found, `ray_hit_distances.f32` k, infinity for a
 //! miss; `high_normals.f32` n x 3) with `lodbake.json`, the figures printed here. With `-- --read DIR`
 //! the mesh and rays come from such a folder instead of being made again (a minute of meshing and
-//! simplifying), for comparing changes to the tracer in turns.
+//! simplifying), for comparing changes to the tracer in turns. With `-- --twice` every ray is traced
+//! twice in a row, the second time with its nodes and triangles in cache: a walk bound by memory would
+//! take less than twice the time (on this machine it takes twice: the walk is bound by its branches).
 //!
-//! `cargo bench -p lodbake-bake --bench rays [-- --write DIR | --read DIR]`
+//! `cargo bench -p lodbake-bake --bench rays [-- --write DIR | --read DIR] [--twice]`
 
 #[path = "../tests/support/mod.rs"]
 mod support;
@@ -63,6 +65,16 @@ fn read(dir: &Path) -> (Mesh, Rays) {
     (high, rays)
 }
 
+/// Every ray of `rays` twice in a row.
+fn twice(rays: &Rays) -> Rays {
+    let doubled = |v: &[Vec3]| v.iter().flat_map(|&x| [x, x]).collect();
+    Rays {
+        origins: doubled(&rays.origins),
+        directions: doubled(&rays.directions),
+        t_max: rays.t_max.iter().flat_map(|&t| [t, t]).collect(),
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let folder =
@@ -77,6 +89,9 @@ fn main() {
             (high, rays)
         }
     };
+    let doubled = args.iter().any(|a| a == "--twice");
+    assert!(!(doubled && write.is_some()), "--twice traces the rays for timing only: not with --write");
+    let rays = if doubled { twice(&rays) } else { rays };
     let threads = rayon::current_num_threads();
     println!("{} high triangles, {} rays (2048^2 x 4)", high.triangle_count(), rays.origins.len());
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");

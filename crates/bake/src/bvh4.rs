@@ -130,6 +130,13 @@ impl Bvh4 {
 
     /// Visits the primitives whose lanes `ray` meets, nearer boxes first; `visit` may shrink
     /// `ray.tmax` and returns whether to stop.
+    ///
+    /// The order is that of a stack onto which each node's inner lanes are pushed farthest first
+    /// (equally near ones in lane order), its leaves visited in lane order before. But the nearest inner
+    /// lane is not pushed and popped: the walk goes down to it at once, and the usual cases of one or
+    /// two inner lanes met are told apart without a sort. What this saves is branches, not memory: on
+    /// the bake's rays a ray traced twice in a row costs twice the time (the nodes are in cache the
+    /// second time), so the walk was bound by its mispredicted branches, not by its loads.
     #[inline]
     fn traverse(&self, ray: &mut Ray, mut visit: impl FnMut(u32, &mut Ray) -> bool) {
         if self.nodes.is_empty() {
@@ -140,11 +147,8 @@ impl Bvh4 {
         let origin = [ray.origin.x, ray.origin.y, ray.origin.z].map(Vec4::splat);
         let inverse = [ray.inv_direction.x, ray.inv_direction.y, ray.inv_direction.z].map(Vec4::splat);
         fast_stack!((u32, f32), (96, 192), self.stack_size, stack, {
-            stack.push((0, ray.tmin));
-            while let Some((index, near)) = stack.pop() {
-                if near > ray.tmax {
-                    continue;
-                }
+            let mut index = 0u32;
+            loop {
                 let node = &self.nodes[index as usize];
                 let mut near_of = Vec4::splat(ray.tmin);
                 let mut far_of = Vec4::splat(ray.tmax);
@@ -154,28 +158,65 @@ impl Bvh4 {
                     near_of = near_of.max(a.min(b));
                     far_of = far_of.min(a.max(b));
                 }
-                let mut hits = near_of.cmple(far_of).bitmask();
-                // Inner children to push, farthest first so that the nearest is popped next.
-                let mut inner = [(0u32, 0f32); 4];
-                let mut count = 0;
-                while hits != 0 {
-                    let lane = hits.trailing_zeros() as usize;
-                    hits &= hits - 1;
-                    let child = node.child[lane];
-                    if child & LEAF != 0 {
-                        if visit(child & !LEAF, ray) {
-                            return;
-                        }
-                    } else {
-                        inner[count] = (child, near_of[lane]);
-                        count += 1;
+                let hits = near_of.cmple(far_of).bitmask();
+                // The LEAF bit is the sign bit; an empty lane has it too but is never met.
+                let leaf_lanes = (0..4).fold(0, |lanes, lane| lanes | (node.child[lane] >> 31) << lane);
+                let mut leaves = hits & leaf_lanes;
+                while leaves != 0 {
+                    let lane = leaves.trailing_zeros() as usize;
+                    leaves &= leaves - 1;
+                    if visit(node.child[lane] & !LEAF, ray) {
+                        return;
                     }
                 }
-                let inner = &mut inner[..count];
-                inner.sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
-                for &entry in inner.iter() {
-                    stack.push(entry);
-                }
+                // Inner lanes beyond a nearer hit found in this node's leaves would be popped and
+                // passed over; they are left out at once.
+                let mut inner = hits & !leaf_lanes & near_of.cmple(Vec4::splat(ray.tmax)).bitmask();
+                let next = match inner.count_ones() {
+                    0 => None,
+                    1 => Some(node.child[inner.trailing_zeros() as usize]),
+                    2 => {
+                        let first = inner.trailing_zeros() as usize;
+                        let second = (inner & (inner - 1)).trailing_zeros() as usize;
+                        // Equally near: the later lane is on top of the stack, so it goes first.
+                        let (go, push) = if near_of[first].total_cmp(&near_of[second]).is_lt() {
+                            (first, second)
+                        } else {
+                            (second, first)
+                        };
+                        stack.push((node.child[push], near_of[push]));
+                        Some(node.child[go])
+                    }
+                    count => {
+                        // Farthest first, equally near ones in lane order: an insertion sort.
+                        let mut sorted = [(0u32, 0f32); 4];
+                        for placed in 0..count as usize {
+                            let lane = inner.trailing_zeros() as usize;
+                            inner &= inner - 1;
+                            let entry = (node.child[lane], near_of[lane]);
+                            let mut at = placed;
+                            while at > 0 && sorted[at - 1].1.total_cmp(&entry.1).is_lt() {
+                                sorted[at] = sorted[at - 1];
+                                at -= 1;
+                            }
+                            sorted[at] = entry;
+                        }
+                        let (nearest, farther) = sorted[..count as usize].split_last().expect("3 or 4");
+                        for &entry in farther {
+                            stack.push(entry);
+                        }
+                        Some(nearest.0)
+                    }
+                };
+                index = match next {
+                    Some(child) => child,
+                    None => loop {
+                        let Some((child, near)) = stack.pop() else { return };
+                        if near <= ray.tmax {
+                            break child;
+                        }
+                    },
+                };
             }
         });
     }
@@ -303,4 +344,100 @@ fn collapse(bvh: &Bvh2, binary: u32) -> ([u32; 4], usize) {
         count += 1;
     }
     (lanes, count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3A;
+    use obvhs::rt_triangle::RtTriangle;
+
+    /// The walk as a plain stack gives it: a node's four boxes tested against the ray as it enters
+    /// the node, then its lanes met in lane order, leaves visited at once, inner lanes pushed farthest first (a stable sort), each popped one skipped when beyond
+    /// `tmax`. What [`Bvh4::traverse`] must visit, in the same order.
+    fn stack_walk(bvh: &Bvh4, mut ray: Ray, mut visit: impl FnMut(u32, &mut Ray)) {
+        ray.tmax = ray.tmax.min(f32::MAX);
+        let mut stack = vec![(0u32, ray.tmin)];
+        while let Some((index, near)) = stack.pop() {
+            if near > ray.tmax {
+                continue;
+            }
+            // All four boxes against the ray as it enters the node, then the lanes met, in order.
+            let met: Vec<(usize, f32)> = (0..4)
+                .filter_map(|lane| {
+                    let bounds = bvh.lane_bounds(index, lane);
+                    let (mut near_of, mut far_of) = (ray.tmin, ray.tmax);
+                    for axis in 0..3 {
+                        let a = (bounds.min[axis] - ray.origin[axis]) * ray.inv_direction[axis];
+                        let b = (bounds.max[axis] - ray.origin[axis]) * ray.inv_direction[axis];
+                        near_of = near_of.max(a.min(b));
+                        far_of = far_of.min(a.max(b));
+                    }
+                    (near_of <= far_of).then_some((lane, near_of))
+                })
+                .collect();
+            let mut inner = Vec::new();
+            for (lane, near_of) in met {
+                match bvh.lane(index, lane) {
+                    Lane::Primitive(slot) => visit(slot, &mut ray),
+                    Lane::Inner(child) => inner.push((child, near_of)),
+                    Lane::Empty => {}
+                }
+            }
+            inner.sort_by(|a, b| b.1.total_cmp(&a.1));
+            stack.extend(inner);
+        }
+    }
+
+    /// On a soup of small triangles, for rays from inside and outside it (inside, many boxes hold
+    /// the origin and are equally near, at 0), the walk visits the primitives of the plain stack walk
+    /// in its order: visiting every lane met, and shrinking `tmax` to each nearer hit as
+    /// [`Bvh4::nearest`] does.
+    #[test]
+    fn the_walk_visits_in_the_plain_stack_walks_order() {
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32
+        };
+        let triangles: Vec<RtTriangle> = (0..2_000)
+            .map(|_| {
+                let center = Vec3A::new(next(), next(), next()) * 2.0 - 1.0;
+                let mut corner = || center + (Vec3A::new(next(), next(), next()) - 0.5) * 0.3;
+                RtTriangle::new(corner(), corner(), corner())
+            })
+            .collect();
+        let binary = crate::tracer::build_bvh(triangles.len(), |i| triangles[i as usize].aabb());
+        let bvh = Bvh4::from_bvh2(&binary);
+        let triangle = |slot: u32| &triangles[binary.primitive_indices[slot as usize] as usize];
+        let (mut visits_seen, mut longest) = (0, 0);
+        for r in 0..1_000 {
+            let origin = Vec3A::new(next(), next(), next()) * if r % 2 == 0 { 2.0 } else { 4.0 } - 1.0;
+            let direction = (Vec3A::new(next(), next(), next()) - 0.5).normalize();
+            let ray = Ray::new(origin, direction, 0.0, if r % 3 == 0 { 0.7 } else { f32::INFINITY });
+            for shrink in [false, true] {
+                let record = |order: &mut Vec<u32>, slot: u32, ray: &mut Ray| {
+                    order.push(slot);
+                    let t = triangle(slot).intersect(ray);
+                    if shrink && t < ray.tmax {
+                        ray.tmax = t;
+                    }
+                };
+                let (mut expected, mut walked) = (Vec::new(), Vec::new());
+                stack_walk(&bvh, ray, |slot, ray| record(&mut expected, slot, ray));
+                let mut walked_ray = ray;
+                bvh.traverse(&mut walked_ray, |slot, ray| {
+                    record(&mut walked, slot, ray);
+                    false
+                });
+                assert_eq!(walked, expected, "ray {r}, shrinking: {shrink}");
+                visits_seen += walked.len();
+                longest = longest.max(walked.len());
+            }
+        }
+        // Long rays through the soup meet many lanes: the orders compared are not all short.
+        assert!(visits_seen > 5_000 && longest >= 20, "{visits_seen} visits, the longest {longest}");
+    }
 }

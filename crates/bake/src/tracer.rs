@@ -55,7 +55,7 @@ pub(crate) struct Hit {
 /// would hold to its end (32 bytes a triangle, 0.5 GB at 16M). fastest_build: on the 4M bumpy sphere it
 /// took 1.9 CPU s against fast_build's 2.8, and the bake's 10.7M rays cost the same CPU time with
 /// either (5.1 s; bake_4m bench, single-threaded build).
-fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bvh2 {
+pub(crate) fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bvh2 {
     let params = BvhBuildParams::fastest_build();
     let mut builder = PlocBuilder::new();
     builder.current_nodes =
