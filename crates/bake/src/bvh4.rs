@@ -395,13 +395,7 @@ mod tests {
     /// [`Bvh4::nearest`] does.
     #[test]
     fn the_walk_visits_in_the_plain_stack_walks_order() {
-        let mut state = 0x9e37_79b9_u32;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            state as f32 / u32::MAX as f32
-        };
+        let mut next = crate::tracer::tests::uniform(0x9e37_79b9);
         let triangles: Vec<RtTriangle> = (0..2_000)
             .map(|_| {
                 let center = Vec3A::new(next(), next(), next()) * 2.0 - 1.0;

@@ -288,8 +288,19 @@ impl<'a> HighMesh<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// Numbers in 0..=1 from a xorshift generator seeded with `seed` (not 0): the same sequence on
+    /// every machine, for the random soups and rays of the tests.
+    pub(crate) fn uniform(mut seed: u32) -> impl FnMut() -> f32 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        }
+    }
 
     #[test]
     fn hit_normal_interpolates_the_right_corners() {
@@ -347,13 +358,7 @@ mod tests {
     /// triangles, its triangle is one at that distance, and `occluded` says whether there is one.
     #[test]
     fn traversal_finds_what_trying_every_triangle_finds() {
-        let mut state = 0x2545_f491_u32;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            state as f32 / u32::MAX as f32
-        };
+        let mut next = uniform(0x2545_f491);
         let mut positions = Vec::new();
         for _ in 0..3_000 {
             let center = Vec3::new(next(), next(), next()) * 2.0 - 1.0;
