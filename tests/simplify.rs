@@ -199,7 +199,8 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
 /// Issue 14: the 2CylinderEngine's parts stop the topology-keeping simplifier far above 500 triangles;
 /// `--auto-proxy` (the pipeline's rule) then simplifies the remeshing proxy, which reaches the target
 /// within 10% as one closed shell, and says why. The Duck keeps its own topology. A proxy resolution out
-/// of range is refused before the input is read.
+/// of range is refused before the input is read, and so are options that the rule or the proxy would
+/// not honour.
 #[test]
 fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
     let dir = scratch("auto-proxy");
@@ -262,5 +263,27 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("--proxy-resolution"));
     assert!(!refused.exists());
+    // The rule and the proxy run with settings of their own: an option they would not honour is
+    // refused, not dropped, even when it is given its default value.
+    let i = input.to_str().unwrap();
+    let o = refused.to_str().unwrap();
+    for (rule, option) in [
+        ("--auto-proxy", &["--fit-passes", "0"][..]),
+        ("--auto-proxy", &["--keep-positions"][..]),
+        ("--auto-proxy", &["--regularize", "adaptive"][..]),
+        ("--auto-proxy", &["--uv-weight", "2"][..]),
+        ("--auto-proxy", &["--prune"][..]),
+        ("--proxy", &["--fit-passes", "3"][..]),
+        ("--proxy", &["--prune-smaller-than", "0.1"][..]),
+    ] {
+        let run = lodbake(&[&["simplify", i, "-o", o, "--target", "500", rule][..], option].concat());
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{rule} {option:?}: {stderr}");
+        assert!(
+            stderr.contains("cannot be used with") && stderr.contains(option[0]),
+            "{rule} {option:?}: {stderr}"
+        );
+        assert!(!refused.exists());
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }

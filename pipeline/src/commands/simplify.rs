@@ -107,7 +107,8 @@ pub struct Args {
     /// Simplify a remeshing proxy instead of the input: one closed, manifold shell wrapped around every
     /// part (what Simplygon's remeshing makes), for the lowest LODs of assemblies and open shells whose
     /// own topology stops the simplifier. Writes .ply or .obj (no UVs: `lodbake uv`, then `bake`).
-    #[arg(long)]
+    /// The shell is simplified as it is: --fit-passes and --prune-smaller-than do not apply to it.
+    #[arg(long, conflicts_with_all = ["fit_passes", "prune_smaller_than"])]
     pub proxy: bool,
     /// Proxy grid cells along the input's longest side (8 to 512): finer keeps thinner parts, costs
     /// memory (about 80 MB at 128).
@@ -116,7 +117,17 @@ pub struct Args {
     /// The pipeline's rule (what `demo` and `run` do): weld by position and keep the topology, unless
     /// that stops more than 10% above the --target or costs more than 5% of the diagonal; then the
     /// remeshing proxy, at the finest resolution (128, 64, 32) that reaches the target. One --target.
-    #[arg(long, conflicts_with_all = ["proxy", "lods", "ratio", "max_error"], requires = "target")]
+    /// The rule has its own settings (welded by position, 3 fitting passes, the default options
+    /// otherwise), so the options that tune the simplification are refused beside it.
+    #[arg(
+        long,
+        requires = "target",
+        conflicts_with_all = [
+            "proxy", "lods", "ratio", "max_error", "lock_border", "prune", "allow_sloppy", "carry_normals",
+            "uv_weight", "normal_weight", "weld_tolerance", "regularize", "keep_positions",
+            "prune_smaller_than", "fit_passes",
+        ]
+    )]
     pub auto_proxy: bool,
     /// For a .glb output: merge the asset's parts in world space into one primitive per material
     /// (instances expanded, materials and textures kept) and simplify those, so that a count target
