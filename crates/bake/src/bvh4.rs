@@ -135,8 +135,8 @@ impl Bvh4 {
     /// (equally near ones in lane order), its leaves visited in lane order before. But the nearest inner
     /// lane is not pushed and popped: the walk goes down to it at once, and the usual cases of one or
     /// two inner lanes met are told apart without a sort. What this saves is branches, not memory: on
-    /// the bake's rays a ray traced twice in a row costs twice the time (the nodes are in cache the
-    /// second time), so the walk was bound by its mispredicted branches, not by its loads.
+    /// the bake's rays, on one thread, a ray traced twice in a row costs twice the time (its nodes are
+    /// in cache the second time), so the walk is bound by its mispredicted branches, not by its loads.
     #[inline]
     fn traverse(&self, ray: &mut Ray, mut visit: impl FnMut(u32, &mut Ray) -> bool) {
         if self.nodes.is_empty() {
@@ -353,8 +353,9 @@ mod tests {
     use obvhs::rt_triangle::RtTriangle;
 
     /// The walk as a plain stack gives it: a node's four boxes tested against the ray as it enters
-    /// the node, then its lanes met in lane order, leaves visited at once, inner lanes pushed farthest first (a stable sort), each popped one skipped when beyond
-    /// `tmax`. What [`Bvh4::traverse`] must visit, in the same order.
+    /// the node, then its lanes met in lane order, leaves visited at once, inner lanes pushed farthest
+    /// first (a stable sort), each popped one skipped when beyond `tmax`. What [`Bvh4::traverse`] must
+    /// visit, in the same order.
     fn stack_walk(bvh: &Bvh4, mut ray: Ray, mut visit: impl FnMut(u32, &mut Ray)) {
         ray.tmax = ray.tmax.min(f32::MAX);
         let mut stack = vec![(0u32, ray.tmin)];
