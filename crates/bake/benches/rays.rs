@@ -9,7 +9,8 @@
 //! the mesh and rays come from such a folder instead of being made again (a minute of meshing and
 //! simplifying), for comparing changes to the tracer in turns. With `-- --twice` every ray is traced
 //! twice in a row, the second time with its nodes and triangles in cache: a walk bound by memory would
-//! take less than twice the time (on this machine it takes twice: the walk is bound by its branches).
+//! take less than twice the time (on this machine, on one thread, it takes twice: that walk is bound by
+//! its branches; on two threads the second trace is some 20% cheaper).
 //!
 //! `cargo bench -p lodbake-bake --bench rays [-- --write DIR | --read DIR] [--twice]`
 
