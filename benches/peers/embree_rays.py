@@ -5,8 +5,11 @@
 ray of every sample of its 2048^2 x 4 bake onto its 500-triangle simplification (10.7M rays), the hit
 distances lodbake's tracer found and its timings. This script builds an Embree scene over the same
 triangles (embreex, Embree 4 through Python) and casts the same rays, each with its own reach, then
-prints, for both: BVH build seconds, rays per second on one thread (embreex casts from one thread),
-lodbake's on all threads, the ratios, and how many hit distances agree.
+prints, for both: BVH build seconds, rays per second on one thread (embreex casts from one thread, one
+ray at a time, `rtcIntersect1`), lodbake's on all threads, walking four consecutive rays together (a
+texel's four samples, as the bake walks them) and one by one, the ratios, and how many hit distances
+agree. Both sides find each ray's distance and triangle; neither interpolates the mesh's normals at the
+hit (the bake does that next).
 
 Goals: lodbake's rays at least 0.75x Embree's throughput, its BVH build at most 1.5x Embree's time.
 
@@ -76,12 +79,15 @@ def main():
     embree_mrays = rays / ray_seconds / 1e6
     our_one = rays / ours["rays_seconds_1_thread"] / 1e6
     our_all = rays / ours["rays_seconds_all_threads"] / 1e6
+    our_alone = rays / ours["rays_seconds_1_thread_one_by_one"] / 1e6
     print(f"{ours['high_triangles']} triangles, {rays} rays (the first ray of each sample of a 2048^2 x 4 bake)")
     print(f"{'':<22} {'BVH build s':>12} {'Mrays/s, 1 thread':>18} {'Mrays/s, all':>13}")
     print(f"{'Embree 4 (embreex)':<22} {build_seconds:>12.3f} {embree_mrays:>18.2f} {'':>13}")
-    print(f"{'lodbake (obvhs 0.4)':<22} {ours['bvh_build_seconds']:>12.3f} {our_one:>18.2f} "
+    print(f"{'lodbake, four together':<22} {ours['bvh_build_seconds']:>12.3f} {our_one:>18.2f} "
           f"{our_all:>10.2f} ({ours['threads']})")
-    print(f"rays, 1 thread: lodbake / Embree = {our_one / embree_mrays:.2f} (goal >= 0.75)")
+    print(f"{'lodbake, one by one':<22} {'':>12} {our_alone:>18.2f}")
+    print(f"rays, 1 thread: lodbake / Embree = {our_one / embree_mrays:.2f} four together (as the bake "
+          f"walks a texel's samples), {our_alone / embree_mrays:.2f} one by one (goal >= 0.75)")
     print(f"BVH build: lodbake / Embree = {ours['bvh_build_seconds'] / build_seconds:.2f} (goal <= 1.5; "
           f"both builds on every core; embreex's copy of the mesh into Embree, {copy_seconds:.3f} s, "
           "not counted)")

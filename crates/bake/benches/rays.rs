@@ -1,16 +1,18 @@
 //! The bake's own rays in its tracer, written out for other tracers (issue 16's Embree comparison,
 //! `benches/peers/embree_rays.py`): the 4M-triangle bumpy sphere and its 500-triangle simplification,
 //! the first ray of every sample of a 2048^2 x 4 bake ([`lodbake_bake::primary_rays`]), then the BVH
-//! build and the nearest hits of those rays in [`lodbake_bake::BakeTracer`], on 1 thread and on all,
-//! best of 3. With `-- --write DIR` the high mesh and the rays go to DIR as raw little-endian arrays
+//! build and the nearest hits of those rays in [`lodbake_bake::BakeTracer`], best of 3: four
+//! consecutive rays walked together (a texel's four samples, as the bake walks them) on 1 thread and
+//! on all, and one by one on 1 thread, checked to find the same distances bit for bit. With `-- --write DIR` the high mesh and the rays go to DIR as raw little-endian arrays
 //! (`high_positions.f32` n x 3, `high_indices.u32` m x 3, `ray_origins.f32` and `ray_directions.f32`
 //! k x 3, `ray_t_max.f32` k, and the hit distances found, `ray_hit_distances.f32` k, infinity for a
 //! miss; `high_normals.f32` n x 3) with `lodbake.json`, the figures printed here. With `-- --read DIR`
 //! the mesh and rays come from such a folder instead of being made again (a minute of meshing and
-//! simplifying), for comparing changes to the tracer in turns. With `-- --twice` every ray is traced
-//! twice in a row, the second time with its nodes and triangles in cache: a walk bound by memory would
-//! take less than twice the time (on this machine, on one thread, it takes twice: that walk is bound by
-//! its branches; on two threads the second trace is some 20% cheaper).
+//! simplifying), for comparing changes to the tracer in turns. With `-- --twice` every four rays are
+//! traced twice in a row, the second time with their nodes and triangles in cache: a walk bound by
+//! memory would take less than twice the time (on this machine, one ray at a time on one thread, it
+//! took twice: that walk was bound by its branches; on two threads the second trace was some 20%
+//! cheaper).
 //!
 //! `cargo bench -p lodbake-bake --bench rays [-- --write DIR | --read DIR] [--twice]`
 
@@ -18,7 +20,7 @@
 mod support;
 
 use glam::Vec3;
-use lodbake_bake::{BakeOptions, BakeTracer, Rays, primary_rays};
+use lodbake_bake::{BakeOptions, BakeTracer, RayWalk, Rays, primary_rays};
 use lodbake_mesh::Mesh;
 use lodbake_procedural::BumpySphere;
 use std::io::Write;
@@ -66,13 +68,15 @@ fn read(dir: &Path) -> (Mesh, Rays) {
     (high, rays)
 }
 
-/// Every ray of `rays` twice in a row.
+/// Every four rays of `rays` (what the tracer walks together) twice in a row.
 fn twice(rays: &Rays) -> Rays {
-    let doubled = |v: &[Vec3]| v.iter().flat_map(|&x| [x, x]).collect();
+    fn doubled<T: Copy>(v: &[T]) -> Vec<T> {
+        v.chunks(4).flat_map(|four| four.iter().chain(four)).copied().collect()
+    }
     Rays {
         origins: doubled(&rays.origins),
         directions: doubled(&rays.directions),
-        t_max: rays.t_max.iter().flat_map(|&t| [t, t]).collect(),
+        t_max: doubled(&rays.t_max),
     }
 }
 
@@ -98,15 +102,23 @@ fn main() {
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");
     // The build runs on every thread (obvhs's `parallel` feature), as the bake's does.
     let (build_seconds, tracer) = best_of_3(|| BakeTracer::build(&high).expect("BVH"));
-    let (one_seconds, distances) = best_of_3(|| one.install(|| tracer.nearest_hits(&rays)));
-    let (all_seconds, _) = best_of_3(|| tracer.nearest_hits(&rays));
+    let (one_seconds, distances) = best_of_3(|| one.install(|| tracer.nearest_hits(&rays, RayWalk::InFours)));
+    let (all_seconds, _) = best_of_3(|| tracer.nearest_hits(&rays, RayWalk::InFours));
+    let (alone_seconds, alone) = best_of_3(|| one.install(|| tracer.nearest_hits(&rays, RayWalk::Alone)));
+    let same = distances.iter().zip(&alone).all(|(a, b)| a.to_bits() == b.to_bits());
+    assert!(same, "the rays walked four together found other hits than walked alone");
     let hits = distances.iter().filter(|d| d.is_finite()).count();
     let mrays = |seconds: f64| rays.origins.len() as f64 / seconds / 1e6;
     println!("BVH build {build_seconds:.3} s");
     println!(
-        "rays on 1 thread {one_seconds:.3} s ({:.2} Mrays/s); on {threads} threads {all_seconds:.3} s ({:.2} Mrays/s)",
+        "rays four together on 1 thread {one_seconds:.3} s ({:.2} Mrays/s); \
+         on {threads} threads {all_seconds:.3} s ({:.2} Mrays/s)",
         mrays(one_seconds),
         mrays(all_seconds)
+    );
+    println!(
+        "rays one by one on 1 thread {alone_seconds:.3} s ({:.2} Mrays/s): the same distances, bit for bit",
+        mrays(alone_seconds)
     );
     println!("{hits} hits ({:.4}% missed)", 100.0 * (1.0 - hits as f64 / rays.origins.len() as f64));
     let Some(dir) = write else { return };
@@ -132,7 +144,8 @@ fn main() {
     let report = format!(
         "{{\"high_triangles\": {}, \"rays\": {}, \"hits\": {hits}, \"threads\": {threads}, \
          \"bvh_build_seconds\": {build_seconds}, \"rays_seconds_1_thread\": {one_seconds}, \
-         \"rays_seconds_all_threads\": {all_seconds}}}",
+         \"rays_seconds_all_threads\": {all_seconds}, \
+         \"rays_seconds_1_thread_one_by_one\": {alone_seconds}}}",
         high.triangle_count(),
         rays.origins.len()
     );

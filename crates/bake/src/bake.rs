@@ -5,7 +5,7 @@ use crate::coverage::UvRaster;
 use crate::material::{HighHit, HighMaterial, MaterialSum, TexelMaterial};
 use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, SamplePoint, low_triangles};
-use crate::tracer::{HighMesh, Hit};
+use crate::tracer::{HighMesh, Hit, bake_ray};
 use crate::{
     BakeError, BakeOptions, BakeReport, BakeTimings, ChartMisses, Progress, Space, TexelCoverage, dilate,
     distances, encode,
@@ -414,6 +414,16 @@ impl<'h> Setup<'h> {
     }
 }
 
+/// How [`BakeTracer::nearest_hits`] walks the tree: the same hits either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayWalk {
+    /// Each ray on its own.
+    Alone,
+    /// Four consecutive rays together, as the bake walks a texel's samples: fewer branches a ray
+    /// when the four are close together.
+    InFours,
+}
+
 /// Rays as three parallel lists: each from `origins[k]` along the unit `directions[k]`, from distance 0
 /// to `t_max[k]` (object units).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -492,6 +502,18 @@ pub struct TracedHit {
     slot: u32,
 }
 
+impl From<Hit> for TracedHit {
+    fn from(hit: Hit) -> TracedHit {
+        TracedHit {
+            distance: hit.t,
+            normal: hit.normal,
+            face_normal: hit.face_normal,
+            triangle: hit.triangle,
+            slot: hit.slot.expect("a traced hit has its triangle's place in the BVH"),
+        }
+    }
+}
+
 impl<'a> BakeTracer<'a> {
     /// Checks `high` as the bake does and builds its BVH.
     pub fn build(high: &'a Mesh) -> Result<BakeTracer<'a>, BakeError> {
@@ -501,14 +523,7 @@ impl<'a> BakeTracer<'a> {
     /// The nearest hit along `origin + t * direction`, t in [0, `t_max`] (`direction` unit), as the
     /// bake finds it.
     pub fn hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<TracedHit> {
-        let hit = self.0.trace(origin, direction, t_max)?;
-        Some(TracedHit {
-            distance: hit.t,
-            normal: hit.normal,
-            face_normal: hit.face_normal,
-            triangle: hit.triangle,
-            slot: hit.slot.expect("a traced hit has its triangle's place in the BVH"),
-        })
+        self.0.trace(origin, direction, t_max).map(TracedHit::from)
     }
 
     /// Where `origin + t * direction` (`direction` unit) meets the plane of `hit`'s triangle, inside the
@@ -520,15 +535,26 @@ impl<'a> BakeTracer<'a> {
     }
 
     /// The distance to the nearest hit of every ray (`f32::INFINITY` for a miss), in parallel in
-    /// chunks of consecutive rays as the bake casts its tiles.
-    pub fn nearest_hits(&self, rays: &Rays) -> Vec<f32> {
+    /// chunks of consecutive rays as the bake casts its tiles: the distances of [`BakeTracer::hit`],
+    /// bit for bit, either way `walk` says, without the normals and barycentrics that it makes of each
+    /// hit (what Embree's `rtcIntersect1` gives: a distance and a triangle).
+    pub fn nearest_hits(&self, rays: &Rays, walk: RayWalk) -> Vec<f32> {
         const CHUNK_RAYS: usize = 4096;
+        let ray = |r: usize| bake_ray(rays.origins[r], rays.directions[r], rays.t_max[r]);
         let mut distances = vec![f32::INFINITY; rays.origins.len()];
-        (distances.par_chunks_mut(CHUNK_RAYS).enumerate()).for_each(|(c, chunk)| {
-            for (k, distance) in chunk.iter_mut().enumerate() {
-                let r = c * CHUNK_RAYS + k;
-                if let Some(hit) = self.0.trace(rays.origins[r], rays.directions[r], rays.t_max[r]) {
-                    *distance = hit.t;
+        (distances.par_chunks_mut(CHUNK_RAYS).enumerate()).for_each(|(c, chunk)| match walk {
+            RayWalk::Alone => {
+                for (k, distance) in chunk.iter_mut().enumerate() {
+                    *distance = self.0.nearest1(&ray(c * CHUNK_RAYS + k)).map_or(f32::INFINITY, |(_, t)| t);
+                }
+            }
+            RayWalk::InFours => {
+                for (f, four) in chunk.chunks_mut(4).enumerate() {
+                    let first = c * CHUNK_RAYS + f * 4;
+                    let rays = std::array::from_fn(|k| (k < four.len()).then(|| ray(first + k)));
+                    for (distance, nearest) in four.iter_mut().zip(self.0.nearest4(&rays)) {
+                        *distance = nearest.map_or(f32::INFINITY, |(_, t)| t);
+                    }
                 }
             }
         });
@@ -609,8 +635,21 @@ impl TileTracer<'_> {
             let (mut normal_sum, mut height_sum) = (Vec3::ZERO, 0.0f32);
             let mut material_sum = MaterialSum::default();
             let before = (result.misses, result.nearest);
+            // The samples' first rays four at a time, walked together (`HighMesh::trace4`): they start
+            // within one texel and walk nearly the same nodes.
+            let mut points = [None; 4];
+            let mut primary = [None; 4];
             for s in 0..self.samples {
-                let seen = self.sample(&self.sample_point(texel_triangles, index, corner, s), &mut result);
+                let k = (s % 4) as usize;
+                if k == 0 {
+                    points = std::array::from_fn(|k| {
+                        let s = s + k as u32;
+                        (s < self.samples).then(|| self.sample_point(texel_triangles, index, corner, s))
+                    });
+                    primary = self.high.trace4(points.map(|p| p.as_ref().map(|p| self.primary_ray(p))));
+                }
+                let point = points[k].as_ref().expect("a point for every sample");
+                let seen = self.sample(point, primary[k], &mut result);
                 let mut normal = seen.normal;
                 if let Some((hit, position)) = &seen.hit {
                     let looked_up = self.material.map(|material| {
@@ -669,11 +708,12 @@ impl TileTracer<'_> {
         (point.position + point.normal * self.cage, -point.normal, self.cage + self.max_distance)
     }
 
-    /// What one low surface point sees of the high surface.
-    fn sample(&self, point: &SamplePoint, counts: &mut TileResult) -> Seen {
+    /// What one low surface point sees of the high surface, given what its first ray
+    /// ([`TileTracer::primary_ray`]) hit.
+    fn sample(&self, point: &SamplePoint, primary: Option<Hit>, counts: &mut TileResult) -> Seen {
         counts.rays += 1;
-        let (origin, direction, reach) = self.primary_ray(point);
-        let seen = match self.high.trace(origin, direction, reach) {
+        let (origin, _, _) = self.primary_ray(point);
+        let seen = match primary {
             Some(hit) => Some((hit, origin - point.normal * hit.t, self.cage - hit.t)),
             None => {
                 counts.misses += 1;

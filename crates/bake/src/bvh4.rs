@@ -6,11 +6,12 @@
 //!
 //! What goes in: a [`Bvh2`] whose leaves hold one primitive each (what `tracer::build_bvh` builds).
 //! What comes out: nodes of 112 bytes, about one for two primitives (some 56 bytes a primitive, against
-//! the binary tree's 64), traversed for the nearest hit ([`Bvh4::nearest`]) or for any hit
-//! ([`Bvh4::any`]), and walked node by node for closest-point searches ([`Bvh4::lane_bounds`],
-//! [`Bvh4::lane`]). Primitives are named by their slot, the binary tree's `primitive_indices` order.
+//! the binary tree's 64), traversed for the nearest hit ([`Bvh4::nearest`], or four rays' at once,
+//! [`Bvh4::nearest4`]) or for any hit ([`Bvh4::any`]), and walked node by node for closest-point
+//! searches ([`Bvh4::lane_bounds`], [`Bvh4::lane`]). Primitives are named by their slot, the binary
+//! tree's `primitive_indices` order.
 
-use glam::Vec4;
+use glam::{BVec4A, Vec4};
 use obvhs::{aabb::Aabb, bvh2::Bvh2, fast_stack, faststack::FastStack, ray::Ray};
 use rayon::prelude::*;
 
@@ -48,6 +49,197 @@ pub(crate) enum Lane {
     Inner(u32),
     Primitive(u32),
     Empty,
+}
+
+/// Four rays for [`Bvh4::nearest4`], axis by axis with a lane a ray (four origins' x in one vector,
+/// and so on), and the bounds of their origins and inverse directions, with which a node's four
+/// boxes are met by all four in one pass. A lane without a ray has a negative `tmax`: it meets
+/// nothing, and its origin and direction are another lane's, so that the bounds hold the rays only.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Packet {
+    pub origin: [Vec4; 3],
+    pub direction: [Vec4; 3],
+    /// obvhs's `Ray::inv_direction`, so that the boxes are met as [`Bvh4::nearest`] meets them.
+    inverse: [Vec4; 3],
+    pub tmin: Vec4,
+    pub tmax: Vec4,
+    /// Per axis: the least and greatest origin and inverse direction of the four, each in all four
+    /// lanes, and whether the inverse directions are negative.
+    origin_bounds: [[Vec4; 2]; 3],
+    inverse_bounds: [[Vec4; 2]; 3],
+    negative: [bool; 3],
+}
+
+impl Packet {
+    /// The rays of `rays` in their lanes (a `None` lane meets nothing). `None` when all are `None`,
+    /// or when the rays' directions differ in sign along some axis (their inverse directions then
+    /// span infinity and bound nothing): such rays are walked alone.
+    pub(crate) fn new(rays: &[Option<Ray>; 4]) -> Option<Packet> {
+        let first = rays.iter().flatten().next()?;
+        let filler = Ray { tmax: -1.0, ..*first };
+        let rays = rays.map(|ray| ray.unwrap_or(filler));
+        let by_lane =
+            |of: fn(&Ray) -> glam::Vec3A| [0, 1, 2].map(|a| Vec4::from_array(rays.map(|r| of(&r)[a])));
+        let (origin, inverse) = (by_lane(|r| r.origin), by_lane(|r| r.inv_direction));
+        let negative = inverse.map(|axis| axis.is_negative_bitmask());
+        if negative.iter().any(|&signs| signs != 0 && signs != 0b1111) {
+            return None;
+        }
+        let bounds = |axis: Vec4| [Vec4::splat(axis.min_element()), Vec4::splat(axis.max_element())];
+        Some(Packet {
+            origin,
+            direction: by_lane(|r| r.direction),
+            inverse,
+            tmin: Vec4::from_array(rays.map(|r| r.tmin)),
+            tmax: Vec4::from_array(rays.map(|r| r.tmax)),
+            origin_bounds: origin.map(bounds),
+            inverse_bounds: inverse.map(bounds),
+            negative: negative.map(|signs| signs != 0),
+        })
+    }
+
+    /// Which rays meet lane `lane` of `node`: one ray's box test ([`meet_boxes`]) in each lane.
+    #[inline(always)]
+    fn rays_meeting(&self, node: &Node4, lane: usize) -> u32 {
+        let (mut near, mut far) = (self.tmin, self.tmax);
+        for axis in 0..3 {
+            let a = (Vec4::splat(node.min[axis][lane]) - self.origin[axis]) * self.inverse[axis];
+            let b = (Vec4::splat(node.max[axis][lane]) - self.origin[axis]) * self.inverse[axis];
+            near = near.max(a.min(b));
+            far = far.min(a.max(b));
+        }
+        near.cmple(far).bitmask()
+    }
+
+    /// The lanes of `node` that some ray may meet, and a distance no farther than any ray meets
+    /// each: interval arithmetic on the bounds. Subtraction and multiplication round monotonically,
+    /// so what is computed from the extreme origins and inverse directions bounds what each ray's
+    /// own test computes: a lane that any ray meets is met here.
+    #[inline(always)]
+    fn meet_bounds(&self, node: &Node4) -> (u32, Vec4) {
+        let mut near_of = Vec4::splat(self.tmin.min_element());
+        let mut far_of = Vec4::splat(self.tmax.max_element());
+        for axis in 0..3 {
+            let [origin_low, origin_high] = self.origin_bounds[axis];
+            let [inverse_low, inverse_high] = self.inverse_bounds[axis];
+            // Entered through the min plane along a positive direction, the max plane along a
+            // negative one: the entry is least from the origin nearest that plane's far side.
+            let (entry, exit) = if self.negative[axis] {
+                (node.max[axis] - origin_low, node.min[axis] - origin_high)
+            } else {
+                (node.min[axis] - origin_high, node.max[axis] - origin_low)
+            };
+            near_of = near_of.max((entry * inverse_low).min(entry * inverse_high));
+            far_of = far_of.min((exit * inverse_low).max(exit * inverse_high));
+        }
+        (near_of.cmple(far_of).bitmask(), near_of)
+    }
+}
+
+/// What [`Bvh4::traverse`] walks the tree for: one ray or four.
+trait Probe {
+    /// The lanes of `node` met (a bit a lane) and how near each is met (for four rays: the
+    /// nearest of those that meet it).
+    fn meet(&mut self, node: &Node4) -> (u32, Vec4);
+    /// How far the probe still looks: lanes met beyond it are passed over.
+    fn reach(&self) -> f32;
+    /// Visits the primitive `slot` in lane `lane` of `node`, the node last met; whether to stop.
+    fn visit(&mut self, node: &Node4, lane: usize, slot: u32) -> bool;
+}
+
+/// The four boxes of `node` against the ray from `origin` (axis by axis, in four lanes) with
+/// `inverse` direction within `tmin..=tmax`: the lanes met and from how near.
+#[inline(always)]
+fn meet_boxes(node: &Node4, origin: &[Vec4; 3], inverse: &[Vec4; 3], tmin: f32, tmax: f32) -> (BVec4A, Vec4) {
+    let mut near_of = Vec4::splat(tmin);
+    let mut far_of = Vec4::splat(tmax);
+    for axis in 0..3 {
+        let a = (node.min[axis] - origin[axis]) * inverse[axis];
+        let b = (node.max[axis] - origin[axis]) * inverse[axis];
+        near_of = near_of.max(a.min(b));
+        far_of = far_of.min(a.max(b));
+    }
+    (near_of.cmple(far_of), near_of)
+}
+
+/// One ray; `visit(slot, ray)` may shrink `ray.tmax` and says whether to stop.
+struct OneRay<'r, V> {
+    ray: &'r mut Ray,
+    origin: [Vec4; 3],
+    inverse: [Vec4; 3],
+    visit: V,
+}
+
+impl<'r, V: FnMut(u32, &mut Ray) -> bool> OneRay<'r, V> {
+    fn new(ray: &'r mut Ray, visit: V) -> Self {
+        // Empty lanes are missed only by a finite tmax.
+        ray.tmax = ray.tmax.min(f32::MAX);
+        let origin = [ray.origin.x, ray.origin.y, ray.origin.z].map(Vec4::splat);
+        let inverse = [ray.inv_direction.x, ray.inv_direction.y, ray.inv_direction.z].map(Vec4::splat);
+        OneRay { ray, origin, inverse, visit }
+    }
+}
+
+impl<V: FnMut(u32, &mut Ray) -> bool> Probe for OneRay<'_, V> {
+    #[inline(always)]
+    fn meet(&mut self, node: &Node4) -> (u32, Vec4) {
+        let (met, near_of) = meet_boxes(node, &self.origin, &self.inverse, self.ray.tmin, self.ray.tmax);
+        (met.bitmask(), near_of)
+    }
+
+    #[inline(always)]
+    fn reach(&self) -> f32 {
+        self.ray.tmax
+    }
+
+    #[inline(always)]
+    fn visit(&mut self, _node: &Node4, _lane: usize, slot: u32) -> bool {
+        (self.visit)(slot, self.ray)
+    }
+}
+
+/// Four rays looking for their nearest primitives; `intersect(slot, packet)` gives the four
+/// distances to primitive `slot`.
+struct FourRays<'p, I> {
+    packet: &'p mut Packet,
+    intersect: I,
+    /// Each ray's nearest primitive so far (`u32::MAX`: none), and its distance.
+    best_slot: [u32; 4],
+    nearest: [Option<(u32, f32)>; 4],
+}
+
+impl<I: FnMut(u32, &Packet) -> Vec4> Probe for FourRays<'_, I> {
+    #[inline(always)]
+    fn meet(&mut self, node: &Node4) -> (u32, Vec4) {
+        self.packet.meet_bounds(node)
+    }
+
+    #[inline(always)]
+    fn reach(&self) -> f32 {
+        self.packet.tmax.max_element()
+    }
+
+    /// Tests the primitive against the rays that meet its lane, each taking it if nearer (or
+    /// equally near and of a lower slot) than what it has.
+    #[inline(always)]
+    fn visit(&mut self, node: &Node4, lane: usize, slot: u32) -> bool {
+        let met = self.packet.rays_meeting(node, lane);
+        if met == 0 {
+            return false;
+        }
+        let t = (self.intersect)(slot, self.packet);
+        let tmax = self.packet.tmax;
+        let lower = (0..4).fold(0, |rays, ray| rays | u32::from(slot < self.best_slot[ray]) << ray);
+        let mut rays = met & (t.cmplt(tmax).bitmask() | (t.cmpeq(tmax).bitmask() & lower));
+        while rays != 0 {
+            let ray = rays.trailing_zeros() as usize;
+            rays &= rays - 1;
+            self.packet.tmax[ray] = t[ray];
+            self.best_slot[ray] = slot;
+            self.nearest[ray] = Some((slot, t[ray]));
+        }
+        false
+    }
 }
 
 pub(crate) struct Bvh4 {
@@ -98,38 +290,57 @@ impl Bvh4 {
     }
 
     /// The nearest primitive along `ray` and its distance: `intersect(slot, ray)` gives the distance
-    /// to primitive `slot` within `ray.tmin..=ray.tmax` (anything else for a miss), and `ray.tmax`
-    /// shrinks to each nearer hit. Equally near primitives: the first met wins.
+    /// to primitive `slot` within `ray.tmin..=ray.tmax` (+inf for a miss), and `ray.tmax` shrinks to
+    /// each nearer hit. Equally near primitives: the lowest slot wins, whatever the order they are met
+    /// in, so that [`Bvh4::nearest4`] finds the same.
     pub(crate) fn nearest(
         &self,
         mut ray: Ray,
         mut intersect: impl FnMut(u32, &Ray) -> f32,
     ) -> Option<(u32, f32)> {
-        let mut nearest = None;
-        self.traverse(&mut ray, |slot, ray| {
+        let mut nearest: Option<(u32, f32)> = None;
+        self.traverse(&mut OneRay::new(&mut ray, |slot, ray: &mut Ray| {
             let t = intersect(slot, ray);
-            if t < ray.tmax {
+            if t < ray.tmax || (t == ray.tmax && nearest.is_none_or(|(best, _)| slot < best)) {
                 ray.tmax = t;
                 nearest = Some((slot, t));
             }
             false
-        });
+        }));
         nearest
+    }
+
+    /// [`Bvh4::nearest`] for the four rays of `packet` at once, walked together: a node is entered
+    /// while any of them may still find something nearer in it, its four boxes met by the four rays
+    /// at once ([`Packet`]'s bounds), and a primitive tested against the rays that meet its own box
+    /// (each ray's test, as [`Bvh4::nearest`] makes it) in one SIMD pass (`intersect(slot, packet)`:
+    /// the four distances, as [`Bvh4::nearest`]'s `intersect` gives one). Each ray finds what it
+    /// finds alone, the same primitive and distance. What is saved is node visits when the rays are
+    /// close together: a texel's four samples walk nearly the same nodes (18.7 visits for the four
+    /// on the bake's rays, against 14.6 for each alone).
+    pub(crate) fn nearest4(
+        &self,
+        packet: &mut Packet,
+        intersect: impl FnMut(u32, &Packet) -> Vec4,
+    ) -> [Option<(u32, f32)>; 4] {
+        packet.tmax = packet.tmax.min(Vec4::splat(f32::MAX));
+        let mut probe = FourRays { packet, intersect, best_slot: [u32::MAX; 4], nearest: [None; 4] };
+        self.traverse(&mut probe);
+        probe.nearest
     }
 
     /// Whether some primitive lies along `ray` (`intersect` as for [`Bvh4::nearest`]); stops at the
     /// first.
     pub(crate) fn any(&self, mut ray: Ray, mut intersect: impl FnMut(u32, &Ray) -> f32) -> bool {
         let mut found = false;
-        self.traverse(&mut ray, |slot, ray| {
+        self.traverse(&mut OneRay::new(&mut ray, |slot, ray: &mut Ray| {
             found = intersect(slot, ray) <= ray.tmax;
             found
-        });
+        }));
         found
     }
 
-    /// Visits the primitives whose lanes `ray` meets, nearer boxes first; `visit` may shrink
-    /// `ray.tmax` and returns whether to stop.
+    /// Visits the primitives whose lanes `probe` meets, nearer boxes first, until the probe says stop.
     ///
     /// The order is that of a stack onto which each node's inner lanes are pushed farthest first
     /// (equally near ones in lane order), its leaves visited in lane order before. But the nearest inner
@@ -138,40 +349,29 @@ impl Bvh4 {
     /// the bake's rays, on one thread, a ray traced twice in a row costs twice the time (its nodes are
     /// in cache the second time), so the walk is bound by its mispredicted branches, not by its loads.
     #[inline]
-    fn traverse(&self, ray: &mut Ray, mut visit: impl FnMut(u32, &mut Ray) -> bool) {
+    fn traverse(&self, probe: &mut impl Probe) {
         if self.nodes.is_empty() {
             return;
         }
-        // Empty lanes are missed only by a finite tmax.
-        ray.tmax = ray.tmax.min(f32::MAX);
-        let origin = [ray.origin.x, ray.origin.y, ray.origin.z].map(Vec4::splat);
-        let inverse = [ray.inv_direction.x, ray.inv_direction.y, ray.inv_direction.z].map(Vec4::splat);
         fast_stack!((u32, f32), (96, 192), self.stack_size, stack, {
             let mut index = 0u32;
             loop {
                 let node = &self.nodes[index as usize];
-                let mut near_of = Vec4::splat(ray.tmin);
-                let mut far_of = Vec4::splat(ray.tmax);
-                for axis in 0..3 {
-                    let a = (node.min[axis] - origin[axis]) * inverse[axis];
-                    let b = (node.max[axis] - origin[axis]) * inverse[axis];
-                    near_of = near_of.max(a.min(b));
-                    far_of = far_of.min(a.max(b));
-                }
-                let hits = near_of.cmple(far_of).bitmask();
+                let (hits, near_of) = probe.meet(node);
                 // The LEAF bit is the sign bit; an empty lane has it too but is never met.
                 let leaf_lanes = (0..4).fold(0, |lanes, lane| lanes | (node.child[lane] >> 31) << lane);
                 let mut leaves = hits & leaf_lanes;
                 while leaves != 0 {
                     let lane = leaves.trailing_zeros() as usize;
                     leaves &= leaves - 1;
-                    if visit(node.child[lane] & !LEAF, ray) {
+                    if probe.visit(node, lane, node.child[lane] & !LEAF) {
                         return;
                     }
                 }
                 // Inner lanes beyond a nearer hit found in this node's leaves would be popped and
                 // passed over; they are left out at once.
-                let mut inner = hits & !leaf_lanes & near_of.cmple(Vec4::splat(ray.tmax)).bitmask();
+                let reach = probe.reach();
+                let mut inner = hits & !leaf_lanes & near_of.cmple(Vec4::splat(reach)).bitmask();
                 let next = match inner.count_ones() {
                     0 => None,
                     1 => Some(node.child[inner.trailing_zeros() as usize]),
@@ -212,7 +412,7 @@ impl Bvh4 {
                     Some(child) => child,
                     None => loop {
                         let Some((child, near)) = stack.pop() else { return };
-                        if near <= ray.tmax {
+                        if near <= probe.reach() {
                             break child;
                         }
                     },
@@ -423,10 +623,10 @@ mod tests {
                 let (mut expected, mut walked) = (Vec::new(), Vec::new());
                 stack_walk(&bvh, ray, |slot, ray| record(&mut expected, slot, ray));
                 let mut walked_ray = ray;
-                bvh.traverse(&mut walked_ray, |slot, ray| {
+                bvh.traverse(&mut OneRay::new(&mut walked_ray, |slot, ray: &mut Ray| {
                     record(&mut walked, slot, ray);
                     false
-                });
+                }));
                 assert_eq!(walked, expected, "ray {r}, shrinking: {shrink}");
                 visits_seen += walked.len();
                 longest = longest.max(walked.len());

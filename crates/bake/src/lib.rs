@@ -41,7 +41,7 @@ mod texels;
 mod tracer;
 
 pub use bake::{
-    BakeOutput, BakeTracer, Rays, TracedHit, bake_maps, bake_maps_traced, bake_maps_with_material,
+    BakeOutput, BakeTracer, RayWalk, Rays, TracedHit, bake_maps, bake_maps_traced, bake_maps_with_material,
     primary_rays,
 };
 pub use encode::decode_normal;

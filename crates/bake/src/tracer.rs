@@ -2,7 +2,8 @@
 //! 4-wide tree ([`Bvh4`]) whose nodes test four boxes at once, with the triangles stored in the tree's
 //! order so that no index indirection is paid per intersection; a hit
 //! returns the distance, the interpolated high vertex normal and where on which triangle it lies (for
-//! material lookups), and occlusion rays stop at the first triangle met. Where rays find nothing both
+//! material lookups), and occlusion rays stop at the first triangle met. A texel's samples are traced
+//! four at a time, walked together ([`HighMesh::trace4`]), with the hits of four separate walks. Where rays find nothing both
 //! ways, the closest point of the surface stands in ([`HighMesh::nearest`]: lodbake-mesh's exact
 //! best-first search, through this same BVH). A closest-point index of its own would cost some 45
 //! bytes a triangle (0.7 GB at 16M), built for what is often a handful of samples.
@@ -16,8 +17,8 @@
 //! CWBVH's 32 entries skipped subtrees.
 
 use crate::BakeError;
-use crate::bvh4::{Bvh4, Lane};
-use glam::{Vec3, Vec3A};
+use crate::bvh4::{Bvh4, Lane, Packet};
+use glam::{Vec3, Vec3A, Vec4};
 use lodbake_mesh::{BoxTree, Mesh, NormalWeighting, closest_in_tree};
 use obvhs::{
     BvhBuildParams,
@@ -83,6 +84,40 @@ pub(crate) fn build_bvh(count: usize, bounds: impl Fn(u32) -> Aabb + Sync) -> Bv
         params.search_depth_threshold,
     );
     bvh
+}
+
+/// The ray from `origin` along the unit `direction`, t in [0, t_max].
+pub(crate) fn bake_ray(origin: Vec3, direction: Vec3, t_max: f32) -> Ray {
+    // `+ 0.0` turns -0.0 into +0.0: obvhs picks the child order from the direction's sign test
+    // (`d < 0`) but the slab test from its inverse (-inf for -0.0), and the two disagree on -0.0,
+    // so such a ray (the negated normal of an axis-aligned plane) misses everything.
+    Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max)
+}
+
+/// `RtTriangle::intersect` of `triangle` against the four rays of `packet`, one lane a ray: the same
+/// operations in the same order (glam's SSE2 `dot` adds x and y, then z; no fused multiply-add on
+/// this target), so the same distances, bit for bit, and +inf where it misses.
+#[inline(always)]
+fn intersect4(triangle: &RtTriangle, packet: &Packet) -> Vec4 {
+    let splat = |v: Vec3A| [v.x, v.y, v.z].map(Vec4::splat);
+    let (v0, e1, e2, ng) = (splat(triangle.v0), splat(triangle.e1), splat(triangle.e2), splat(triangle.ng));
+    let dot = |a: &[Vec4; 3], b: &[Vec4; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let [ox, oy, oz] = packet.origin;
+    let d = &packet.direction;
+    let c = [v0[0] - ox, v0[1] - oy, v0[2] - oz];
+    // direction x c, as glam's cross computes it.
+    let r = [d[1] * c[2] - c[1] * d[2], d[2] * c[0] - c[2] * d[0], d[0] * c[1] - c[0] * d[1]];
+    let inv_det = Vec4::ONE / dot(&ng, d);
+    let u = dot(&r, &e2) * inv_det;
+    let v = dot(&r, &e1) * inv_det;
+    let w = Vec4::ONE - u - v;
+    let t = dot(&ng, &c) * inv_det;
+    let inside = !(u.is_negative_bitmask() | v.is_negative_bitmask() | w.is_negative_bitmask());
+    let valid = inv_det.cmpne(Vec4::ZERO).bitmask()
+        & inside
+        & t.cmpge(packet.tmin).bitmask()
+        & t.cmple(packet.tmax).bitmask();
+    Vec4::from_array(std::array::from_fn(|k| if valid >> k & 1 != 0 { t[k] } else { f32::INFINITY }))
 }
 
 /// [`BoxTree`] names the whole tree so, and any other node as its parent's index and lane.
@@ -216,15 +251,48 @@ impl<'a> HighMesh<'a> {
 
     /// The nearest hit along `origin + t * direction`, t in [0, t_max]; `direction` is unit.
     pub(crate) fn trace(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
-        // `+ 0.0` turns -0.0 into +0.0: obvhs picks the child order from the direction's sign test
-        // (`d < 0`) but the slab test from its inverse (-inf for -0.0), and the two disagree on -0.0,
-        // so such a ray (the negated normal of an axis-aligned plane) misses everything.
-        let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
-        let (id, t) = self.bvh.nearest(ray, |slot, ray| self.ray_triangle(slot as usize).intersect(ray))?;
-        let id = id as usize;
+        let ray = bake_ray(origin, direction, t_max);
+        let (slot, t) = self.nearest1(&ray)?;
+        Some(self.hit(slot, t, &ray))
+    }
+
+    /// What [`HighMesh::trace`] finds before it makes the hit: the triangle (its slot in the BVH's
+    /// order) and the distance.
+    pub(crate) fn nearest1(&self, ray: &Ray) -> Option<(u32, f32)> {
+        self.bvh.nearest(*ray, |slot, ray| self.ray_triangle(slot as usize).intersect(ray))
+    }
+
+    /// [`HighMesh::trace`] for up to four rays (`origin`, unit `direction`, `t_max`) walked together
+    /// through the tree ([`Bvh4::nearest4`]): the same hits, each triangle tested against the four in
+    /// one SIMD pass with the same arithmetic. Close rays (a texel's samples) share their nodes: on
+    /// the bake's rays 4.7 node visits a ray, against 14.6 alone. Rays whose directions differ in
+    /// sign along an axis are traced alone.
+    pub(crate) fn trace4(&self, rays: [Option<(Vec3, Vec3, f32)>; 4]) -> [Option<Hit>; 4] {
+        let rays = rays.map(|ray| ray.map(|(origin, direction, t_max)| bake_ray(origin, direction, t_max)));
+        let nearest = self.nearest4(&rays);
+        std::array::from_fn(|k| {
+            let (ray, (slot, t)) = (rays[k].as_ref()?, nearest[k]?);
+            Some(self.hit(slot, t, ray))
+        })
+    }
+
+    /// What [`HighMesh::trace4`] finds before it makes the hits: each ray's triangle (its slot in
+    /// the BVH's order) and distance.
+    pub(crate) fn nearest4(&self, rays: &[Option<Ray>; 4]) -> [Option<(u32, f32)>; 4] {
+        match Packet::new(rays) {
+            Some(mut packet) => self
+                .bvh
+                .nearest4(&mut packet, |slot, packet| intersect4(&self.ray_triangle(slot as usize), packet)),
+            None => rays.map(|ray| self.nearest1(&ray?)),
+        }
+    }
+
+    /// The hit at distance `t` along `ray` on the triangle at `slot` of the BVH's order.
+    fn hit(&self, slot: u32, t: f32, ray: &Ray) -> Hit {
+        let id = slot as usize;
         let triangle = self.ray_triangle(id);
         // RtTriangle's barycentrics are the weights of corners 1 and 2 (the Möller-Trumbore u, v).
-        let uv = triangle.compute_barycentric(&ray);
+        let uv = triangle.compute_barycentric(ray);
         let barycentrics = Vec3::new(1.0 - uv.x - uv.y, uv.x, uv.y);
         let [a, b, c] = self.corners[id].map(|i| self.normals[i as usize]);
         let face_normal = Vec3::from(triangle.compute_normal()).try_normalize().unwrap_or(Vec3::Z);
@@ -232,7 +300,7 @@ impl<'a> HighMesh<'a> {
             .try_normalize()
             .unwrap_or(face_normal);
         let triangle = self.primitive_indices[id];
-        Some(Hit { t, normal, face_normal, triangle, barycentrics, slot: Some(id as u32) })
+        Hit { t, normal, face_normal, triangle, barycentrics, slot: Some(slot) }
     }
 
     /// Where `origin + t * direction` meets the plane of the triangle at `slot` (an index into the
@@ -256,7 +324,7 @@ impl<'a> HighMesh<'a> {
     /// Whether anything of the high surface lies along `origin + t * direction`, t in [0, t_max]
     /// (`direction` unit): an any-hit traversal, cheaper than [`HighMesh::trace`].
     pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-        let ray = Ray::new(origin.into(), (direction + Vec3::ZERO).into(), 0.0, t_max);
+        let ray = bake_ray(origin, direction, t_max);
         self.bvh.any(ray, |slot, ray| self.ray_triangle(slot as usize).intersect(ray))
     }
 
@@ -391,6 +459,72 @@ pub(crate) mod tests {
         }
         // Both outcomes are tried often.
         assert!((200..1_800).contains(&hits), "{hits} hits");
+    }
+
+    /// Four rays walked together find what each finds alone, bit for bit: on a soup whose first 300
+    /// triangles are there twice (equally near: the lower slot wins, both ways), for groups of rays
+    /// that start close together as a texel's samples do, groups strewn apart whose directions share
+    /// their signs (walked together, within wide bounds) and groups of any directions (mostly walked
+    /// alone), some with an empty lane.
+    #[test]
+    fn four_rays_walked_together_find_what_each_finds_alone() {
+        let mut next = uniform(0x1b87_3593);
+        let mut positions = Vec::new();
+        for _ in 0..3_000 {
+            let center = Vec3::new(next(), next(), next()) * 2.0 - 1.0;
+            for _ in 0..3 {
+                positions.push(center + (Vec3::new(next(), next(), next()) - 0.5) * 0.3);
+            }
+        }
+        positions.extend_from_within(..900);
+        let mesh = Mesh::new(positions, (0..9_900).collect());
+        let high = HighMesh::build(&mesh).unwrap();
+        let mut slot_of = vec![0; mesh.triangle_count()];
+        for (slot, &triangle) in high.primitive_indices.iter().enumerate() {
+            slot_of[triangle as usize] = slot as u32;
+        }
+        let (mut hits, mut ties, mut packets) = (0, 0, [0; 3]);
+        for group in 0..1_500 {
+            let base = Vec3::new(next(), next(), next()) * 3.0 - 1.5;
+            let aim = (Vec3::new(next(), next(), next()) - 0.5).normalize();
+            let rays: [Option<(Vec3, Vec3, f32)>; 4] = std::array::from_fn(|k| {
+                let strewn = Vec3::new(next(), next(), next()) * 3.0 - 1.5;
+                let (origin, direction) = match group % 3 {
+                    0 => {
+                        let jitter = Vec3::new(next(), next(), next()) - 0.5;
+                        (base + jitter * 0.01, (aim + jitter * 0.02).normalize())
+                    }
+                    1 => (strewn, (Vec3::new(next(), next(), next()) * aim.signum()).normalize()),
+                    _ => (strewn, (Vec3::new(next(), next(), next()) - 0.5).normalize()),
+                };
+                let t_max = if k == 1 { 0.8 } else { f32::INFINITY };
+                (group % 5 != 0 || k != 3).then_some((origin, direction, t_max))
+            });
+            let walked =
+                rays.map(|ray| ray.map(|(origin, direction, t_max)| bake_ray(origin, direction, t_max)));
+            packets[group % 3] += usize::from(Packet::new(&walked).is_some());
+            let together = high.trace4(rays);
+            for (k, ray) in rays.iter().enumerate() {
+                let alone = ray.and_then(|(origin, direction, t_max)| high.trace(origin, direction, t_max));
+                assert_eq!(together[k], alone, "group {group}, ray {k}");
+                let Some(hit) = alone else { continue };
+                hits += 1;
+                let twin = match hit.triangle {
+                    t @ 0..300 => Some(t + 3_000),
+                    t @ 3_000.. => Some(t - 3_000),
+                    _ => None,
+                };
+                if let Some(twin) = twin {
+                    ties += 1;
+                    let pair = [slot_of[hit.triangle as usize], slot_of[twin as usize]];
+                    assert_eq!(hit.slot, pair.iter().min().copied(), "group {group}, ray {k}");
+                }
+            }
+        }
+        assert!(hits > 2_000 && ties > 100, "{hits} hits, {ties} on a triangle that is there twice");
+        // The close and the strewn groups of one sign are walked together; of 500 groups of any
+        // directions, a few.
+        assert!(packets[0] > 450 && packets[1] == 500 && packets[2] < 50, "{packets:?} walked together");
     }
 
     /// A 2,000-corner disk fan-triangulated from its first corner (the hostile corpus's

@@ -6,8 +6,8 @@ mod support;
 use glam::{Vec2, Vec3, Vec4};
 use lodbake_bake::NoProgress;
 use lodbake_bake::{
-    BakeError, BakeOptions, BakeOutput, BakeTracer, Bits, Green, MapSet, Space, TexelCoverage, bake_maps,
-    bake_maps_traced, decode_normal, primary_rays, texel_centre_points,
+    BakeError, BakeOptions, BakeOutput, BakeTracer, Bits, Green, MapSet, RayWalk, Space, TexelCoverage,
+    bake_maps, bake_maps_traced, decode_normal, primary_rays, texel_centre_points,
 };
 use lodbake_mesh::Mesh;
 use lodbake_procedural::BumpySphere;
@@ -154,8 +154,10 @@ fn primary_rays_are_the_bakes_and_its_tracer_hits_the_plane_under_them() {
         assert!((origin.y - 0.15).abs() < 1e-6 && origin.x.abs() <= 1.0 && origin.z.abs() <= 1.0, "{origin}");
         assert_eq!((*direction, *t_max), (Vec3::NEG_Y, 0.55));
     }
-    let distances = BakeTracer::build(&high).unwrap().nearest_hits(&rays);
+    let tracer = BakeTracer::build(&high).unwrap();
+    let distances = tracer.nearest_hits(&rays, RayWalk::InFours);
     assert!(distances.iter().all(|&t| (t - 0.15).abs() < 1e-5), "{:?}", &distances[..4]);
+    assert_eq!(tracer.nearest_hits(&rays, RayWalk::Alone), distances);
 }
 
 #[test]
