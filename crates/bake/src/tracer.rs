@@ -370,6 +370,18 @@ pub(crate) mod tests {
         }
     }
 
+    /// The corners of `triangles` triangles strewn in the cube -1..1, each within a cube of side
+    /// `size` around its centre, drawn from `next`.
+    fn soup(next: &mut impl FnMut() -> f32, triangles: usize, size: f32) -> Vec<Vec3> {
+        let mut point = || Vec3::new(next(), next(), next());
+        (0..triangles)
+            .flat_map(|_| {
+                let center = point() * 2.0 - 1.0;
+                [(); 3].map(|_| center + (point() - 0.5) * size)
+            })
+            .collect()
+    }
+
     #[test]
     fn hit_normal_interpolates_the_right_corners() {
         // One triangle in z = 0 whose corners carry different normals; hit it near corner 1.
@@ -427,13 +439,7 @@ pub(crate) mod tests {
     #[test]
     fn traversal_finds_what_trying_every_triangle_finds() {
         let mut next = uniform(0x2545_f491);
-        let mut positions = Vec::new();
-        for _ in 0..3_000 {
-            let center = Vec3::new(next(), next(), next()) * 2.0 - 1.0;
-            for _ in 0..3 {
-                positions.push(center + (Vec3::new(next(), next(), next()) - 0.5) * 0.2);
-            }
-        }
+        let positions = soup(&mut next, 3_000, 0.2);
         let mesh = Mesh::new(positions, (0..9_000).collect());
         let high = HighMesh::build(&mesh).unwrap();
         let mut hits = 0;
@@ -469,13 +475,7 @@ pub(crate) mod tests {
     #[test]
     fn four_rays_walked_together_find_what_each_finds_alone() {
         let mut next = uniform(0x1b87_3593);
-        let mut positions = Vec::new();
-        for _ in 0..3_000 {
-            let center = Vec3::new(next(), next(), next()) * 2.0 - 1.0;
-            for _ in 0..3 {
-                positions.push(center + (Vec3::new(next(), next(), next()) - 0.5) * 0.3);
-            }
-        }
+        let mut positions = soup(&mut next, 3_000, 0.3);
         positions.extend_from_within(..900);
         let mesh = Mesh::new(positions, (0..9_900).collect());
         let high = HighMesh::build(&mesh).unwrap();
