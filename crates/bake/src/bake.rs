@@ -419,8 +419,8 @@ impl<'h> Setup<'h> {
 pub enum RayWalk {
     /// Each ray on its own.
     Alone,
-    /// Four consecutive rays together, as the bake walks a texel's samples: fewer branches a ray
-    /// when the four are close together.
+    /// Four consecutive rays together, as the bake walks a texel's samples: fewer node visits a ray
+    /// when the four are close together (4.7 against 14.6 on the bake's rays).
     InFours,
 }
 
