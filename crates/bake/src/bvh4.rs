@@ -98,17 +98,12 @@ impl Packet {
         })
     }
 
-    /// Which rays meet lane `lane` of `node`: one ray's box test ([`meet_boxes`]) in each lane.
+    /// Which rays meet lane `lane` of `node`: each ray's own box test, as [`OneRay`] makes it.
     #[inline(always)]
     fn rays_meeting(&self, node: &Node4, lane: usize) -> u32 {
-        let (mut near, mut far) = (self.tmin, self.tmax);
-        for axis in 0..3 {
-            let a = (Vec4::splat(node.min[axis][lane]) - self.origin[axis]) * self.inverse[axis];
-            let b = (Vec4::splat(node.max[axis][lane]) - self.origin[axis]) * self.inverse[axis];
-            near = near.max(a.min(b));
-            far = far.min(a.max(b));
-        }
-        near.cmple(far).bitmask()
+        let corner = |c: &[Vec4; 3]| c.map(|axis| Vec4::splat(axis[lane]));
+        let box_lanes = [corner(&node.min), corner(&node.max)];
+        slabs(&box_lanes, &self.origin, &self.inverse, self.tmin, self.tmax).0.bitmask()
     }
 
     /// The lanes of `node` that some ray may meet, and a distance no farther than any ray meets
@@ -147,15 +142,23 @@ trait Probe {
     fn visit(&mut self, node: &Node4, lane: usize, slot: u32) -> bool;
 }
 
-/// The four boxes of `node` against the ray from `origin` (axis by axis, in four lanes) with
-/// `inverse` direction within `tmin..=tmax`: the lanes met and from how near.
+/// The slab test in four lanes: lane k's box (`[min, max]`, axis by axis) against lane k's ray from
+/// `origin` with `inverse` direction within `tmin..=tmax`; which lanes meet and from how near. One
+/// ray against a node's four boxes ([`OneRay`]) and four rays against one box
+/// ([`Packet::rays_meeting`]) are this test with the other side splatted, so each ray meets a box
+/// the same way, bit for bit, in both walks.
 #[inline(always)]
-fn meet_boxes(node: &Node4, origin: &[Vec4; 3], inverse: &[Vec4; 3], tmin: f32, tmax: f32) -> (BVec4A, Vec4) {
-    let mut near_of = Vec4::splat(tmin);
-    let mut far_of = Vec4::splat(tmax);
+fn slabs(
+    [min, max]: &[[Vec4; 3]; 2],
+    origin: &[Vec4; 3],
+    inverse: &[Vec4; 3],
+    tmin: Vec4,
+    tmax: Vec4,
+) -> (BVec4A, Vec4) {
+    let (mut near_of, mut far_of) = (tmin, tmax);
     for axis in 0..3 {
-        let a = (node.min[axis] - origin[axis]) * inverse[axis];
-        let b = (node.max[axis] - origin[axis]) * inverse[axis];
+        let a = (min[axis] - origin[axis]) * inverse[axis];
+        let b = (max[axis] - origin[axis]) * inverse[axis];
         near_of = near_of.max(a.min(b));
         far_of = far_of.min(a.max(b));
     }
@@ -183,7 +186,8 @@ impl<'r, V: FnMut(u32, &mut Ray) -> bool> OneRay<'r, V> {
 impl<V: FnMut(u32, &mut Ray) -> bool> Probe for OneRay<'_, V> {
     #[inline(always)]
     fn meet(&mut self, node: &Node4) -> (u32, Vec4) {
-        let (met, near_of) = meet_boxes(node, &self.origin, &self.inverse, self.ray.tmin, self.ray.tmax);
+        let (tmin, tmax) = (Vec4::splat(self.ray.tmin), Vec4::splat(self.ray.tmax));
+        let (met, near_of) = slabs(&[node.min, node.max], &self.origin, &self.inverse, tmin, tmax);
         (met.bitmask(), near_of)
     }
 
@@ -203,8 +207,7 @@ impl<V: FnMut(u32, &mut Ray) -> bool> Probe for OneRay<'_, V> {
 struct FourRays<'p, I> {
     packet: &'p mut Packet,
     intersect: I,
-    /// Each ray's nearest primitive so far (`u32::MAX`: none), and its distance.
-    best_slot: [u32; 4],
+    /// Each ray's nearest primitive so far and its distance.
     nearest: [Option<(u32, f32)>; 4],
 }
 
@@ -229,13 +232,14 @@ impl<I: FnMut(u32, &Packet) -> Vec4> Probe for FourRays<'_, I> {
         }
         let t = (self.intersect)(slot, self.packet);
         let tmax = self.packet.tmax;
-        let lower = (0..4).fold(0, |rays, ray| rays | u32::from(slot < self.best_slot[ray]) << ray);
+        let lower = (0..4).fold(0, |rays, ray| {
+            rays | u32::from(self.nearest[ray].is_none_or(|(best, _)| slot < best)) << ray
+        });
         let mut rays = met & (t.cmplt(tmax).bitmask() | (t.cmpeq(tmax).bitmask() & lower));
         while rays != 0 {
             let ray = rays.trailing_zeros() as usize;
             rays &= rays - 1;
             self.packet.tmax[ray] = t[ray];
-            self.best_slot[ray] = slot;
             self.nearest[ray] = Some((slot, t[ray]));
         }
         false
@@ -324,7 +328,7 @@ impl Bvh4 {
         intersect: impl FnMut(u32, &Packet) -> Vec4,
     ) -> [Option<(u32, f32)>; 4] {
         packet.tmax = packet.tmax.min(Vec4::splat(f32::MAX));
-        let mut probe = FourRays { packet, intersect, best_slot: [u32::MAX; 4], nearest: [None; 4] };
+        let mut probe = FourRays { packet, intersect, nearest: [None; 4] };
         self.traverse(&mut probe);
         probe.nearest
     }
