@@ -241,6 +241,14 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
             assert!(kept > 0.2 && chosen < 0.5 * kept, "{name}: kept {kept}, proxy {chosen}");
         }
         if source == "proxy" {
+            // Fitted from the shell onto the parts: without the fit the engine's proxy was 13.2% of
+            // the diagonal away and BrainStem's 7.6%.
+            let fit = &report["levels"][0]["simplify"];
+            let (before, after) =
+                (fit["fit_rms_before_rel"].as_f64().unwrap(), fit["fit_rms_after_rel"].as_f64().unwrap());
+            assert!(after > 0.0 && after < 0.6 * before, "{name}: fit RMS {before} -> {after}");
+            let bound = if name == "BrainStem" { 0.045 } else { 0.10 };
+            assert!(chosen < bound, "{name}: the proxy {chosen} of the diagonal away");
             let topology = &info["topology"];
             assert_eq!(topology["boundary_edges"], 0, "{name}: {topology}");
             assert_eq!(topology["non_manifold_edges"], 0, "{name}: {topology}");
@@ -263,6 +271,23 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("--proxy-resolution"));
     assert!(!refused.exists());
+    // --proxy fits its shell onto the input with the pipeline's 3 passes unless told otherwise.
+    let proxied = dir.join("proxied.ply");
+    for (passes, fitted) in [(None, true), (Some("0"), false), (Some("1"), true)] {
+        let mut args =
+            vec![input.to_str().unwrap(), "-o", proxied.to_str().unwrap(), "--target", "500", "--proxy"];
+        args.extend(passes.map(|n| ["--fit-passes", n]).into_iter().flatten());
+        let report = simplify_json(&args);
+        let expected_passes = passes.map_or(3, |n| n.parse().unwrap());
+        assert_eq!(report["extras"]["fit_passes"], expected_passes, "{passes:?}");
+        let fit = &report["levels"][0]["simplify"];
+        let after = fit["fit_rms_after_rel"].as_f64().unwrap();
+        assert_eq!(
+            after > 0.0 && after < fit["fit_rms_before_rel"].as_f64().unwrap(),
+            fitted,
+            "{passes:?}: {fit}"
+        );
+    }
     // The rule and the proxy run with settings of their own: an option they would not honour is
     // refused, not dropped, even when it is given its default value.
     let i = input.to_str().unwrap();
@@ -273,7 +298,6 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
         ("--auto-proxy", &["--regularize", "adaptive"][..]),
         ("--auto-proxy", &["--uv-weight", "2"][..]),
         ("--auto-proxy", &["--prune"][..]),
-        ("--proxy", &["--fit-passes", "3"][..]),
         ("--proxy", &["--prune-smaller-than", "0.1"][..]),
     ] {
         let run = lodbake(&[&["simplify", i, "-o", o, "--target", "500", rule][..], option].concat());

@@ -267,25 +267,43 @@ pub fn simplify(
 }
 
 /// The remeshing proxy of `high` (see lodbake-proxy), built once and simplified to each of `targets`,
-/// with angle-weighted normals (the proxy has none).
+/// each level then fitted onto `high` over `fit_passes` passes ([`fit_proxy_level`]).
 pub fn simplify_proxy(
     high: &Mesh,
+    high_tracer: Option<&lodbake_bake::BakeTracer>,
     targets: &[Target],
     options: &SimplifyOptions,
     proxy: &lodbake_proxy::ProxyOptions,
+    fit_passes: usize,
 ) -> Result<(Vec<(Mesh, SimplifyReport)>, lodbake_proxy::ProxyReport), CliError> {
     let bad = |e: lodbake_proxy::ProxyError| CliError::bad_input(format!("proxy: {e}"));
     let (surface, report) = lodbake_proxy::build_proxy(high, proxy).map_err(bad)?;
     let levels = targets
         .iter()
         .map(|&target| {
-            let (mut low, simplified) =
+            let (mut low, mut simplified) =
                 lodbake_proxy::simplify_proxy(&surface, target, options).map_err(bad)?;
-            low.compute_normals(lodbake_mesh::NormalWeighting::Angle);
+            fit_proxy_level(high, high_tracer, &report, fit_passes, &mut low, &mut simplified);
             Ok((low, simplified))
         })
         .collect::<Result<_, CliError>>()?;
     Ok((levels, report))
+}
+
+/// A simplified proxy's vertices moved from the shell onto `high` ([`lodbake_proxy::fit_proxy_lod`],
+/// through the bake's BVH where the caller has it), then its angle-weighted normals (the proxy has
+/// none).
+fn fit_proxy_level(
+    high: &Mesh,
+    high_tracer: Option<&lodbake_bake::BakeTracer>,
+    proxy: &lodbake_proxy::ProxyReport,
+    fit_passes: usize,
+    low: &mut Mesh,
+    report: &mut SimplifyReport,
+) {
+    let surface = high_tracer.map(|tracer| tracer as &dyn lodbake_mesh::ClosestPoints);
+    lodbake_proxy::fit_proxy_lod(low, report, high, surface, proxy, fit_passes);
+    low.compute_normals(lodbake_mesh::NormalWeighting::Angle);
 }
 
 /// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
@@ -355,9 +373,16 @@ pub fn simplify_level(
     let mut best: Option<(Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64)> = None;
     for resolution in PROXY_RESOLUTIONS {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
-        let (mut levels, report) = simplify_proxy(high, &[target], &options, &proxy)?;
-        let (low, low_report) = levels.remove(0);
+        // Fitted only if it reached the target (or is the one taken, below): the fitting passes move
+        // a proxy closer by far (BrainStem's 7.6% of the diagonal away -> 3.1%), so the distances
+        // that choose are measured after them, but one that stalled is not chosen over one that
+        // reached the target, and fitting its thousands of triangles would cost seconds.
+        let (mut levels, report) = simplify_proxy(high, high_tracer, &[target], &options, &proxy, 0)?;
+        let (mut low, mut low_report) = levels.remove(0);
         let reached = low.triangle_count() <= limit;
+        if reached {
+            fit_proxy_level(high, high_tracer, &report, PIPELINE_FIT_PASSES, &mut low, &mut low_report);
+        }
         let distance = if measured && reached { hausdorff_rel(&low)? } else { f64::NAN };
         let better = best.as_ref().is_none_or(|(b, _, _, b_distance)| {
             let b_reached = b.triangle_count() <= limit;
@@ -379,7 +404,11 @@ pub fn simplify_level(
             break;
         }
     }
-    let (low, low_report, proxy_report, proxy_distance) = best.expect("at least one resolution is tried");
+    let (mut low, mut low_report, proxy_report, proxy_distance) =
+        best.expect("at least one resolution is tried");
+    if low.triangle_count() > limit {
+        fit_proxy_level(high, high_tracer, &proxy_report, PIPELINE_FIT_PASSES, &mut low, &mut low_report);
+    }
     if !measured {
         return Ok((low, low_report, choice, Some(proxy_report)));
     }

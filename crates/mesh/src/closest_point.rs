@@ -92,6 +92,17 @@ impl SurfaceIndex {
     pub fn closest(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
         closest_in_tree(self, p, queue)
     }
+
+    /// The closest point of the surface to `p` if it lies within `max_distance_squared` (squared
+    /// object units), as [`closest_in_tree_within`] finds it.
+    pub fn closest_within(
+        &self,
+        p: Vec3,
+        max_distance_squared: f32,
+        queue: &mut BinaryHeap<Reverse<QueueEntry>>,
+    ) -> ClosestPoint {
+        closest_in_tree_within(self, p, max_distance_squared, queue)
+    }
 }
 
 /// A node of a [`SurfaceIndex`]: its level (0 for the leaves) in the high 32 bits, its place in the
@@ -179,8 +190,14 @@ pub trait ClosestPoints: Sync {
     /// Triangles of the mesh the points are on (the indices [`ClosestPoint::triangle`] names are below
     /// this), for a caller's check that it is the mesh it has.
     fn mesh_triangle_count(&self) -> usize;
-    /// The closest point to `p`, as [`closest_in_tree`] finds it; `queue` is scratch space.
-    fn closest_point(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint;
+    /// The closest point to `p` within `max_distance_squared` (squared object units; infinity for
+    /// any distance), as [`closest_in_tree_within`] finds it; `queue` is scratch space.
+    fn closest_point(
+        &self,
+        p: Vec3,
+        max_distance_squared: f32,
+        queue: &mut BinaryHeap<Reverse<QueueEntry>>,
+    ) -> ClosestPoint;
 }
 
 impl<T: BoxTree + Sync> ClosestPoints for T {
@@ -188,8 +205,13 @@ impl<T: BoxTree + Sync> ClosestPoints for T {
         BoxTree::mesh_triangle_count(self)
     }
 
-    fn closest_point(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
-        closest_in_tree(self, p, queue)
+    fn closest_point(
+        &self,
+        p: Vec3,
+        max_distance_squared: f32,
+        queue: &mut BinaryHeap<Reverse<QueueEntry>>,
+    ) -> ClosestPoint {
+        closest_in_tree_within(self, p, max_distance_squared, queue)
     }
 }
 
@@ -204,8 +226,23 @@ pub fn closest_in_tree(
     p: Vec3,
     queue: &mut BinaryHeap<Reverse<QueueEntry>>,
 ) -> ClosestPoint {
+    closest_in_tree_within(tree, p, f32::INFINITY, queue)
+}
+
+/// [`closest_in_tree`] for a caller that only wants a point within `max_distance_squared` of `p`
+/// (squared object units): the search starts as if a triangle had been found at that distance, so no
+/// box beyond it is opened. What it finds within the bound (at the bound included) is what
+/// [`closest_in_tree`] finds; with nothing there, the triangle is `u32::MAX` at an infinite distance.
+/// A query far from the surface then costs little: the fitting passes' samples on a remeshing proxy
+/// over an assembly's inner parts, which are dropped beyond their reach anyway.
+pub fn closest_in_tree_within(
+    tree: &impl BoxTree,
+    p: Vec3,
+    max_distance_squared: f32,
+    queue: &mut BinaryHeap<Reverse<QueueEntry>>,
+) -> ClosestPoint {
     let mut best =
-        ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: f32::INFINITY };
+        ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: max_distance_squared };
     let root = tree.root();
     queue.clear();
     queue.push(Reverse(QueueEntry::new(box_distance_squared(&tree.bounds(root), p), root)));
@@ -231,6 +268,9 @@ pub fn closest_in_tree(
                 queue.push(Reverse(QueueEntry::new(distance_squared, child)));
             }
         }
+    }
+    if best.triangle == u32::MAX {
+        best.distance_squared = f32::INFINITY;
     }
     best
 }
@@ -316,6 +356,15 @@ mod tests {
                 })
                 .fold(f32::INFINITY, f32::min);
             assert_eq!(found.distance_squared, brute, "query {q}");
+            // Bounded at, just under and over the distance: found exactly when within, as it was.
+            for bound in [brute, brute.next_down(), brute * 4.0, 0.0] {
+                let within = index.closest_within(p, bound, &mut queue);
+                if brute <= bound {
+                    assert_eq!(within, found, "query {q} within {bound}");
+                } else {
+                    assert_eq!((within.triangle, within.distance_squared), (u32::MAX, f32::INFINITY));
+                }
+            }
         }
     }
 }

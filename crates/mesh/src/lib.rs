@@ -18,7 +18,9 @@ mod validate;
 mod weld;
 
 pub use borrowed::MeshRef;
-pub use closest_point::{BoxTree, ClosestPoint, ClosestPoints, QueueEntry, SurfaceIndex, closest_in_tree};
+pub use closest_point::{
+    BoxTree, ClosestPoint, ClosestPoints, QueueEntry, SurfaceIndex, closest_in_tree, closest_in_tree_within,
+};
 pub use glam::{Vec2, Vec3, Vec4};
 pub use normals::NormalWeighting;
 pub use point_triangle::closest_point_barycentric;

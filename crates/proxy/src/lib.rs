@@ -7,7 +7,8 @@
 //! vertex one fan), one connected piece, wound counter-clockwise seen from outside (positive volume),
 //! with no zero-area triangle and no attributes, lying about [`ProxyOptions::offset_voxels`] outside
 //! the input; and a [`ProxyReport`]. [`proxy_lod`] also simplifies it to a target with
-//! lodbake-simplify, which keeps its topology; [`choose_lod`] is the rule for when to use it.
+//! lodbake-simplify, which keeps its topology; [`fit_proxy_lod`] then moves that LOD's vertices from
+//! the shell onto the input's surface; [`choose_lod`] is the rule for when to use it.
 //!
 //! How, and why this way:
 //! - **Inside and outside** come from a shrink-wrap, not from a winding number: an unsigned distance
@@ -35,7 +36,7 @@ mod label;
 mod manifold;
 
 use grid::Grid;
-use lodbake_mesh::Mesh;
+use lodbake_mesh::{ClosestPoints, Mesh};
 use lodbake_simplify::{SimplifyError, SimplifyExtras, SimplifyOptions, SimplifyReport, Target};
 use serde::Serialize;
 use std::time::Instant;
@@ -233,6 +234,31 @@ pub fn proxy_lod(
     let (surface, proxy_report) = build_proxy(mesh, proxy)?;
     let (low, simplify_report) = simplify_proxy(&surface, target, simplify)?;
     Ok((low, proxy_report, simplify_report))
+}
+
+/// Moves the vertices of `low`, an LOD of the proxy that `proxy` reports on, over `passes` fitting
+/// passes from the shell onto `input`'s surface ([`lodbake_simplify::fit_simplified`], which puts the
+/// RMS distance before and after in `report`; `input_surface` gives closest points on `input` where
+/// the caller has them). The shell stands off every part by the proxy's offset, and over a gap it
+/// capped by up to its closing radius more: samples within that reach of the other surface are
+/// matched, farther ones are inner parts the shell does not come near and stay out. The topology is
+/// not touched, so the LOD stays closed, manifold and one piece.
+///
+/// Measured at 500 triangles, 3 passes (`lodbake demo`, Hausdorff distance to the input, % of the
+/// diagonal): the 2CylinderEngine's proxy 13.2 -> 7.9, the ReciprocatingSaw's 8.4 -> 4.1, BrainStem's
+/// 7.6 -> 3.1, and the FLIP of their renders with the baked maps 0.322 -> 0.317, 0.365 -> 0.265,
+/// 0.632 -> 0.427. A fixed reach of 2.5% of the diagonal left them 10.5, 5.5 and 3.9% away; one of
+/// 10% took them to 6.9, 3.9 and 3.0%, but the saw's renders farther from the original (FLIP 0.293).
+pub fn fit_proxy_lod(
+    low: &mut Mesh,
+    report: &mut SimplifyReport,
+    input: &Mesh,
+    input_surface: Option<&dyn ClosestPoints>,
+    proxy: &ProxyReport,
+    passes: usize,
+) {
+    let reach = proxy.offset_object_units + proxy.closing_object_units;
+    lodbake_simplify::fit_simplified(low, report, input, input_surface, passes, reach);
 }
 
 /// Simplifications [`simplify_proxy`] runs at most: locking the places where the previous one pinched

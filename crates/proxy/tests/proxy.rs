@@ -5,7 +5,7 @@
 use lodbake_mesh::{Mesh, Vec3};
 use lodbake_metrics::{GeometricErrorOptions, geometric_error};
 use lodbake_proxy::{
-    ProxyOptions, ProxyReport, build_proxy, non_manifold_vertices, proxy_lod, simplify_proxy,
+    ProxyOptions, ProxyReport, build_proxy, fit_proxy_lod, non_manifold_vertices, proxy_lod, simplify_proxy,
 };
 use lodbake_simplify::{SimplifyOptions, Target};
 use std::f32::consts::TAU;
@@ -217,6 +217,48 @@ fn sphere_lod_from_the_proxy_stays_closed() {
     assert!(proxy_report.output_triangles > 5_000);
     assert!(simplified.target_reached && low.triangle_count() >= 90, "{}", low.triangle_count());
     assert_closed_single_shell("simplified sphere", &low);
+}
+
+#[test]
+fn a_fitted_proxy_lod_lies_on_the_parts_it_wraps_and_not_on_those_inside() {
+    // The unit sphere, alone and with a small sphere at its centre that the shell wraps from 0.8 away.
+    let mut outer = Soup::default();
+    outer.sphere(Vec3::ZERO, 1.0, 48);
+    let mut with_inner = Soup::default();
+    with_inner.sphere(Vec3::ZERO, 1.0, 48);
+    with_inner.sphere(Vec3::ZERO, 0.2, 12);
+    let mean_radius_error = |mesh: &Mesh| {
+        mesh.positions.iter().map(|p| (p.length() - 1.0).abs() as f64).sum::<f64>()
+            / mesh.vertex_count() as f64
+    };
+    let options = ProxyOptions { resolution: 48, ..Default::default() };
+    // 1,000 triangles: flat triangles on the unit sphere bulge in from it by about 0.005 at their
+    // centres, so the fitted corners stand out a few thousandths; the shell is 0.75 voxels (0.03) out.
+    let mut fitted_radii = Vec::new();
+    for (name, input) in [("sphere", outer.mesh()), ("sphere around a sphere", with_inner.mesh())] {
+        let (mut low, proxy_report, mut simplified) =
+            proxy_lod(&input, Target::Triangles(1000), &options, &SimplifyOptions::default()).unwrap();
+        let before = mean_radius_error(&low);
+        // Unfitted, the LOD's corners sit on the shell, about the offset out.
+        let offset = proxy_report.offset_object_units as f64;
+        assert!((before - offset).abs() < 0.35 * offset, "{name}: {before} against the offset {offset}");
+        let triangles = low.triangle_count();
+        fit_proxy_lod(&mut low, &mut simplified, &input, None, &proxy_report, 3);
+        let after = mean_radius_error(&low);
+        assert!(after < 0.2 * before, "{name}: mean |r - 1| {before} -> {after}");
+        assert!(
+            simplified.fit_rms_after_rel < 0.5 * simplified.fit_rms_before_rel,
+            "{name}: {} -> {}",
+            simplified.fit_rms_before_rel,
+            simplified.fit_rms_after_rel
+        );
+        assert_eq!(low.triangle_count(), triangles);
+        assert_closed_single_shell(name, &low);
+        fitted_radii.push(after);
+    }
+    // The inner sphere is beyond the reach (offset and closing radius, 2.75 voxels of 0.05): it does
+    // not pull the shell in.
+    assert!((fitted_radii[1] - fitted_radii[0]).abs() < 0.002, "{fitted_radii:?}");
 }
 
 #[test]

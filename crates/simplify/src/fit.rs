@@ -16,10 +16,12 @@
 //! are matched in parallel and kept in their order, and the rest is sequential: the result does not
 //! depend on the thread count.
 
+use crate::SimplifyReport;
 use crate::repair::position_remap;
 use lodbake_mesh::{ClosestPoints, Mesh, MeshRef, SurfaceIndex, Vec3};
 use rayon::prelude::*;
 use std::collections::BinaryHeap;
+use std::time::Instant;
 
 /// At most this many samples of the input: the RMS over a regular subsample is within a few percent
 /// of the RMS over all vertices, and each pass stays a fraction of meshoptimizer's time (the 4M demo
@@ -130,6 +132,34 @@ pub(crate) fn fit_to_surface(
     fit
 }
 
+/// The fitting passes for a mesh simplified from something other than `high` (a remeshing proxy's
+/// LOD, which lodbake-proxy simplifies from its shell around `high`): moves `low`'s vertices over
+/// `passes` passes (0 to do nothing) towards `high`'s surface as [`crate::SimplifyExtras::fit_passes`]
+/// does after meshoptimizer, samples farther than `reach` (object units) from the other surface
+/// ignored, and puts the RMS before and after (relative to `high`'s diagonal) and the seconds in
+/// `report` (its `seconds` too). `high_surface`, where the caller has one for `high`, gives the
+/// closest points on it; else an index of `high` is built here.
+pub fn fit_simplified(
+    low: &mut Mesh,
+    report: &mut SimplifyReport,
+    high: &Mesh,
+    high_surface: Option<&dyn ClosestPoints>,
+    passes: usize,
+    reach: f32,
+) {
+    if passes == 0 {
+        return;
+    }
+    let start = Instant::now();
+    let fixed = vec![false; low.vertex_count()];
+    let fit = fit_to_surface(low, MeshRef::from(high), high_surface, &fixed, passes, reach);
+    let diagonal = f64::from(high.bounds().diagonal());
+    report.fit_rms_before_rel = (fit.rms_before / diagonal) as f32;
+    report.fit_rms_after_rel = (fit.rms_after / diagonal) as f32;
+    report.fit_seconds = start.elapsed().as_secs_f64();
+    report.seconds += report.fit_seconds;
+}
+
 /// Vertices on an open border (an edge of one triangle once vertices at one position are one).
 pub(crate) fn border_vertices(mesh: &Mesh) -> Vec<bool> {
     let remap = position_remap(&mesh.positions);
@@ -208,7 +238,7 @@ fn match_samples(samples: &[Vec3], x: &[Vec3], triangles: &[[u32; 3]], max_dista
     samples
         .par_iter()
         .map_init(BinaryHeap::new, |queue, &p| {
-            let closest = index.closest(p, queue);
+            let closest = index.closest_within(p, max_distance * max_distance, queue);
             if closest.distance_squared > max_distance * max_distance {
                 return None;
             }
@@ -242,7 +272,7 @@ fn match_result_samples(
         .map_init(BinaryHeap::new, |queue, &(triangle, barycentric)| {
             let [a, b, c] = triangles[triangle as usize].map(|v| x[v as usize]);
             let p = a * barycentric[0] + b * barycentric[1] + c * barycentric[2];
-            let closest = input.closest_point(p, queue);
+            let closest = input.closest_point(p, max_distance * max_distance, queue);
             if closest.distance_squared > max_distance * max_distance {
                 return None;
             }

@@ -29,7 +29,8 @@
 //! coincident opposite-wound pairs, repeated triangles and zero-area triangles. Open borders are
 //! weighed by meshoptimizer's own border quadrics, and edge collapses never join separate shells.
 //! Optional fitting passes ([`SimplifyExtras::fit_passes`]) move the result's vertices towards the
-//! input's surface after meshoptimizer.
+//! input's surface after meshoptimizer; [`fit_simplified`] runs them on a mesh simplified from
+//! something else (a remeshing proxy of the input).
 
 mod fit;
 mod lod_chain;
@@ -41,6 +42,7 @@ mod report;
 mod simplify;
 mod target;
 
+pub use fit::fit_simplified;
 pub use lod_chain::{simplify_lod_chain, simplify_lod_chain_with};
 pub use lodbake_mesh::Mesh;
 pub use parts::{Part, merge_parts, simplify_parts};

@@ -82,8 +82,9 @@ pub struct SimplifyReport {
     pub partition_shared_vertices: usize,
     /// Seconds spent on the partitions (included in `meshopt_seconds`).
     pub partition_seconds: f64,
-    /// RMS distance from the sampled input vertices to the result before and after the fitting
-    /// passes (`SimplifyExtras::fit_passes`), relative to the diagonal; 0 without them.
+    /// RMS distance between the input and the result before and after the fitting passes
+    /// (`SimplifyExtras::fit_passes`, [`crate::fit_simplified`]), relative to the input's diagonal:
+    /// the mean squares of the two directions' matched samples averaged; 0 without them.
     pub fit_rms_before_rel: f32,
     pub fit_rms_after_rel: f32,
     /// Seconds spent fitting.

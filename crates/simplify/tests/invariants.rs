@@ -449,10 +449,11 @@ fn a_given_surface_is_searched_by_the_fitting_passes_with_the_same_result() {
         fn closest_point(
             &self,
             p: Vec3,
+            max_distance_squared: f32,
             queue: &mut std::collections::BinaryHeap<std::cmp::Reverse<QueueEntry>>,
         ) -> ClosestPoint {
             self.1.fetch_add(1, Ordering::Relaxed);
-            self.0.closest_point(p, queue)
+            self.0.closest_point(p, max_distance_squared, queue)
         }
     }
     let high = BumpySphere::default().mesh(20_000);

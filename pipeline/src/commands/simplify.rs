@@ -101,14 +101,16 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, value_name = "FRACTION")]
     pub prune_smaller_than: f32,
     /// Passes that move the result's vertices towards the input's surface after meshoptimizer (0 to 8;
-    /// 2 to 4 are enough), lowering the RMS distance; the report gives it before and after.
-    #[arg(long, default_value_t = 0)]
-    pub fit_passes: usize,
+    /// 2 to 4 are enough), lowering the RMS distance; the report gives it before and after. Default 0,
+    /// and 3 with --proxy: its shell otherwise stands off every part by its offset.
+    #[arg(long, value_name = "N")]
+    pub fit_passes: Option<usize>,
     /// Simplify a remeshing proxy instead of the input: one closed, manifold shell wrapped around every
     /// part (what Simplygon's remeshing makes), for the lowest LODs of assemblies and open shells whose
     /// own topology stops the simplifier. Writes .ply or .obj (no UVs: `lodbake uv`, then `bake`).
-    /// The shell is simplified as it is: --fit-passes and --prune-smaller-than do not apply to it.
-    #[arg(long, conflicts_with_all = ["fit_passes", "prune_smaller_than"])]
+    /// The shell is simplified, then fitted onto the input (--fit-passes); --prune-smaller-than does
+    /// not apply to it.
+    #[arg(long, conflicts_with = "prune_smaller_than")]
     pub proxy: bool,
     /// Proxy grid cells along the input's longest side (8 to 512): finer keeps thinner parts, costs
     /// memory (about 80 MB at 128).
@@ -245,16 +247,17 @@ impl Args {
         let options = options(self, scene_stages::whole_scene(format));
         options.check().map_err(CliError::bad_input)?;
         let chain = self.lods.is_some();
+        let default_fit_passes = if self.proxy { stages::PIPELINE_FIT_PASSES } else { 0 };
         let extras = SimplifyExtras {
             geometry_only: self.geometry_only,
             prune_smaller_than: self.prune_smaller_than,
-            fit_passes: self.fit_passes,
+            fit_passes: self.fit_passes.unwrap_or(default_fit_passes),
             ..SimplifyExtras::default()
         };
         limits::PRUNE_SMALLER_THAN_REL
             .check("--prune-smaller-than", self.prune_smaller_than)
             .map_err(CliError::bad_input)?;
-        limits::FIT_PASSES.check("--fit-passes", self.fit_passes).map_err(CliError::bad_input)?;
+        limits::FIT_PASSES.check("--fit-passes", extras.fit_passes).map_err(CliError::bad_input)?;
         let hard_surface = extras != SimplifyExtras::default() || self.proxy || self.auto_proxy;
         if hard_surface && scene_stages::whole_scene(format) {
             return Err(CliError::bad_input(format!(
@@ -301,7 +304,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         (vec![(low, report)], proxy)
     } else if let Some(proxy) = &config.proxy {
         let (levels, report) =
-            stages::simplify_proxy(&loaded.mesh, targets, options, proxy).map_err(about_input)?;
+            stages::simplify_proxy(&loaded.mesh, None, targets, options, proxy, extras.fit_passes)
+                .map_err(about_input)?;
         (levels, Some(report))
     } else if *chain {
         (stages::simplify_lod_chain(&loaded.mesh, targets, options, &extras).map_err(about_input)?, None)
@@ -549,6 +553,14 @@ fn human_summary(levels: &[LevelReport]) -> String {
             lines.push(format!(
                 "  welded {} -> {} vertices (grid {:.3e} units)",
                 weld.vertices_before, weld.vertices_after, weld.tolerance_object_units
+            ));
+        }
+        if s.fit_rms_before_rel > 0.0 {
+            lines.push(format!(
+                "  fitted to the input: RMS distance {:.3}% -> {:.3}% of its diagonal, {:.2} s",
+                s.fit_rms_before_rel * 100.0,
+                s.fit_rms_after_rel * 100.0,
+                s.fit_seconds
             ));
         }
         lines.extend(s.warnings.iter().map(|w| format!("  warning: {w}")));
