@@ -433,6 +433,28 @@ pub(crate) mod tests {
         assert!(hit.triangle < mesh.triangle_count() as u32 - 2 && hit.t > 0.5, "{hit:?}");
     }
 
+    /// Queries just off the vertices of a finer sphere, whose closest point is the vertex that five or
+    /// six triangles share: equally near to the last bit, their boxes' rounded distances apart from
+    /// theirs. Both trees must still give the lowest triangle (36 of these 10,088 queries differed
+    /// before the search opened boxes a little beyond the best).
+    #[test]
+    fn ties_at_shared_vertices_go_the_same_way_in_both_trees() {
+        let mesh = lodbake_procedural::BumpySphere::default().mesh(20_000);
+        let high = HighMesh::build(&mesh).unwrap();
+        let index = lodbake_mesh::SurfaceIndex::new((&mesh).into()).unwrap();
+        let mut queue = BinaryHeap::new();
+        for (q, &vertex) in mesh.positions.iter().enumerate() {
+            let p = vertex * (1.0 + (q % 5) as f32 * 0.01);
+            let expected = index.closest(p, &mut queue);
+            let (hit, _) = high.nearest(&mesh, p).unwrap();
+            assert_eq!(
+                (hit.triangle, hit.t),
+                (expected.triangle, expected.distance_squared.sqrt()),
+                "query {q}"
+            );
+        }
+    }
+
     /// The 4-wide traversal against every triangle tried: a soup of 3,000 small triangles strewn in a
     /// cube and 2,000 rays through it, short and long; the nearest distance is the least over all
     /// triangles, its triangle is one at that distance, and `occluded` says whether there is one.

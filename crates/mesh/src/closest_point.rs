@@ -10,9 +10,11 @@
 //! 0.53 GB. Results are identical, as they must be (see below).
 //!
 //! The traversal is best-first (a priority queue of boxes by distance, nearest first) and stops at the
-//! first box strictly farther than the best triangle so far; among equally close triangles the lowest
-//! index wins. The answer is therefore the exact closest point whatever the tree's shape, and the same
-//! on any number of threads. [`closest_in_tree`] is that search over any [`BoxTree`]: the bake runs it
+//! first box farther than the best triangle so far by more than the rounding between a box's distance
+//! and its triangles'; among equally close triangles the lowest index wins. The answer is therefore
+//! the exact closest point whatever the tree's shape, and the same on any number of threads. (Without
+//! that slack, ties at vertices shared by several triangles went to different triangles in different
+//! trees: 36 of 10,088 queries off a sphere's vertices.) [`closest_in_tree`] is that search over any [`BoxTree`]: the bake runs it
 //! through the BVH it already has for its rays, rather than holding this index beside it.
 
 use crate::point_triangle::closest_point_barycentric;
@@ -216,8 +218,8 @@ impl<T: BoxTree + Sync> ClosestPoints for T {
 }
 
 /// The closest point to `p` of the triangles in `tree`, by best-first search: a priority queue of boxes
-/// by distance, nearest first, that stops at the first box strictly farther than the best triangle so
-/// far; among equally close triangles the lowest mesh index wins. The answer is therefore the exact
+/// by distance, nearest first, that stops at the first box farther than the best triangle so far (by
+/// more than a rounding slack); among equally close triangles the lowest mesh index wins. The answer is therefore the exact
 /// closest point whatever the tree's shape, the same from any tree over the same triangles, on any
 /// number of threads. `queue` is scratch space, reused across queries. With no triangle, the triangle
 /// is `u32::MAX` at an infinite distance.
@@ -244,12 +246,20 @@ pub fn closest_in_tree_within(
     let mut best =
         ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: max_distance_squared };
     let root = tree.root();
+    // A box's distance and its triangles' are rounded apart: a triangle whose closest point lies on
+    // its box's face (a vertex shared with the best triangle) can come out nearer, or as near with a
+    // lower index, than its box. Boxes are opened up to this slack beyond the best so far, so every
+    // triangle the tie rule could pick is tried whatever the tree (2^-15 relative, and 2^-30 of the
+    // squared coordinates for the subtractions near the surface).
+    let absolute_slack = p.length_squared() * (-30f32).exp2();
+    let reach = |best: f32| best + best * (-15f32).exp2() + absolute_slack;
+    let mut opened_up_to = reach(best.distance_squared);
     queue.clear();
     queue.push(Reverse(QueueEntry::new(box_distance_squared(&tree.bounds(root), p), root)));
-    // Nearest box first: once the nearest remaining box is farther than the best triangle, every other
-    // one is too.
+    // Nearest box first: once the nearest remaining box is farther than the best triangle (and the
+    // slack), every other one is too.
     while let Some(Reverse(entry)) = queue.pop() {
-        if entry.distance_squared() > best.distance_squared {
+        if entry.distance_squared() > opened_up_to {
             break;
         }
         let children = tree.visit(entry.node, |triangle, [a, b, c]| {
@@ -262,9 +272,10 @@ pub fn closest_in_tree_within(
                 best = ClosestPoint { triangle, barycentric, distance_squared };
             }
         });
+        opened_up_to = reach(best.distance_squared);
         for child in children.into_iter().flatten() {
             let distance_squared = box_distance_squared(&tree.bounds(child), p);
-            if distance_squared <= best.distance_squared {
+            if distance_squared <= opened_up_to {
                 queue.push(Reverse(QueueEntry::new(distance_squared, child)));
             }
         }

@@ -245,10 +245,11 @@ pub fn proxy_lod(
 /// not touched, so the LOD stays closed, manifold and one piece.
 ///
 /// Measured at 500 triangles, 3 passes (`lodbake demo`, Hausdorff distance to the input, % of the
-/// diagonal): the 2CylinderEngine's proxy 13.2 -> 7.9, the ReciprocatingSaw's 8.4 -> 4.1, BrainStem's
-/// 7.6 -> 3.1, and the FLIP of their renders with the baked maps 0.322 -> 0.317, 0.365 -> 0.265,
-/// 0.632 -> 0.427. A fixed reach of 2.5% of the diagonal left them 10.5, 5.5 and 3.9% away; one of
-/// 10% took them to 6.9, 3.9 and 3.0%, but the saw's renders farther from the original (FLIP 0.293).
+/// diagonal): the 2CylinderEngine's proxy 13.2 -> 9.1, the ReciprocatingSaw's 8.4 -> 4.1, BrainStem's
+/// 7.6 -> 3.1, and the FLIP of their renders with the baked maps 0.322 -> 0.314, 0.365 -> 0.263,
+/// 0.632 -> 0.427. Tried: a fixed reach of 2.5% of the diagonal left them about 10.5, 5.5 and 3.9%
+/// away; one of 10% about 6.9, 3.9 and 3.0%, but the saw's renders farther from the original (FLIP
+/// 0.293). The engine's figure is the touchiest: 7.9 to 9.1% as the closest points' ties went.
 pub fn fit_proxy_lod(
     low: &mut Mesh,
     report: &mut SimplifyReport,
