@@ -249,7 +249,9 @@ pub fn proxy_lod(
 /// 7.6 -> 3.1, and the FLIP of their renders with the baked maps 0.322 -> 0.314, 0.365 -> 0.263,
 /// 0.632 -> 0.427. Tried: a fixed reach of 2.5% of the diagonal left them about 10.5, 5.5 and 3.9%
 /// away; one of 10% about 6.9, 3.9 and 3.0%, but the saw's renders farther from the original (FLIP
-/// 0.293). The engine's figure is the touchiest: 7.9 to 9.1% as the closest points' ties went.
+/// 0.293). More passes bring the shells closer still but their renders farther (8 passes: 5.2, 4.3
+/// and 2.8%, mapped FLIP 0.341, 0.274, 0.423), so the pipeline keeps 3; the looks decide, as for the
+/// fitting of a kept topology.
 pub fn fit_proxy_lod(
     low: &mut Mesh,
     report: &mut SimplifyReport,
