@@ -331,8 +331,9 @@ const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
 /// A level as the pipeline simplifies it: the input's own topology welded by position
 /// ([`new_atlas_extras`]), unless that stops more than 10% above `target_triangles` or is farther than
 /// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells, parts collapsed away: lodbake-proxy's
-/// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy at the one of [`PROXY_RESOLUTIONS`]
-/// that reaches the target within 10% closest to the input (the finest that reaches it, over
+/// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy, fitted onto the input
+/// ([`fit_proxy_level`]), at the one of [`PROXY_RESOLUTIONS`] that reaches the target within 10%
+/// closest to the input (the finest that reaches it, over
 /// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, both
 /// candidates' distances reported ([`lodbake_proxy::with_distances`]). Returns the mesh, its report,
 /// the choice and, for a proxy, how it was built. `high_tracer`, the bake's BVH of `high` where the

@@ -94,17 +94,6 @@ impl SurfaceIndex {
     pub fn closest(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
         closest_in_tree(self, p, queue)
     }
-
-    /// The closest point of the surface to `p` if it lies within `max_distance_squared` (squared
-    /// object units), as [`closest_in_tree_within`] finds it.
-    pub fn closest_within(
-        &self,
-        p: Vec3,
-        max_distance_squared: f32,
-        queue: &mut BinaryHeap<Reverse<QueueEntry>>,
-    ) -> ClosestPoint {
-        closest_in_tree_within(self, p, max_distance_squared, queue)
-    }
 }
 
 /// A node of a [`SurfaceIndex`]: its level (0 for the leaves) in the high 32 bits, its place in the
@@ -369,7 +358,7 @@ mod tests {
             assert_eq!(found.distance_squared, brute, "query {q}");
             // Bounded at, just under and over the distance: found exactly when within, as it was.
             for bound in [brute, brute.next_down(), brute * 4.0, 0.0] {
-                let within = index.closest_within(p, bound, &mut queue);
+                let within = closest_in_tree_within(&index, p, bound, &mut queue);
                 if brute <= bound {
                     assert_eq!(within, found, "query {q} within {bound}");
                 } else {

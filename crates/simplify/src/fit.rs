@@ -238,7 +238,7 @@ fn match_samples(samples: &[Vec3], x: &[Vec3], triangles: &[[u32; 3]], max_dista
     samples
         .par_iter()
         .map_init(BinaryHeap::new, |queue, &p| {
-            let closest = index.closest_within(p, max_distance * max_distance, queue);
+            let closest = index.closest_point(p, max_distance * max_distance, queue);
             if closest.distance_squared > max_distance * max_distance {
                 return None;
             }
