@@ -14,6 +14,7 @@ use lodbake_bake::{BakeError, BakeOptions, Which};
 use lodbake_io::{GlbMaterial, HeightRange, LoadLimits, LoadReport, OutputSet, SaveReport};
 use lodbake_mesh::{Aabb, Mesh};
 use lodbake_simplify::{SimplifyOptions, SimplifyReport, Target};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// The name of level `i` inside a GLB (mesh and material): `LOD0` is the finest. `simplify --lods` and
@@ -306,10 +307,16 @@ fn fit_proxy_level(
     low.compute_normals(lodbake_mesh::NormalWeighting::Angle);
 }
 
+/// A proxy resolution's LOD as [`simplify_level`] weighs it: the mesh, its report, how the proxy was
+/// built, and its measured Hausdorff distance (NaN where it was not measured).
+type ProxyCandidate = (Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64);
+
 /// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
 /// the simplifier can take lower before thin slabs pinch (the 2CylinderEngine's proxy reaches 622 of 500
-/// triangles at 64, and pinches at 128).
-const PROXY_RESOLUTIONS: [u32; 3] = [128, 64, 32];
+/// triangles at 64, and pinches at 128). 48 is where BrainStem's and the engine's 500-triangle LODs
+/// come closest (2.7% and 8.6% of the diagonal, against 3.1% and 9.0% at 32: BrainStem's feet apart);
+/// 40, 56 and 96 were not closer on any of the three assemblies (96 stalls on two).
+const PROXY_RESOLUTIONS: [u32; 4] = [128, 64, 48, 32];
 
 /// Largest error, relative to the diagonal, the pipeline accepts from keeping the input's topology before
 /// it tries the remeshing proxy: the measured Hausdorff distance (meshoptimizer's estimate over
@@ -370,9 +377,8 @@ pub fn simplify_level(
         return Ok((kept, kept_report, choice, None));
     }
     let limit = lodbake_proxy::target_limit(target_triangles);
-    // (mesh, report, proxy report, measured Hausdorff distance or NaN)
-    let mut best: Option<(Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64)> = None;
-    for resolution in PROXY_RESOLUTIONS {
+    // One resolution's candidate: (mesh, report, proxy report, measured Hausdorff distance or NaN).
+    let candidate = |resolution: u32| -> Result<ProxyCandidate, CliError> {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
         // Fitted only if it reached the target (or is the one taken, below): the fitting passes move
         // a proxy closer by far (BrainStem's 7.6% of the diagonal away -> 3.1%), so the distances
@@ -385,6 +391,30 @@ pub fn simplify_level(
             fit_proxy_level(high, high_tracer, &report, PIPELINE_FIT_PASSES, &mut low, &mut low_report);
         }
         let distance = if measured && reached { hausdorff_rel(&low)? } else { f64::NAN };
+        Ok((low, low_report, report, distance))
+    };
+    // Measured, every resolution is tried, on every core, and the closest wins: the locks around a
+    // fine proxy's pinches can spend its triangles badly (BrainStem's 64-cell proxy, locked, stalls at
+    // 810 triangles 18.6% of the diagonal away), so finer is not always closer. Unmeasured (a large
+    // input), the finest that reaches the target is taken, and the coarser ones are not built.
+    let candidates: Vec<ProxyCandidate> = if measured {
+        PROXY_RESOLUTIONS.par_iter().map(|&resolution| candidate(resolution)).collect::<Result<_, _>>()?
+    } else {
+        let mut tried = Vec::new();
+        for resolution in PROXY_RESOLUTIONS {
+            let next = candidate(resolution)?;
+            let reached = next.0.triangle_count() <= limit;
+            tried.push(next);
+            if reached {
+                break;
+            }
+        }
+        tried
+    };
+    // In the resolutions' order, the first of the best: the same choice on any number of threads.
+    let mut best: Option<ProxyCandidate> = None;
+    for (low, low_report, report, distance) in candidates {
+        let reached = low.triangle_count() <= limit;
         let better = best.as_ref().is_none_or(|(b, _, _, b_distance)| {
             let b_reached = b.triangle_count() <= limit;
             match (reached, b_reached) {
@@ -396,13 +426,6 @@ pub fn simplify_level(
         });
         if better {
             best = Some((low, low_report, report, distance));
-        }
-        // Unmeasured, the finest proxy that reaches the target is taken; measured, each resolution
-        // is, and the closest wins: the locks around a fine proxy's pinches can spend its triangles
-        // badly (BrainStem's 64-cell proxy, locked, stalls at 810 triangles 18.6% of the diagonal
-        // away), so finer is not always closer.
-        if reached && !measured {
-            break;
         }
     }
     let (mut low, mut low_report, proxy_report, proxy_distance) =

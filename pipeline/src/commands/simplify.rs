@@ -118,7 +118,7 @@ pub struct Args {
     pub proxy_resolution: u32,
     /// The pipeline's rule (what `demo` and `run` do): weld by position and keep the topology, unless
     /// that stops more than 10% above the --target or costs more than 5% of the diagonal; then the
-    /// remeshing proxy, fitted onto the input, at the resolution (128, 64, 32) that reaches the target
+    /// remeshing proxy, fitted onto the input, at the resolution (128, 64, 48, 32) that reaches the target
     /// closest to the input (inputs over 2M triangles: the finest that reaches it). One --target.
     /// The rule has its own settings (welded by position, 3 fitting passes, the default options
     /// otherwise), so the options that tune the simplification are refused beside it.
