@@ -2,6 +2,7 @@
 
 use crate::ambient::AmbientOcclusion;
 use crate::coverage::UvRaster;
+use crate::distances::Window;
 use crate::material::{HighHit, HighMaterial, MaterialSum, TexelMaterial};
 use crate::sampling::TexelSampler;
 use crate::surface::{LowTriangle, SamplePoint, low_triangles};
@@ -60,7 +61,9 @@ impl BakeOutput {
 /// `low` needs UVs (glTF convention), unit normals and tangents (xyz + w, B = w * cross(N, T)); `high`
 /// needs only positions (its normals are computed, angle-weighted, when absent). Rays start at the cage
 /// (`cage` outside the low surface along its interpolated normal) and look inwards down to `max_distance`
-/// below it; the first high surface they meet wins. A miss falls back to a ray outwards from the low
+/// below it; the first high surface they meet wins. Unless given, both are measured chart by chart, so
+/// that a chart lying close to its part does not start its rays inside a neighbouring one because
+/// another chart spans a wide gap. A miss falls back to a ray outwards from the low
 /// surface, beyond the cage; a miss of both (a proxy's surface over a gap between parts, farther from
 /// every part than the max distance) takes the closest point of the high surface; a high surface of
 /// zero area keeps the low normal, counted as unresolved. Each
@@ -147,8 +150,8 @@ fn bake(
     let Setup {
         ref raster,
         bvh_build_seconds,
-        cage,
-        max_distance,
+        window: Window { cage, max_distance },
+        ref chart_windows,
         distances_measured,
         distances_seconds,
         charts,
@@ -268,6 +271,10 @@ fn bake(
                 misses,
                 miss_fraction: misses as f64 / samples as f64,
                 nearest_point_fallbacks: nearest,
+                cage_distance: chart_windows[chart as usize].cage,
+                cage_distance_rel: chart_windows[chart as usize].cage / diagonal,
+                max_distance: chart_windows[chart as usize].max_distance,
+                max_distance_rel: chart_windows[chart as usize].max_distance / diagonal,
             })
             .collect(),
         unresolved,
@@ -313,8 +320,10 @@ struct Setup<'h> {
     raster: UvRaster,
     high_mesh: HighBvh<'h>,
     bvh_build_seconds: f64,
-    cage: f32,
-    max_distance: f32,
+    /// The window of the whole mesh: what the report gives as the cage and max distance.
+    window: Window,
+    /// Each chart's window (the measured ones per chart, see `distances::measure`).
+    chart_windows: Vec<Window>,
     distances_measured: bool,
     distances_seconds: f64,
 }
@@ -358,17 +367,31 @@ impl<'h> Setup<'h> {
             }
         };
 
+        let (chart_of_vertex, charts) = low.connected_components();
+        let chart_of_triangle: Vec<u32> =
+            low.triangles().map(|[a, _, _]| chart_of_vertex[a as usize]).collect();
         let phase = Instant::now();
-        let (cage, max_distance, distances_measured) = match (options.cage, options.max_distance) {
-            (Some(cage), Some(max_distance)) => (cage, max_distance, false),
-            (cage, max_distance) => {
-                let measured = distances::measure(&low_triangles, &high_mesh, low.bounds().diagonal());
-                (cage.unwrap_or(measured.0), max_distance.unwrap_or(measured.1), true)
+        let given = |measured: Window| Window {
+            cage: options.cage.unwrap_or(measured.cage),
+            max_distance: options.max_distance.unwrap_or(measured.max_distance),
+        };
+        let (window, chart_windows, distances_measured) = match (options.cage, options.max_distance) {
+            (Some(cage), Some(max_distance)) => {
+                let window = Window { cage, max_distance };
+                (window, vec![window; charts], false)
+            }
+            _ => {
+                let (whole, per_chart) = distances::measure(
+                    &low_triangles,
+                    &chart_of_triangle,
+                    charts,
+                    &high_mesh,
+                    low.bounds().diagonal(),
+                );
+                (given(whole), per_chart.into_iter().map(given).collect(), true)
             }
         };
         let distances_seconds = phase.elapsed().as_secs_f64();
-        let (chart_of_vertex, charts) = low.connected_components();
-        let chart_of_triangle = low.triangles().map(|[a, _, _]| chart_of_vertex[a as usize]).collect();
         Ok(Setup {
             low_triangles,
             chart_of_triangle,
@@ -376,8 +399,8 @@ impl<'h> Setup<'h> {
             raster,
             high_mesh,
             bvh_build_seconds,
-            cage,
-            max_distance,
+            window,
+            chart_windows,
             distances_measured,
             distances_seconds,
         })
@@ -401,8 +424,7 @@ impl<'h> Setup<'h> {
             samples: options.samples,
             size: options.size,
             space: options.space,
-            cage: self.cage,
-            max_distance: self.max_distance,
+            chart_windows: &self.chart_windows,
             fallback_reach: high_diagonal.max(low.bounds().diagonal()) * 2.0,
             material,
             ambient: options.maps.ao.then(|| {
@@ -610,8 +632,8 @@ struct TileTracer<'a> {
     samples: u32,
     size: u32,
     space: Space,
-    cage: f32,
-    max_distance: f32,
+    /// Each chart's window.
+    chart_windows: &'a [Window],
     /// How far the fallback ray looks: past anything in either mesh.
     fallback_reach: f32,
     material: Option<&'a dyn HighMaterial>,
@@ -697,24 +719,29 @@ impl TileTracer<'_> {
     }
 
     /// The low surface point of sample `s` of texel `index`, whose top-left corner is `corner`.
-    fn sample_point(&self, texel_triangles: &[u32], index: u32, corner: Vec2, s: u32) -> SamplePoint {
+    fn sample_point(&self, texel_triangles: &[u32], index: u32, corner: Vec2, s: u32) -> LowSample {
         let at = corner + self.sampler.offset(index as u64, s);
         let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
-        self.low[triangle as usize].sample(barycentrics)
+        LowSample {
+            point: self.low[triangle as usize].sample(barycentrics),
+            window: self.chart_windows[self.chart_of_triangle[triangle as usize] as usize],
+        }
     }
 
-    /// The ray that looks for the high surface from `point`: origin, unit direction and reach.
-    fn primary_ray(&self, point: &SamplePoint) -> (Vec3, Vec3, f32) {
-        (point.position + point.normal * self.cage, -point.normal, self.cage + self.max_distance)
+    /// The ray that looks for the high surface from `sample`: origin, unit direction and reach.
+    fn primary_ray(&self, sample: &LowSample) -> (Vec3, Vec3, f32) {
+        let LowSample { point, window } = sample;
+        (point.position + point.normal * window.cage, -point.normal, window.cage + window.max_distance)
     }
 
     /// What one low surface point sees of the high surface, given what its first ray
     /// ([`TileTracer::primary_ray`]) hit.
-    fn sample(&self, point: &SamplePoint, primary: Option<Hit>, counts: &mut TileResult) -> Seen {
+    fn sample(&self, sample: &LowSample, primary: Option<Hit>, counts: &mut TileResult) -> Seen {
         counts.rays += 1;
-        let (origin, _, _) = self.primary_ray(point);
+        let (origin, _, _) = self.primary_ray(sample);
+        let point = &sample.point;
         let seen = match primary {
-            Some(hit) => Some((hit, origin - point.normal * hit.t, self.cage - hit.t)),
+            Some(hit) => Some((hit, origin - point.normal * hit.t, sample.window.cage - hit.t)),
             None => {
                 counts.misses += 1;
                 counts.rays += 1;
@@ -736,6 +763,13 @@ impl TileTracer<'_> {
             }
         }
     }
+}
+
+/// A sample point on the low surface and the window of its chart.
+#[derive(Clone, Copy)]
+struct LowSample {
+    point: SamplePoint,
+    window: Window,
 }
 
 /// One sample's view of the high surface.

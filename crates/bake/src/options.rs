@@ -122,10 +122,11 @@ pub struct BakeOptions {
     /// Default both maps.
     pub maps: MapSet,
     /// How far outside the low surface, in object units along the interpolated low normal, rays start
-    /// (the cage). `None`: measured from the meshes (see [`crate::BakeReport::distances_measured`]).
+    /// (the cage), on every chart. `None`: measured from the meshes, chart by chart (see
+    /// [`crate::BakeReport::distances_measured`]).
     pub cage: Option<f32>,
-    /// How far inside the low surface, in object units, rays still look for the high surface.
-    /// `None`: measured from the meshes, like `cage`.
+    /// How far inside the low surface, in object units, rays still look for the high surface, on
+    /// every chart. `None`: measured from the meshes, chart by chart, like `cage`.
     pub max_distance: Option<f32>,
     /// Texels outside every chart that take the value of the nearest covered texel, out to this
     /// Chebyshev distance in texels, so that bilinear filtering and mipmaps never see the background.

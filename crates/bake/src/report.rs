@@ -54,13 +54,15 @@ pub struct BakeReport {
     pub ao_rays_per_sample: Option<u32>,
     /// Ambient-occlusion rays cast in all (not counted in `rays`).
     pub ao_rays: u64,
-    /// Where rays start, outside the low surface along its normal.
+    /// Where rays start, outside the low surface along its normal: the largest of the charts' cages
+    /// (each chart's own is in [`BakeReport::misses_by_chart`] for the charts that missed).
     pub cage_distance: f32,
     pub cage_distance_rel: f32,
-    /// How deep below the low surface rays look.
+    /// How deep below the low surface rays look: the largest of the charts' reaches.
     pub max_distance: f32,
     pub max_distance_rel: f32,
-    /// Whether the distances were measured between the meshes (true) or given.
+    /// Whether the distances were measured between the meshes (true), each chart's from its own
+    /// triangles, or given (the same on every chart).
     pub distances_measured: bool,
     /// Range of the signed low-to-high distances over covered texels, mapped to [0, 1] in the height map.
     pub height_min: f32,
@@ -99,4 +101,9 @@ pub struct ChartMisses {
     pub miss_fraction: f64,
     /// Of those, the samples that took the closest point ([`BakeReport::nearest_point_fallbacks`]).
     pub nearest_point_fallbacks: u64,
+    /// The chart's own cage and reach ([`BakeReport::cage_distance`], [`BakeReport::max_distance`]).
+    pub cage_distance: f32,
+    pub cage_distance_rel: f32,
+    pub max_distance: f32,
+    pub max_distance_rel: f32,
 }
