@@ -342,22 +342,38 @@ fn short_search_distances_fall_back_and_count_their_rays() {
     assert!(!r.distances_measured && r.cage_distance == 1e-4);
 }
 
+/// `mesh` moved by `by`.
+fn shifted(mut mesh: Mesh, by: Vec3) -> Mesh {
+    mesh.positions.iter_mut().for_each(|p| *p += by);
+    mesh
+}
+
+/// The parts as one mesh (all with normals, and UVs and tangents where the first has them).
+fn joined(parts: &[Mesh]) -> Mesh {
+    let mut all = parts[0].clone();
+    for part in &parts[1..] {
+        let base = all.vertex_count() as u32;
+        all.indices.extend(part.indices.iter().map(|i| i + base));
+        all.positions.extend(&part.positions);
+        all.normals.as_mut().unwrap().extend(part.normals.as_ref().unwrap());
+        if let Some(uvs) = all.uvs.as_mut() {
+            uvs.extend(part.uvs.as_ref().unwrap());
+            all.tangents.as_mut().unwrap().extend(part.tangents.as_ref().unwrap());
+        }
+    }
+    all
+}
+
 /// Two charts, one just above a plane and one far above it: only the far one misses, all its samples
 /// do, and each takes the plane's closest point, straight below.
 #[test]
 fn misses_are_reported_for_the_chart_that_has_them() {
     let high = plane_grid(20, 1.2, Vec2::ZERO);
-    let near = unit_quad();
-    let mut far = unit_quad();
-    far.positions.iter_mut().for_each(|p| p.y = 0.6);
-    let mut low = near.clone();
-    low.indices.extend(far.indices.iter().map(|i| i + near.vertex_count() as u32));
-    low.positions.extend(&far.positions);
-    low.normals.as_mut().unwrap().extend(far.normals.as_ref().unwrap());
-    low.tangents.as_mut().unwrap().extend(far.tangents.as_ref().unwrap());
-    let uvs = low.uvs.as_mut().unwrap();
-    uvs.iter_mut().for_each(|uv| uv.x *= 0.45);
-    uvs.extend(far.uvs.as_ref().unwrap().iter().map(|uv| Vec2::new(0.55 + 0.45 * uv.x, uv.y)));
+    let mut near = unit_quad();
+    near.uvs.as_mut().unwrap().iter_mut().for_each(|uv| uv.x *= 0.45);
+    let mut far = shifted(unit_quad(), Vec3::new(0.0, 0.6, 0.0));
+    far.uvs.as_mut().unwrap().iter_mut().for_each(|uv| uv.x = 0.55 + 0.45 * uv.x);
+    let low = joined(&[near, far]);
     let options = BakeOptions {
         size: 64,
         samples: 2,
@@ -390,24 +406,6 @@ fn misses_are_reported_for_the_chart_that_has_them() {
 /// its own, A's cage stays the minimum, under the lid, and A bakes its plane.
 #[test]
 fn each_chart_measures_its_own_window_and_a_close_chart_does_not_start_inside_a_neighbour() {
-    let shifted = |mut mesh: Mesh, by: Vec3| {
-        mesh.positions.iter_mut().for_each(|p| *p += by);
-        mesh
-    };
-    let joined = |parts: &[Mesh]| {
-        let mut all = parts[0].clone();
-        for part in &parts[1..] {
-            let base = all.vertex_count() as u32;
-            all.indices.extend(part.indices.iter().map(|i| i + base));
-            all.positions.extend(&part.positions);
-            all.normals.as_mut().unwrap().extend(part.normals.as_ref().unwrap());
-            if let (Some(uvs), Some(part_uvs)) = (all.uvs.as_mut(), part.uvs.as_ref()) {
-                uvs.extend(part_uvs);
-                all.tangents.as_mut().unwrap().extend(part.tangents.as_ref().unwrap());
-            }
-        }
-        all
-    };
     let (gap_a, lid, gap_b) = (0.002, 0.045, 0.03);
     let high = joined(&[
         plane_grid(12, 1.2, Vec2::ZERO),
