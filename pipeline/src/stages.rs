@@ -398,7 +398,9 @@ pub fn simplify_level(
     // 810 triangles 18.6% of the diagonal away), so finer is not always closer. Unmeasured (a large
     // input), the finest that reaches the target is taken, and the coarser ones are not built.
     let candidates: Vec<ProxyCandidate> = if measured {
-        PROXY_RESOLUTIONS.par_iter().map(|&resolution| candidate(resolution)).collect::<Result<_, _>>()?
+        let built: Vec<_> = PROXY_RESOLUTIONS.par_iter().map(|&resolution| candidate(resolution)).collect();
+        // The first failure in the resolutions' order, whichever thread met it first.
+        built.into_iter().collect::<Result<_, _>>()?
     } else {
         let mut tried = Vec::new();
         for resolution in PROXY_RESOLUTIONS {
