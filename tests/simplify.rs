@@ -240,6 +240,30 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
             let kept = measured("keep_topology_hausdorff_rel").unwrap();
             assert!(kept > 0.2 && chosen < 0.5 * kept, "{name}: kept {kept}, proxy {chosen}");
         }
+        let candidates = report["lod_source"]["proxy_candidates"].as_array().unwrap();
+        if source == "proxy" {
+            // Every resolution is built and listed in order; the one taken is the closest of those that
+            // reached the target, and its distance is the choice's.
+            let resolutions: Vec<u64> =
+                candidates.iter().map(|c| c["resolution"].as_u64().unwrap()).collect();
+            assert_eq!(resolutions, [128, 64, 48, 32], "{name}");
+            let reached: Vec<&Value> = candidates.iter().filter(|c| c["target_reached"] == true).collect();
+            let taken: Vec<&Value> = candidates.iter().filter(|c| c["chosen"] == true).collect();
+            assert_eq!(taken.len(), 1, "{name}: {candidates:?}");
+            assert_eq!(taken[0]["hausdorff_rel"].as_f64(), Some(chosen), "{name}");
+            assert_eq!(taken[0]["resolution"], report["proxy"]["resolution"], "{name}");
+            for c in &reached {
+                assert!(c["hausdorff_rel"].as_f64().unwrap() >= chosen, "{name}: {c} closer than {chosen}");
+            }
+            for c in candidates.iter().filter(|c| c["target_reached"] == false) {
+                assert!(
+                    c["triangles"].as_u64().unwrap() > 550 && c["hausdorff_rel"].is_null(),
+                    "{name}: {c}"
+                );
+            }
+        } else {
+            assert!(candidates.is_empty(), "{name}: {candidates:?}");
+        }
         if source == "proxy" {
             // Fitted from the shell onto the parts: without the fit the engine's proxy was 13.2% of
             // the diagonal away and BrainStem's 7.6%.

@@ -221,6 +221,9 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
             source: serde_json::json!({
                 "source": lod_source.source,
                 "reason": lod_source.reason,
+                "keep_topology_hausdorff_rel": lod_source.keep_topology_hausdorff_rel,
+                "proxy_hausdorff_rel": lod_source.proxy_hausdorff_rel,
+                "proxy_candidates": lod_source.proxy_candidates,
                 "proxy": proxy.map(|p| p.to_json(timings)),
             }),
             simplify: simplify_report.to_json(timings),

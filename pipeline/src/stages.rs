@@ -309,7 +309,7 @@ fn fit_proxy_level(
 
 /// A proxy resolution's LOD as [`simplify_level`] weighs it: the mesh, its report, how the proxy was
 /// built, and its measured Hausdorff distance (NaN where it was not measured).
-type ProxyCandidate = (Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64);
+type BuiltCandidate = (Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64);
 
 /// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
 /// the simplifier can take lower before thin slabs pinch (the 2CylinderEngine's proxy reaches 622 of 500
@@ -378,7 +378,7 @@ pub fn simplify_level(
     }
     let limit = lodbake_proxy::target_limit(target_triangles);
     // One resolution's candidate: (mesh, report, proxy report, measured Hausdorff distance or NaN).
-    let candidate = |resolution: u32| -> Result<ProxyCandidate, CliError> {
+    let candidate = |resolution: u32| -> Result<BuiltCandidate, CliError> {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
         // Fitted only if it reached the target (or is the one taken, below): the fitting passes move
         // a proxy closer by far (BrainStem's 7.6% of the diagonal away -> 3.1%), so the distances
@@ -397,7 +397,7 @@ pub fn simplify_level(
     // fine proxy's pinches can spend its triangles badly (BrainStem's 64-cell proxy, locked, stalls at
     // 810 triangles 18.6% of the diagonal away), so finer is not always closer. Unmeasured (a large
     // input), the finest that reaches the target is taken, and the coarser ones are not built.
-    let candidates: Vec<ProxyCandidate> = if measured {
+    let mut candidates: Vec<BuiltCandidate> = if measured {
         let built: Vec<_> = PROXY_RESOLUTIONS.par_iter().map(|&resolution| candidate(resolution)).collect();
         // The first failure in the resolutions' order, whichever thread met it first.
         built.into_iter().collect::<Result<_, _>>()?
@@ -414,33 +414,44 @@ pub fn simplify_level(
         tried
     };
     // In the resolutions' order, the first of the best: the same choice on any number of threads.
-    let mut best: Option<ProxyCandidate> = None;
-    for (low, low_report, report, distance) in candidates {
-        let reached = low.triangle_count() <= limit;
-        let better = best.as_ref().is_none_or(|(b, _, _, b_distance)| {
-            let b_reached = b.triangle_count() <= limit;
-            match (reached, b_reached) {
-                (true, true) => distance < *b_distance,
-                (true, false) => true,
-                (false, true) => false,
-                (false, false) => low.triangle_count() < b.triangle_count(),
-            }
-        });
+    let reached = |(low, ..): &BuiltCandidate| low.triangle_count() <= limit;
+    let mut best = 0;
+    for (k, next) in candidates.iter().enumerate().skip(1) {
+        let taken = &candidates[best];
+        let better = match (reached(next), reached(taken)) {
+            (true, true) => next.3 < taken.3,
+            (true, false) => true,
+            (false, true) => false,
+            (false, false) => next.0.triangle_count() < taken.0.triangle_count(),
+        };
         if better {
-            best = Some((low, low_report, report, distance));
+            best = k;
         }
     }
-    let (mut low, mut low_report, proxy_report, proxy_distance) =
-        best.expect("at least one resolution is tried");
+    let mut tried: Vec<lodbake_proxy::ProxyCandidate> = candidates
+        .iter()
+        .enumerate()
+        .map(|(k, candidate)| lodbake_proxy::ProxyCandidate {
+            resolution: candidate.2.resolution,
+            triangles: candidate.0.triangle_count(),
+            target_reached: reached(candidate),
+            hausdorff_rel: (!candidate.3.is_nan()).then_some(candidate.3),
+            chosen: k == best,
+        })
+        .collect();
+    let (mut low, mut low_report, proxy_report, proxy_distance) = candidates.swap_remove(best);
     if low.triangle_count() > limit {
         fit_proxy_level(high, high_tracer, &proxy_report, PIPELINE_FIT_PASSES, &mut low, &mut low_report);
     }
     if !measured {
+        let choice = lodbake_proxy::LodChoice { proxy_candidates: tried, ..choice };
         return Ok((low, low_report, choice, Some(proxy_report)));
     }
     let proxy_distance = if proxy_distance.is_nan() { hausdorff_rel(&low)? } else { proxy_distance };
+    // The one taken unreached was fitted and measured just now.
+    tried[best].hausdorff_rel = Some(proxy_distance);
     let choice = lodbake_proxy::with_distances(choice, kept_error_rel, proxy_distance);
-    Ok((low, low_report, choice, Some(proxy_report)))
+    Ok((low, low_report, lodbake_proxy::LodChoice { proxy_candidates: tried, ..choice }, Some(proxy_report)))
 }
 
 /// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles, with them, the RMS

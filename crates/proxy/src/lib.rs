@@ -471,6 +471,25 @@ pub struct LodChoice {
     /// or not measured.
     pub keep_topology_hausdorff_rel: Option<f64>,
     pub proxy_hausdorff_rel: Option<f64>,
+    /// The proxy resolutions the caller built before choosing one, in the order tried (empty where
+    /// the topology was kept, or the caller did not say).
+    pub proxy_candidates: Vec<ProxyCandidate>,
+}
+
+/// One proxy resolution built for a [`LodChoice`]: what its LOD reached, and how far it is.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProxyCandidate {
+    /// Grid cells along the input's longest side ([`ProxyOptions::resolution`]).
+    pub resolution: u32,
+    /// Triangles its simplification reached.
+    pub triangles: usize,
+    /// Whether that is within [`TARGET_SLACK`] of the target ([`target_limit`]).
+    pub target_reached: bool,
+    /// Its Hausdorff distance to the input after fitting, relative to the diagonal; `None` where it was
+    /// not measured.
+    pub hausdorff_rel: Option<f64>,
+    /// Whether it is the LOD taken.
+    pub chosen: bool,
 }
 
 /// How far above a triangle target the keep-topology LOD may stop and still be used (10%).
@@ -517,7 +536,13 @@ pub fn choose_lod(
             ),
         )
     };
-    LodChoice { source, reason, keep_topology_hausdorff_rel: None, proxy_hausdorff_rel: None }
+    LodChoice {
+        source,
+        reason,
+        keep_topology_hausdorff_rel: None,
+        proxy_hausdorff_rel: None,
+        proxy_candidates: Vec::new(),
+    }
 }
 
 /// [`choose_lod`]'s choice of the proxy with both candidates' measured Hausdorff distances to the

@@ -339,6 +339,22 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
                 lodbake_proxy::LodSource::Proxy => "the remeshing proxy",
             };
             summary = format!("simplified {made_from}: {}\n{summary}", choice.reason);
+            if !choice.proxy_candidates.is_empty() {
+                let tried: Vec<String> = choice
+                    .proxy_candidates
+                    .iter()
+                    .map(|c| {
+                        let distance = match (c.target_reached, c.hausdorff_rel) {
+                            (false, _) => " (over the target)".to_string(),
+                            (true, Some(d)) => format!(" at {:.2}%", 100.0 * d),
+                            (true, None) => String::new(),
+                        };
+                        let taken = if c.chosen { ", taken" } else { "" };
+                        format!("{} cells: {} triangles{distance}{taken}", c.resolution, c.triangles)
+                    })
+                    .collect();
+                summary = format!("proxy resolutions tried: {}\n{summary}", tried.join("; "));
+            }
         }
         match &report.proxy {
             Some(p) => format!(
