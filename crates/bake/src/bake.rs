@@ -61,9 +61,9 @@ impl BakeOutput {
 /// `low` needs UVs (glTF convention), unit normals and tangents (xyz + w, B = w * cross(N, T)); `high`
 /// needs only positions (its normals are computed, angle-weighted, when absent). Rays start at the cage
 /// (`cage` outside the low surface along its interpolated normal) and look inwards down to `max_distance`
-/// below it; the first high surface they meet wins. Unless given, both are measured chart by chart, so
-/// that a chart lying close to its part does not start its rays inside a neighbouring one because
-/// another chart spans a wide gap. A miss falls back to a ray outwards from the low
+/// below it; the first high surface they meet wins. Unless given, both are measured, the cage chart by
+/// chart, so that a chart lying close to its part does not start its rays beyond a neighbouring part
+/// because another chart lies deep inside its own. A miss falls back to a ray outwards from the low
 /// surface, beyond the cage; a miss of both (a proxy's surface over a gap between parts, farther from
 /// every part than the max distance) takes the closest point of the high surface; a high surface of
 /// zero area keeps the low normal, counted as unresolved. Each
@@ -151,7 +151,7 @@ fn bake(
         ref raster,
         bvh_build_seconds,
         window: Window { cage, max_distance },
-        ref chart_windows,
+        ref chart_cages,
         distances_measured,
         distances_seconds,
         charts,
@@ -271,10 +271,8 @@ fn bake(
                 misses,
                 miss_fraction: misses as f64 / samples as f64,
                 nearest_point_fallbacks: nearest,
-                cage_distance: chart_windows[chart as usize].cage,
-                cage_distance_rel: chart_windows[chart as usize].cage / diagonal,
-                max_distance: chart_windows[chart as usize].max_distance,
-                max_distance_rel: chart_windows[chart as usize].max_distance / diagonal,
+                cage_distance: chart_cages[chart as usize],
+                cage_distance_rel: chart_cages[chart as usize] / diagonal,
             })
             .collect(),
         unresolved,
@@ -320,10 +318,10 @@ struct Setup<'h> {
     raster: UvRaster,
     high_mesh: HighBvh<'h>,
     bvh_build_seconds: f64,
-    /// The window of the whole mesh: what the report gives as the cage and max distance.
+    /// The whole mesh's cage and max distance: what the report gives.
     window: Window,
-    /// Each chart's window (the measured ones per chart, see `distances::measure`).
-    chart_windows: Vec<Window>,
+    /// Each chart's cage (measured per chart, see `distances::measure`, unless given).
+    chart_cages: Vec<f32>,
     distances_measured: bool,
     distances_seconds: f64,
 }
@@ -371,24 +369,25 @@ impl<'h> Setup<'h> {
         let chart_of_triangle: Vec<u32> =
             low.triangles().map(|[a, _, _]| chart_of_vertex[a as usize]).collect();
         let phase = Instant::now();
-        let given = |measured: Window| Window {
-            cage: options.cage.unwrap_or(measured.cage),
-            max_distance: options.max_distance.unwrap_or(measured.max_distance),
-        };
-        let (window, chart_windows, distances_measured) = match (options.cage, options.max_distance) {
-            (Some(cage), Some(max_distance)) => {
-                let window = Window { cage, max_distance };
-                (window, vec![window; charts], false)
-            }
-            _ => {
-                let (whole, per_chart) = distances::measure(
+        let (window, chart_cages, distances_measured) = match (options.cage, options.max_distance) {
+            (Some(cage), Some(max_distance)) => (Window { cage, max_distance }, vec![cage; charts], false),
+            (cage, max_distance) => {
+                let (whole, chart_cages) = distances::measure(
                     &low_triangles,
                     &chart_of_triangle,
                     charts,
                     &high_mesh,
                     low.bounds().diagonal(),
                 );
-                (given(whole), per_chart.into_iter().map(given).collect(), true)
+                let window = Window {
+                    cage: cage.unwrap_or(whole.cage),
+                    max_distance: max_distance.unwrap_or(whole.max_distance),
+                };
+                let chart_cages = match cage {
+                    Some(cage) => vec![cage; charts],
+                    None => chart_cages,
+                };
+                (window, chart_cages, true)
             }
         };
         let distances_seconds = phase.elapsed().as_secs_f64();
@@ -400,7 +399,7 @@ impl<'h> Setup<'h> {
             high_mesh,
             bvh_build_seconds,
             window,
-            chart_windows,
+            chart_cages,
             distances_measured,
             distances_seconds,
         })
@@ -424,7 +423,8 @@ impl<'h> Setup<'h> {
             samples: options.samples,
             size: options.size,
             space: options.space,
-            chart_windows: &self.chart_windows,
+            chart_cages: &self.chart_cages,
+            max_distance: self.window.max_distance,
             fallback_reach: high_diagonal.max(low.bounds().diagonal()) * 2.0,
             material,
             ambient: options.maps.ao.then(|| {
@@ -632,8 +632,9 @@ struct TileTracer<'a> {
     samples: u32,
     size: u32,
     space: Space,
-    /// Each chart's window.
-    chart_windows: &'a [Window],
+    /// Each chart's cage.
+    chart_cages: &'a [f32],
+    max_distance: f32,
     /// How far the fallback ray looks: past anything in either mesh.
     fallback_reach: f32,
     material: Option<&'a dyn HighMaterial>,
@@ -724,14 +725,14 @@ impl TileTracer<'_> {
         let (triangle, barycentrics) = self.raster.locate(texel_triangles, at);
         LowSample {
             point: self.low[triangle as usize].sample(barycentrics),
-            window: self.chart_windows[self.chart_of_triangle[triangle as usize] as usize],
+            cage: self.chart_cages[self.chart_of_triangle[triangle as usize] as usize],
         }
     }
 
     /// The ray that looks for the high surface from `sample`: origin, unit direction and reach.
     fn primary_ray(&self, sample: &LowSample) -> (Vec3, Vec3, f32) {
-        let LowSample { point, window } = sample;
-        (point.position + point.normal * window.cage, -point.normal, window.cage + window.max_distance)
+        let LowSample { point, cage } = sample;
+        (point.position + point.normal * *cage, -point.normal, cage + self.max_distance)
     }
 
     /// What one low surface point sees of the high surface, given what its first ray
@@ -741,7 +742,7 @@ impl TileTracer<'_> {
         let (origin, _, _) = self.primary_ray(sample);
         let point = &sample.point;
         let seen = match primary {
-            Some(hit) => Some((hit, origin - point.normal * hit.t, sample.window.cage - hit.t)),
+            Some(hit) => Some((hit, origin - point.normal * hit.t, sample.cage - hit.t)),
             None => {
                 counts.misses += 1;
                 counts.rays += 1;
@@ -765,11 +766,11 @@ impl TileTracer<'_> {
     }
 }
 
-/// A sample point on the low surface and the window of its chart.
+/// A sample point on the low surface and the cage of its chart.
 #[derive(Clone, Copy)]
 struct LowSample {
     point: SamplePoint,
-    window: Window,
+    cage: f32,
 }
 
 /// One sample's view of the high surface.

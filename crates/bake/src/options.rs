@@ -125,8 +125,8 @@ pub struct BakeOptions {
     /// (the cage), on every chart. `None`: measured from the meshes, chart by chart (see
     /// [`crate::BakeReport::distances_measured`]).
     pub cage: Option<f32>,
-    /// How far inside the low surface, in object units, rays still look for the high surface, on
-    /// every chart. `None`: measured from the meshes, chart by chart, like `cage`.
+    /// How far inside the low surface, in object units, rays still look for the high surface.
+    /// `None`: measured from the meshes, over the whole mesh.
     pub max_distance: Option<f32>,
     /// Texels outside every chart that take the value of the nearest covered texel, out to this
     /// Chebyshev distance in texels, so that bilinear filtering and mipmaps never see the background.

@@ -58,11 +58,11 @@ pub struct BakeReport {
     /// (each chart's own is in [`BakeReport::misses_by_chart`] for the charts that missed).
     pub cage_distance: f32,
     pub cage_distance_rel: f32,
-    /// How deep below the low surface rays look: the largest of the charts' reaches.
+    /// How deep below the low surface rays look, on every chart.
     pub max_distance: f32,
     pub max_distance_rel: f32,
-    /// Whether the distances were measured between the meshes (true), each chart's from its own
-    /// triangles, or given (the same on every chart).
+    /// Whether the distances were measured between the meshes (true; each chart's cage from its own
+    /// triangles) or given (the same on every chart).
     pub distances_measured: bool,
     /// Range of the signed low-to-high distances over covered texels, mapped to [0, 1] in the height map.
     pub height_min: f32,
@@ -101,9 +101,7 @@ pub struct ChartMisses {
     pub miss_fraction: f64,
     /// Of those, the samples that took the closest point ([`BakeReport::nearest_point_fallbacks`]).
     pub nearest_point_fallbacks: u64,
-    /// The chart's own cage and reach ([`BakeReport::cage_distance`], [`BakeReport::max_distance`]).
+    /// The chart's own cage ([`BakeReport::cage_distance`]).
     pub cage_distance: f32,
     pub cage_distance_rel: f32,
-    pub max_distance: f32,
-    pub max_distance_rel: f32,
 }

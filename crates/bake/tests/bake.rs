@@ -389,7 +389,7 @@ fn misses_are_reported_for_the_chart_that_has_them() {
     assert_eq!(far_chart.chart, 1);
     assert_eq!((far_chart.misses, far_chart.miss_fraction), (far_chart.samples, 1.0));
     assert_eq!(far_chart.nearest_point_fallbacks, far_chart.misses);
-    assert_eq!((far_chart.cage_distance, far_chart.max_distance), (0.05, 0.2), "the given window");
+    assert_eq!(far_chart.cage_distance, 0.05, "the given cage");
     assert_eq!(r.misses, far_chart.misses);
     assert!((r.height_min + 0.6).abs() < 1e-4, "{}", r.height_min);
     // Both charts bake the plane's flat normal.
@@ -400,12 +400,12 @@ fn misses_are_reported_for_the_chart_that_has_them() {
     }
 }
 
-/// Each chart gets its own window. Chart A lies just above its plane, under a lid (another part) a
+/// Each chart gets its own cage. Chart A lies just above its plane, under a lid (another part) a
 /// little higher; chart B lies below its own plane, so it needs a cage of twice that gap. With one
-/// window for the whole mesh, A's rays would start above the lid and bake it (height +0.043); with
-/// its own, A's cage stays the minimum, under the lid, and A bakes its plane.
+/// cage for the whole mesh, A's rays would start above the lid and bake it (height +0.043); with its
+/// own, A's cage stays the minimum, under the lid, and A bakes its plane.
 #[test]
-fn each_chart_measures_its_own_window_and_a_close_chart_does_not_start_inside_a_neighbour() {
+fn each_chart_measures_its_own_cage_and_a_close_chart_does_not_start_beyond_a_neighbour() {
     let (gap_a, lid, gap_b) = (0.002, 0.045, 0.03);
     let high = joined(&[
         plane_grid(12, 1.2, Vec2::ZERO),
@@ -423,14 +423,14 @@ fn each_chart_measures_its_own_window_and_a_close_chart_does_not_start_inside_a_
     let r = &out.report;
     assert_eq!((r.charts, r.misses, r.unresolved), (2, 0, 0));
     assert!(r.distances_measured);
-    // The whole mesh's window is B's: twice its gap.
+    // The whole mesh's cage is B's: twice its gap.
     assert!((r.cage_distance - 2.0 * gap_b).abs() < 1e-4, "cage {}", r.cage_distance);
     assert!(2.0 * gap_b > lid + gap_a - 0.0001, "the test needs B's cage to reach over the lid");
     // A's heights are -gap_a (its plane, not the lid), B's +gap_b.
     let (lowest, highest) = out.height_range;
     assert!((lowest + gap_a).abs() < 1e-4, "{lowest}");
     assert!((highest - gap_b).abs() < 1e-4, "{highest} (the lid would be {})", lid - gap_a);
-    // Given distances still apply to every chart: then A's rays start above the lid and bake it.
+    // A given cage applies to every chart: then A's rays start above the lid and bake it.
     let given = BakeOptions { cage: Some(2.0 * gap_b), max_distance: Some(0.005 * diagonal), ..options };
     let through_lid = bake(&high, &low, &given);
     assert!((through_lid.height_range.1 - (lid - gap_a)).abs() < 1e-4, "{:?}", through_lid.height_range);

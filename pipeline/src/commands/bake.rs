@@ -55,7 +55,7 @@ pub struct Args {
     #[arg(long)]
     pub cage: Option<f32>,
     /// Distance inside the low surface rays still search, object units, at most the low mesh's
-    /// bounding-box diagonal, on every chart [default: measured for each chart].
+    /// bounding-box diagonal [default: measured].
     #[arg(long)]
     pub max_distance: Option<f32>,
     /// Texels of edge padding around the charts.
@@ -377,7 +377,7 @@ fn human_summary(r: &Report) -> String {
         100.0 * b.cage_distance_rel,
         b.max_distance,
         100.0 * b.max_distance_rel,
-        if b.distances_measured { " (measured chart by chart: the largest)" } else { "" },
+        if b.distances_measured { " (measured; the cage chart by chart, the largest shown)" } else { "" },
         b.height_min,
         b.height_max,
         t.bvh_build_seconds,

@@ -97,7 +97,7 @@ def bake(
     height in texels (1 to 16384). ``samples``: stratified jittered rays per texel (1 to 256). ``maps``:
     any of "normal", "height". ``space``: "tangent" (glTF's normalTexture) or "object". ``cage`` /
     ``max_distance``: object units outside / inside the low surface where rays start / still search
-    (None: measured from the meshes, chart by chart). ``padding``: texels of dilation around the charts. ``bits``: 8 or
+    (None: measured from the meshes, the cage chart by chart). ``padding``: texels of dilation around the charts. ``bits``: 8 or
     16 per normal-map channel. ``green``: "+y" (OpenGL, glTF) or "-y" (DirectX). ``progress``: a tqdm
     bar when tqdm is installed (None or True), never with False.
 

@@ -115,7 +115,7 @@ def bake(
 ) -> Tuple[Dict[str, Any], _Report]:
     """`lodbake bake`: maps["normal"] (size, size, 3) uint8|uint16, maps["height"] (size, size) uint16,
     maps["height_range"] (min, max) object units; and the bake report. size in texels (1..16384),
-    samples rays per texel (1..256), cage / max_distance in object units (None: measured per chart), padding in
+    samples rays per texel (1..256), cage / max_distance in object units (None: measured, the cage per chart), padding in
     texels, bits 8 or 16, green "+y" or "-y"; a tqdm bar when tqdm is installed unless progress=False."""
 
 def render(
