@@ -61,14 +61,17 @@ impl BakeOutput {
 /// `low` needs UVs (glTF convention), unit normals and tangents (xyz + w, B = w * cross(N, T)); `high`
 /// needs only positions (its normals are computed, angle-weighted, when absent). Rays start at the cage
 /// (`cage` outside the low surface along its interpolated normal) and look inwards down to `max_distance`
-/// below it; the first high surface they meet wins. Unless given, both are measured, the cage chart by
-/// chart, so that a chart lying close to its part does not start its rays beyond a neighbouring part
-/// because another chart lies deep inside its own. A miss falls back to a ray outwards from the low
-/// surface, beyond the cage; a miss of both (a proxy's surface over a gap between parts, farther from
-/// every part than the max distance) takes the closest point of the high surface; a high surface of
-/// zero area keeps the low normal, counted as unresolved. Each
-/// sample casts from its own surface point; a texel's samples are summed in object space, taken into the
-/// (T, B, N) frame of the texel centre (see [`crate::texel_centre_points`]) and renormalised.
+/// below it; the first high surface they meet wins, unless it faces away from the low surface (the ray
+/// started inside a part that stands out of the low surface): then the first one behind it that faces
+/// the low surface does, if the ray meets one (Substance's "ignore backface"). Unless given, both
+/// distances are measured, the cage chart by chart, so that a chart lying close to its part does not
+/// start its rays beyond a neighbouring part because another chart lies deep inside its own. A miss
+/// falls back to a ray outwards from the low surface, beyond the cage; a miss of both (a proxy's
+/// surface over a gap between parts, farther from every part than the max distance) takes the closest
+/// point of the high surface; a high surface of zero area keeps the low normal, counted as
+/// unresolved. Each sample casts from its own surface point; a texel's samples are summed in object
+/// space, taken into the (T, B, N) frame of the texel centre (see [`crate::texel_centre_points`]) and
+/// renormalised.
 ///
 /// `progress` is told each phase and every 16 x 16 tile traced ([`Progress`]; [`crate::NoProgress`] for
 /// none).
@@ -735,6 +738,29 @@ impl TileTracer<'_> {
         (point.position + point.normal * *cage, -point.normal, cage + self.max_distance)
     }
 
+    /// `hit`, or where it is a surface facing away from the low one (the ray started inside a part
+    /// that stands out of the low surface, and met that part's inner side), the first surface beyond
+    /// it along the ray, up to `reach`, that faces the low one, if there is one.
+    fn facing(
+        &self,
+        point: &SamplePoint,
+        origin: Vec3,
+        hit: Hit,
+        reach: f32,
+        counts: &mut TileResult,
+    ) -> Hit {
+        if hit.normal.dot(point.normal) >= 0.0 {
+            return hit;
+        }
+        counts.rays += 1;
+        // Past the hit by a little more than its rounding, so that the ray does not meet it again.
+        let skip = hit.t + (hit.t.abs() + origin.abs().max_element()) * 1e-5;
+        match self.high.trace(origin - point.normal * skip, -point.normal, reach - skip) {
+            Some(next) if next.normal.dot(point.normal) >= 0.0 => Hit { t: next.t + skip, ..next },
+            _ => hit,
+        }
+    }
+
     /// What one low surface point sees of the high surface, given what its first ray
     /// ([`TileTracer::primary_ray`]) hit.
     fn sample(&self, sample: &LowSample, primary: Option<Hit>, counts: &mut TileResult) -> Seen {
@@ -742,7 +768,10 @@ impl TileTracer<'_> {
         let (origin, _, _) = self.primary_ray(sample);
         let point = &sample.point;
         let seen = match primary {
-            Some(hit) => Some((hit, origin - point.normal * hit.t, sample.cage - hit.t)),
+            Some(hit) => {
+                let hit = self.facing(point, origin, hit, sample.cage + self.max_distance, counts);
+                Some((hit, origin - point.normal * hit.t, sample.cage - hit.t))
+            }
             None => {
                 counts.misses += 1;
                 counts.rays += 1;

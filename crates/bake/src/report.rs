@@ -27,7 +27,8 @@ pub struct BakeReport {
     pub coverage_fraction: f64,
     /// Samples traced: covered texels x samples per texel.
     pub samples: u64,
-    /// Rays cast: one per sample, plus one per fallback.
+    /// Rays cast: one per sample, plus one per fallback and one per first hit on a surface facing away
+    /// from the low one.
     pub rays: u64,
     /// Samples whose primary ray (from the cage inwards to the max distance) saw no high surface, and
     /// which fell back to a ray outwards beyond the cage.

@@ -436,6 +436,42 @@ fn each_chart_measures_its_own_cage_and_a_close_chart_does_not_start_beyond_a_ne
     assert!((through_lid.height_range.1 - (lid - gap_a)).abs() < 1e-4, "{:?}", through_lid.height_range);
 }
 
+/// A ray that starts inside a part standing out of the low surface meets the part's inner side first,
+/// a surface facing away from the low one: it is passed for the first surface behind it that faces
+/// the low surface, and kept where there is none.
+#[test]
+fn a_surface_facing_away_is_passed_for_the_one_behind_it_that_faces_the_low_surface() {
+    let (below, underside) = (0.002, 0.01);
+    let plane = shifted(plane_grid(12, 1.2, Vec2::ZERO), Vec3::new(0.0, -below, 0.0));
+    // The underside of a part over the whole quad: facing down, wound clockwise seen from above.
+    let mut part = shifted(plane_grid(12, 1.2, Vec2::ZERO), Vec3::new(0.0, underside, 0.0));
+    part.normals.as_mut().unwrap().iter_mut().for_each(|n| *n = -*n);
+    part.indices.chunks_exact_mut(3).for_each(|t| t.swap(1, 2));
+    let options = BakeOptions {
+        size: 32,
+        samples: 2,
+        maps: MapSet { normal: true, height: true, ..MapSet::default() },
+        cage: Some(0.02),
+        max_distance: Some(0.02),
+        ..BakeOptions::default()
+    };
+    let out = bake(&joined(&[part.clone(), plane]), &unit_quad(), &options);
+    let r = &out.report;
+    assert_eq!((r.misses, r.unresolved), (0, 0));
+    // One more ray for each sample, past the underside.
+    assert_eq!(r.rays, 2 * r.samples);
+    assert!((out.height_range.0 + below).abs() < 1e-5 && (out.height_range.1 + below).abs() < 1e-5);
+    let map = out.normal_map.unwrap().into_rgb8();
+    for p in map.pixels() {
+        let off = (p[0] as i32 - 128).abs().max((p[1] as i32 - 128).abs()).max((p[2] as i32 - 255).abs());
+        assert!(off <= 1, "{p:?}");
+    }
+    // With nothing behind it, the underside is what the ray found.
+    let out = bake(&part, &unit_quad(), &options);
+    assert_eq!(out.report.misses, 0);
+    assert!((out.height_range.1 - underside).abs() < 1e-5, "{:?}", out.height_range);
+}
+
 #[test]
 fn bad_input_is_a_clear_error() {
     let (_, high, low) = sphere();
