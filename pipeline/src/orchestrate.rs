@@ -218,14 +218,12 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 orm: baked.orm_map,
                 emissive: baked.emissive_map,
             },
-            source: serde_json::json!({
-                "source": lod_source.source,
-                "reason": lod_source.reason,
-                "keep_topology_hausdorff_rel": lod_source.keep_topology_hausdorff_rel,
-                "proxy_hausdorff_rel": lod_source.proxy_hausdorff_rel,
-                "proxy_candidates": lod_source.proxy_candidates,
-                "proxy": proxy.map(|p| p.to_json(timings)),
-            }),
+            source: {
+                // The choice as `simplify --auto-proxy` reports it, with how the proxy was built.
+                let mut source = serde_json::json!(lod_source);
+                source["proxy"] = serde_json::json!(proxy.map(|p| p.to_json(timings)));
+                source
+            },
             simplify: simplify_report.to_json(timings),
             atlas: atlas_report.to_json(timings),
             tangents: tangent_report.to_json(timings),

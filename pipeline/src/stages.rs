@@ -377,6 +377,7 @@ pub fn simplify_level(
         return Ok((kept, kept_report, choice, None));
     }
     let limit = lodbake_proxy::target_limit(target_triangles);
+    let reached = |(low, ..): &BuiltCandidate| low.triangle_count() <= limit;
     // One resolution's candidate: (mesh, report, proxy report, measured Hausdorff distance or NaN).
     let candidate = |resolution: u32| -> Result<BuiltCandidate, CliError> {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
@@ -405,16 +406,15 @@ pub fn simplify_level(
         let mut tried = Vec::new();
         for resolution in PROXY_RESOLUTIONS {
             let next = candidate(resolution)?;
-            let reached = next.0.triangle_count() <= limit;
+            let done = reached(&next);
             tried.push(next);
-            if reached {
+            if done {
                 break;
             }
         }
         tried
     };
     // In the resolutions' order, the first of the best: the same choice on any number of threads.
-    let reached = |(low, ..): &BuiltCandidate| low.triangle_count() <= limit;
     let mut best = 0;
     for (k, next) in candidates.iter().enumerate().skip(1) {
         let taken = &candidates[best];
