@@ -174,6 +174,21 @@ fn component_reader(data_type: DataType, normalized: bool) -> Option<fn(&[u8]) -
     })
 }
 
+/// A JOINTS_n accessor's values: four joint indices per vertex, of the component types glTF allows
+/// (unsigned bytes and shorts).
+pub(crate) fn read_joints(accessor: &gltf::Accessor, buffers: &[Cow<[u8]>]) -> Result<Vec<[u16; 4]>, String> {
+    if !matches!(accessor.data_type(), gltf::accessor::DataType::U8 | gltf::accessor::DataType::U16) {
+        return Err(format!(
+            "JOINTS accessor {} has component type {:?} (glTF allows u8 and u16)",
+            accessor.index(),
+            accessor.data_type()
+        ));
+    }
+    let mut out = Vec::with_capacity(accessor.count());
+    read_floats_into::<4, _>(accessor, buffers, &mut out, |j| j.map(|x| x as u16))?;
+    Ok(out)
+}
+
 /// Appends an accessor of `N` components (1: SCALAR, 2-4: VECn, 16: MAT4) to `out`, through `map`,
 /// converting normalized integers by glTF's rules and applying sparse substitutions.
 pub(crate) fn read_floats_into<const N: usize, T>(

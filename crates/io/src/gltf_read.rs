@@ -10,7 +10,7 @@
 use crate::glb_container::{self, GlbChunks};
 use crate::gltf_accessor::{
     check_position_accessors, declared_triangles, decode_image, image_bytes, read_floats_into,
-    read_indices_into, resolve_buffers, strip_or_fan_triangles,
+    read_indices_into, read_joints, resolve_buffers, strip_or_fan_triangles,
 };
 use crate::{Asset, FileError, LoadLimits, LoadReport, SkippedPrimitive, read_gltf_input};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
@@ -61,7 +61,7 @@ pub(crate) fn parse(
     let buffers = resolve_buffers(path, &document, bin).map_err(err)?;
 
     let mut report = LoadReport::new(if is_glb { "glb" } else { "gltf" });
-    let instances = scene_instances(&document, options.scene).map_err(err)?;
+    let instances = scene_instances(&document, options.scene, &buffers).map_err(err)?;
     let mesh = merge_primitives(&buffers, &instances, limits, &mut report).map_err(err)?;
     let mut asset =
         Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report };
@@ -81,11 +81,20 @@ pub(crate) fn parse(
 struct Instance<'a> {
     mesh: gltf::Mesh<'a>,
     world: Mat4,
+    /// For a node with a skin whose joints are all in the scene: each joint's world matrix times its
+    /// inverse bind matrix. Its primitives with JOINTS_0 and WEIGHTS_0 are posed by them, as a viewer
+    /// draws them with no animation playing (the node's own transform is ignored, as glTF says), the
+    /// same pose as [`lodbake_scene::Scene::flatten`]'s.
+    joint_matrices: Option<Vec<Mat4>>,
 }
 
 /// Walks the node hierarchy of the chosen scene. Iterative, so a deep chain cannot overflow the stack;
 /// a node reached twice (a cycle, or a node with two parents, both invalid glTF) is an error.
-fn scene_instances(document: &gltf::Document, scene: Option<usize>) -> Result<Vec<Instance<'_>>, String> {
+fn scene_instances<'a>(
+    document: &'a gltf::Document,
+    scene: Option<usize>,
+    buffers: &[Cow<[u8]>],
+) -> Result<Vec<Instance<'a>>, String> {
     let roots: Vec<gltf::Node> = match scene {
         Some(s) => document
             .scenes()
@@ -106,25 +115,58 @@ fn scene_instances(document: &gltf::Document, scene: Option<usize>) -> Result<Ve
             }
         },
     };
-    let mut visited = vec![false; document.nodes().len()];
+    // The world matrix of each node of the scene (`None`: not in it).
+    let mut worlds: Vec<Option<Mat4>> = vec![None; document.nodes().len()];
     let mut stack: Vec<(gltf::Node, Mat4)> = roots.into_iter().rev().map(|n| (n, Mat4::IDENTITY)).collect();
-    let mut instances = Vec::new();
+    let mut placed = Vec::new();
     while let Some((node, parent)) = stack.pop() {
-        if std::mem::replace(&mut visited[node.index()], true) {
+        if worlds[node.index()].is_some() {
             return Err(format!(
                 "node {} is reached twice: the node graph has a cycle or shared child",
                 node.index()
             ));
         }
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        if let Some(mesh) = node.mesh() {
-            instances.push(Instance { mesh, world });
+        worlds[node.index()] = Some(world);
+        if node.mesh().is_some() {
+            placed.push(node.clone());
         }
         // Reversed so that children are visited in file order.
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
+    let mut instances = Vec::with_capacity(placed.len());
+    for node in placed {
+        let (Some(mesh), Some(world)) = (node.mesh(), worlds[node.index()]) else { continue };
+        let joint_matrices = match node.skin() {
+            Some(skin) => joint_matrices(&skin, &worlds, buffers)
+                .map_err(|e| format!("skins[{}]: {e}", skin.index()))?,
+            None => None,
+        };
+        instances.push(Instance { mesh, world, joint_matrices });
+    }
     Ok(instances)
+}
+
+/// Each joint's world matrix times its inverse bind matrix (the identity where the skin has none);
+/// `None` if a joint is not in the scene, whose primitives then stay in the bind pose, placed by their
+/// node.
+fn joint_matrices(
+    skin: &gltf::Skin,
+    worlds: &[Option<Mat4>],
+    buffers: &[Cow<[u8]>],
+) -> Result<Option<Vec<Mat4>>, String> {
+    let mut inverse_binds = Vec::new();
+    if let Some(accessor) = skin.inverse_bind_matrices() {
+        read_floats_into::<16, _>(&accessor, buffers, &mut inverse_binds, |m| Mat4::from_cols_array(&m))?;
+    }
+    Ok(skin
+        .joints()
+        .enumerate()
+        .map(|(k, joint)| {
+            Some(worlds[joint.index()]? * inverse_binds.get(k).copied().unwrap_or(Mat4::IDENTITY))
+        })
+        .collect())
 }
 
 /// The attributes that every triangle primitive has, so the merged mesh can carry them.
@@ -195,14 +237,13 @@ fn merge_primitives(
             let base = match shared_base {
                 Some(base) => base,
                 None => {
-                    let base =
-                        append_vertices(&primitive, instance.world, buffers, &shared, &mut mesh, report)
-                            .map_err(context)?;
+                    let base = append_vertices(&primitive, instance, buffers, &shared, &mut mesh, report)
+                        .map_err(context)?;
                     appended.push((i, key, base));
                     base
                 }
             };
-            append_triangles(&primitive, instance.world, base, buffers, &mut mesh, report)
+            append_triangles(&primitive, placing(instance, &primitive), base, buffers, &mut mesh, report)
                 .map_err(context)?;
             report.primitives_merged += 1;
             let material = primitive.material().index();
@@ -216,21 +257,42 @@ fn merge_primitives(
     Ok(mesh)
 }
 
-/// Appends a primitive's vertex attributes, transformed to world space; returns its first vertex.
+/// The joint matrices posing `primitive` of `instance`, if it is skinned (its node has a skin whose
+/// joints are in the scene, and it has JOINTS_0 and WEIGHTS_0).
+fn skin_of<'i>(instance: &'i Instance, primitive: &gltf::Primitive) -> Option<&'i [Mat4]> {
+    let weighted =
+        primitive.get(&Semantic::Joints(0)).is_some() && primitive.get(&Semantic::Weights(0)).is_some();
+    instance.joint_matrices.as_deref().filter(|_| weighted)
+}
+
+/// The matrix placing `primitive` of `instance` in world space: its node's, or for a skinned one the
+/// identity (its joints place it).
+fn placing(instance: &Instance, primitive: &gltf::Primitive) -> Mat4 {
+    if skin_of(instance, primitive).is_some() { Mat4::IDENTITY } else { instance.world }
+}
+
+/// Appends a primitive's vertex attributes, transformed to world space (posed by its joints if it is
+/// skinned); returns its first vertex.
 fn append_vertices(
     primitive: &gltf::Primitive,
-    world: Mat4,
+    instance: &Instance,
     buffers: &[Cow<[u8]>],
     shared: &Shared,
     mesh: &mut Mesh,
     report: &mut LoadReport,
 ) -> Result<usize, String> {
+    let skin = skin_of(instance, primitive);
+    let world = placing(instance, primitive);
+    if skin.is_some() {
+        report.ignore("skins (the pose drawn with no animation playing is kept)");
+    }
     for (semantic, _) in primitive.attributes() {
         let kept = match semantic {
             Semantic::Positions => true,
             Semantic::Normals => shared.normals,
             Semantic::TexCoords(0) => shared.uvs,
             Semantic::Tangents => shared.tangents,
+            Semantic::Joints(0) | Semantic::Weights(0) => skin.is_some(),
             _ => false,
         };
         if !kept {
@@ -282,6 +344,19 @@ fn append_vertices(
             let t = Vec4::from(t);
             if identity { t } else { (linear * t.truncate()).normalize_or_zero().extend(t.w * sign) }
         })?;
+    }
+    if let Some(matrices) = skin {
+        let joints = read_joints(&accessor(Semantic::Joints(0))?, buffers)?;
+        let mut weights = Vec::with_capacity(count);
+        read_floats_into::<4, _>(&accessor(Semantic::Weights(0))?, buffers, &mut weights, Vec4::from)?;
+        lodbake_scene::skin_vertices(
+            &mut mesh.positions[base..],
+            mesh.normals.as_mut().map(|n| &mut n[base..]),
+            mesh.tangents.as_mut().map(|t| &mut t[base..]),
+            matrices,
+            &joints,
+            &weights,
+        );
     }
 
     Ok(base)

@@ -11,7 +11,7 @@
 use crate::glb_container::{self, GlbChunks};
 use crate::gltf_accessor::{
     check_position_accessors, declared_triangles, decode_image, image_bytes, read_floats_into,
-    read_indices_into, resolve_buffers, strip_or_fan_triangles,
+    read_indices_into, read_joints, resolve_buffers, strip_or_fan_triangles,
 };
 use crate::{FileError, LoadLimits, read_gltf_input};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
@@ -344,13 +344,7 @@ impl Reader<'_> {
             }
             a => read::<4, _>(a, buffers, Vec4::from)?,
         };
-        let joints_accessor = attribute(Semantic::Joints(0))?;
-        if let Some(a) = &joints_accessor
-            && !matches!(a.data_type(), gltf::accessor::DataType::U8 | gltf::accessor::DataType::U16)
-        {
-            return Err(format!("JOINTS_0 has component type {:?} (glTF allows u8 and u16)", a.data_type()));
-        }
-        let joints = read::<4, _>(joints_accessor, buffers, |j| j.map(|x| x as u16))?;
+        let joints = attribute(Semantic::Joints(0))?.map(|a| read_joints(&a, buffers)).transpose()?;
         let weights = read::<4, _>(attribute(Semantic::Weights(0))?, buffers, Vec4::from)?;
         for (semantic, _) in primitive.attributes() {
             let carried = matches!(

@@ -193,3 +193,34 @@ fn sparse_accessor_values_are_substituted() {
     assert_eq!(positions.iter().map(|p| p.to_array()).collect::<Vec<_>>(), expected);
     assert_eq!(scene.meshes[0].primitives[0].mesh.triangle_count(), 12);
 }
+
+/// The Monster's skeleton in the file is not in its bind pose: a viewer, and the renderer, draw the
+/// mesh posed by its joints. Both ways of reading it as one mesh (the streaming reader, and the scene
+/// flattened) give that pose, so that a LOD made from it looks like the asset it is drawn beside.
+#[test]
+fn a_skinned_mesh_is_read_as_one_mesh_in_the_pose_it_is_drawn_in() {
+    let path = sample("Monster");
+    let scene = load_scene(&path).unwrap();
+    let loaded = lodbake_io::load(&path).unwrap();
+    let flattened = scene.flatten(None).unwrap();
+    let posed = scene.posed_primitives(None).unwrap();
+    assert_eq!(posed.len(), 1);
+    let (primitive, matrix) = &posed[0];
+    let drawn: Vec<_> = primitive.mesh.positions.iter().map(|&p| matrix.transform_point3(p)).collect();
+    let bind = &scene.meshes[0].primitives[0].mesh.positions;
+    let diagonal = flattened.mesh.bounds().diagonal();
+    let farthest = |a: &[lodbake_scene::Vec3], b: &[lodbake_scene::Vec3]| {
+        assert_eq!(a.len(), b.len());
+        a.iter().zip(b).map(|(p, q)| p.distance(*q)).fold(0.0f32, f32::max) / diagonal
+    };
+    // The pose is far from the bind pose (a third of the size), and both readers are on it.
+    assert!(farthest(&drawn, bind) > 0.3, "{}", farthest(&drawn, bind));
+    assert!(farthest(&flattened.mesh.positions, &drawn) < 1e-5);
+    assert!(farthest(&loaded.mesh.positions, &drawn) < 1e-5);
+    assert_eq!(loaded.mesh.indices, flattened.mesh.indices);
+    // What a single mesh does not keep is said, once, the same way by both.
+    let skins = "skins (the pose drawn with no animation playing is kept)";
+    assert!(loaded.report.ignored.iter().any(|i| i == skins), "{:?}", loaded.report.ignored);
+    assert!(!loaded.report.ignored.iter().any(|i| i.contains("JOINTS") || i.contains("WEIGHTS")));
+    assert!(flattened.dropped.iter().any(|i| i == skins), "{:?}", flattened.dropped);
+}

@@ -1,7 +1,7 @@
 //! One world-space mesh from a scene: what the single-mesh stages (bake, metrics, the pipeline's
 //! levels) take.
 
-use crate::{Mat4, Primitive, Scene, SceneError};
+use crate::{Mat4, Primitive, Scene, SceneError, Vec3, Vec4};
 use glam::Mat3;
 use lodbake_mesh::Mesh;
 
@@ -97,13 +97,15 @@ impl Scene {
     }
 
     /// Every primitive placed by the nodes of `scene` (`None`: the default scene, see
-    /// [`Scene::roots`]), transformed to world space and merged, in node then primitive order.
-    /// NORMAL, TEXCOORD_0 and TANGENT are kept when every primitive has them (TANGENT only with
-    /// NORMAL); normals transform by the inverse transpose and are renormalised; a mirroring
-    /// transform flips tangent handedness and triangle winding, so faces keep facing outwards.
+    /// [`Scene::roots`]) as a viewer draws it with no animation playing ([`Scene::posed_primitives`]:
+    /// skinned ones posed by their joints), transformed to world space and merged, in node then
+    /// primitive order. NORMAL, TEXCOORD_0 and TANGENT are kept when every primitive has them
+    /// (TANGENT only with NORMAL); normals transform by the inverse transpose and are renormalised; a
+    /// mirroring transform flips tangent handedness and triangle winding, so faces keep facing
+    /// outwards.
     pub fn flatten(&self, scene: Option<usize>) -> Result<Flattened, SceneError> {
-        let placed = self.placed_primitives(scene)?;
-        let primitives = || placed.iter().copied();
+        let posed = self.posed_primitives(scene)?;
+        let primitives = || posed.iter().map(|(p, w)| (p.as_ref(), *w));
         let all = |has: fn(&Mesh) -> bool| primitives().all(|(p, _)| has(&p.mesh));
         let normals = all(|m| m.normals.is_some());
         let uvs = all(|m| m.uvs.is_some());
@@ -137,7 +139,7 @@ impl Scene {
             out.dropped.push(format!("{} materials merged into one mesh", materials.len()));
         }
         if !self.skins.is_empty() {
-            out.dropped.push("skins (the bind pose is kept)".into());
+            out.dropped.push("skins (the pose drawn with no animation playing is kept)".into());
         }
         if !self.animations.is_empty() {
             out.dropped.push(format!("{} animations", self.animations.len()));
@@ -181,19 +183,38 @@ fn push_once(list: &mut Vec<String>, line: String) {
     }
 }
 
-/// `primitive` with every vertex moved by the blend of its joints' matrices (linear blend skinning,
-/// glTF's): position, normal and tangent direction. A joint index outside `matrices` counts as the
-/// identity, as a renderer's unset joint would.
-fn skinned(
-    primitive: &Primitive,
-    matrices: &[Mat4],
-    indices: &[[u16; 4]],
-    weights: &[glam::Vec4],
-) -> Primitive {
+/// `primitive` with every vertex moved by the blend of its joints' matrices ([`skin_vertices`]).
+fn skinned(primitive: &Primitive, matrices: &[Mat4], indices: &[[u16; 4]], weights: &[Vec4]) -> Primitive {
     let mut out = primitive.clone();
-    let blends: Vec<Mat4> = (indices.iter().zip(weights))
+    let mesh = &mut out.mesh;
+    skin_vertices(
+        &mut mesh.positions,
+        mesh.normals.as_deref_mut(),
+        mesh.tangents.as_deref_mut(),
+        matrices,
+        indices,
+        weights,
+    );
+    out
+}
+
+/// Moves each vertex by the blend of its joints' matrices (linear blend skinning, glTF's): its
+/// position, its normal (by the blend's inverse transpose, renormalised) and its tangent's direction.
+/// `matrices` are the skin's joints' world matrices times their inverse bind matrices; vertex `i`
+/// takes `joints[i]` (indices into `matrices`) with `weights[i]`. A joint index outside `matrices`
+/// counts as the identity, as a renderer's unset joint would, and a vertex of zero weights stays
+/// where it is. Every slice has one value per vertex.
+pub fn skin_vertices(
+    positions: &mut [Vec3],
+    normals: Option<&mut [Vec3]>,
+    tangents: Option<&mut [Vec4]>,
+    matrices: &[Mat4],
+    joints: &[[u16; 4]],
+    weights: &[Vec4],
+) {
+    let blends: Vec<Mat4> = (joints.iter().zip(weights))
         .map(|(joints, weight)| {
-            if *weight == glam::Vec4::ZERO {
+            if *weight == Vec4::ZERO {
                 return Mat4::IDENTITY;
             }
             (joints.iter().zip(weight.to_array()))
@@ -202,22 +223,20 @@ fn skinned(
                 .fold(Mat4::ZERO, |sum, m| sum + m)
         })
         .collect();
-    let mesh = &mut out.mesh;
-    for (p, blend) in mesh.positions.iter_mut().zip(&blends) {
+    for (p, blend) in positions.iter_mut().zip(&blends) {
         *p = blend.transform_point3(*p);
     }
-    if let Some(normals) = &mut mesh.normals {
+    if let Some(normals) = normals {
         for (n, blend) in normals.iter_mut().zip(&blends) {
             *n = Mat3::from_mat4(*blend).inverse().transpose().mul_vec3(*n).normalize_or_zero();
         }
     }
-    if let Some(tangents) = &mut mesh.tangents {
+    if let Some(tangents) = tangents {
         for (t, blend) in tangents.iter_mut().zip(&blends) {
             let turned = Mat3::from_mat4(*blend).mul_vec3(t.truncate()).normalize_or_zero();
             *t = turned.extend(t.w);
         }
     }
-    out
 }
 
 #[cfg(test)]

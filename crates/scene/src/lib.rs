@@ -26,7 +26,7 @@ mod merge;
 mod sample;
 mod validate;
 
-pub use flatten::{Flattened, Placement};
+pub use flatten::{Flattened, Placement, skin_vertices};
 pub use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 pub use lod::LodChain;
 pub use lodbake_mesh::Mesh;
