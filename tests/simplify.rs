@@ -196,6 +196,43 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The Monster (884 triangles, skinned, read in the pose a viewer draws) taken to 500: its kept
+/// topology shortens one thin spike, which puts it past the 5% bound by its largest distance, but it
+/// is one closed piece and nearer than any proxy everywhere else, so the rule keeps it (the proxy's
+/// blocks for legs drew at twice the FLIP). The proxies it built to weigh that are listed, none taken.
+#[test]
+fn auto_proxy_keeps_a_closed_topology_that_no_proxy_is_nearer_than_overall() {
+    let dir = scratch("auto-proxy-monster");
+    let output = dir.join("monster.ply");
+    let report = simplify_json(&[
+        gltf_sample("Monster").to_str().unwrap(),
+        "-o",
+        output.to_str().unwrap(),
+        "--target",
+        "500",
+        "--auto-proxy",
+    ]);
+    let source = &report["lod_source"];
+    assert_eq!(source["source"], "keep_topology", "{source}");
+    assert!(report["proxy"].is_null());
+    let measured = |which: &str| source[which].as_f64().unwrap_or_else(|| panic!("no {which} in {source}"));
+    let (kept, proxy) = (measured("keep_topology_hausdorff_rel"), measured("proxy_hausdorff_rel"));
+    let (kept_rms, proxy_rms) = (measured("keep_topology_rms_rel"), measured("proxy_rms_rel"));
+    // The case the rule is for: past the bound and farther at most, nearer by the RMS distance.
+    assert!(kept > 0.05 && proxy < kept, "kept {kept}, proxy {proxy}");
+    assert!(kept_rms < 0.5 * proxy_rms, "kept RMS {kept_rms}, proxy {proxy_rms}");
+    assert!(source["reason"].as_str().unwrap().contains("one closed piece"), "{source}");
+    let candidates = source["proxy_candidates"].as_array().unwrap();
+    assert_eq!(candidates.len(), 4, "{candidates:?}");
+    assert!(candidates.iter().all(|c| c["chosen"] == false), "{candidates:?}");
+    let info = json(&lodbake_ok(&["--json", "info", output.to_str().unwrap()]));
+    let triangles = info["triangles"].as_u64().unwrap();
+    assert!((450..=550).contains(&triangles), "{triangles} triangles");
+    assert_eq!(info["topology"]["boundary_edges"], 0, "{}", info["topology"]);
+    assert_eq!(info["topology"]["connected_components"], 1, "{}", info["topology"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Issue 14: the 2CylinderEngine's parts stop the topology-keeping simplifier far above 500 triangles;
 /// `--auto-proxy` (the pipeline's rule) then simplifies the remeshing proxy, which reaches the target
 /// within 10% as one closed shell, and says why. The Duck keeps its own topology. A proxy resolution out

@@ -307,9 +307,15 @@ fn fit_proxy_level(
     low.compute_normals(lodbake_mesh::NormalWeighting::Angle);
 }
 
-/// A proxy resolution's LOD as [`simplify_level`] weighs it: the mesh, its report, how the proxy was
-/// built, and its measured Hausdorff distance (NaN where it was not measured).
-type BuiltCandidate = (Mesh, SimplifyReport, lodbake_proxy::ProxyReport, f64);
+/// A proxy resolution's LOD as [`simplify_level`] weighs it.
+struct BuiltCandidate {
+    low: Mesh,
+    report: SimplifyReport,
+    /// How its proxy was built.
+    proxy: lodbake_proxy::ProxyReport,
+    /// Its distance to the input, where it was measured.
+    distance: Option<lodbake_proxy::MeasuredDistance>,
+}
 
 /// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
 /// the simplifier can take lower before thin slabs pinch (the 2CylinderEngine's proxy reaches 622 of 500
@@ -342,7 +348,9 @@ const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
 /// ([`fit_proxy_level`]), at the one of [`PROXY_RESOLUTIONS`] that reaches the target within 10%
 /// closest to the input (the finest that reaches it, over
 /// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, both
-/// candidates' distances reported ([`lodbake_proxy::with_distances`]). Returns the mesh, its report,
+/// candidates' distances reported ([`lodbake_proxy::with_distances`]). Measured, a kept topology that
+/// reached the target in one closed piece is still taken unless the proxy is closer by both the
+/// largest and the RMS distance, the proxies built then listed with none chosen. Returns the mesh, its report,
 /// the choice and, for a proxy, how it was built. `high_tracer`, the bake's BVH of `high` where the
 /// caller has it, gives the fitting passes and the measurements their closest points on `high`
 /// ([`lodbake_simplify::simplify_with_surface`]); without it each builds an index of its own.
@@ -355,44 +363,45 @@ pub fn simplify_level(
     let target = Target::Triangles(target_triangles);
     let (kept, kept_report) = simplify(high, high_tracer, target, &options, &new_atlas_extras())?;
     let measured = high.triangle_count() <= MEASURED_CHOICE_MAX_TRIANGLES;
-    let hausdorff_rel = |low: &Mesh| -> Result<f64, CliError> {
+    let distance = |low: &Mesh| -> Result<lodbake_proxy::MeasuredDistance, CliError> {
         let options = lodbake_metrics::GeometricErrorOptions {
             samples_per_side: CHOICE_SAMPLES_PER_SIDE,
             ..Default::default()
         };
-        Ok(geometric_error(high, high_tracer, low, &options)?.hausdorff_rel)
+        let error = geometric_error(high, high_tracer, low, &options)?;
+        Ok(lodbake_proxy::MeasuredDistance { hausdorff_rel: error.hausdorff_rel, rms_rel: error.rms_rel })
     };
-    let kept_error_rel = if measured { hausdorff_rel(&kept)? } else { kept_report.error_rel as f64 };
+    let kept_distance = if measured { Some(distance(&kept)?) } else { None };
     let choice = lodbake_proxy::choose_lod(
         target_triangles,
         kept.triangle_count(),
-        kept_error_rel,
+        kept_distance.map_or(kept_report.error_rel as f64, |d| d.hausdorff_rel),
         KEEP_TOPOLOGY_MAX_ERROR_REL,
     );
     if choice.source == lodbake_proxy::LodSource::KeepTopology {
         let choice = lodbake_proxy::LodChoice {
-            keep_topology_hausdorff_rel: measured.then_some(kept_error_rel),
+            keep_topology_hausdorff_rel: kept_distance.map(|d| d.hausdorff_rel),
+            keep_topology_rms_rel: kept_distance.map(|d| d.rms_rel),
             ..choice
         };
         return Ok((kept, kept_report, choice, None));
     }
     let limit = lodbake_proxy::target_limit(target_triangles);
-    let reached = |(low, ..): &BuiltCandidate| low.triangle_count() <= limit;
-    // One resolution's candidate: (mesh, report, proxy report, measured Hausdorff distance or NaN).
+    let reached = |candidate: &BuiltCandidate| candidate.low.triangle_count() <= limit;
     let candidate = |resolution: u32| -> Result<BuiltCandidate, CliError> {
         let proxy = lodbake_proxy::ProxyOptions { resolution, ..lodbake_proxy::ProxyOptions::default() };
         // Fitted only if it reached the target (or is the one taken, below): the fitting passes move
         // a proxy closer by far (BrainStem's 7.6% of the diagonal away -> 3.1%), so the distances
         // that choose are measured after them, but one that stalled is not chosen over one that
         // reached the target, and fitting its thousands of triangles would cost seconds.
-        let (mut levels, report) = simplify_proxy(high, high_tracer, &[target], &options, &proxy, 0)?;
-        let (mut low, mut low_report) = levels.remove(0);
+        let (mut levels, proxy) = simplify_proxy(high, high_tracer, &[target], &options, &proxy, 0)?;
+        let (mut low, mut report) = levels.remove(0);
         let reached = low.triangle_count() <= limit;
         if reached {
-            fit_proxy_level(high, high_tracer, &report, PIPELINE_FIT_PASSES, &mut low, &mut low_report);
+            fit_proxy_level(high, high_tracer, &proxy, PIPELINE_FIT_PASSES, &mut low, &mut report);
         }
-        let distance = if measured && reached { hausdorff_rel(&low)? } else { f64::NAN };
-        Ok((low, low_report, report, distance))
+        let distance = if measured && reached { Some(distance(&low)?) } else { None };
+        Ok(BuiltCandidate { low, report, proxy, distance })
     };
     // Measured, every resolution is tried, on every core, and the closest wins: the locks around a
     // fine proxy's pinches can spend its triangles badly (BrainStem's 64-cell proxy, locked, stalls at
@@ -415,14 +424,15 @@ pub fn simplify_level(
         tried
     };
     // In the resolutions' order, the first of the best: the same choice on any number of threads.
+    let hausdorff = |c: &BuiltCandidate| c.distance.map_or(f64::NAN, |d| d.hausdorff_rel);
     let mut best = 0;
     for (k, next) in candidates.iter().enumerate().skip(1) {
         let taken = &candidates[best];
         let better = match (reached(next), reached(taken)) {
-            (true, true) => next.3 < taken.3,
+            (true, true) => hausdorff(next) < hausdorff(taken),
             (true, false) => true,
             (false, true) => false,
-            (false, false) => next.0.triangle_count() < taken.0.triangle_count(),
+            (false, false) => next.low.triangle_count() < taken.low.triangle_count(),
         };
         if better {
             best = k;
@@ -432,26 +442,41 @@ pub fn simplify_level(
         .iter()
         .enumerate()
         .map(|(k, candidate)| lodbake_proxy::ProxyCandidate {
-            resolution: candidate.2.resolution,
-            triangles: candidate.0.triangle_count(),
+            resolution: candidate.proxy.resolution,
+            triangles: candidate.low.triangle_count(),
             target_reached: reached(candidate),
-            hausdorff_rel: (!candidate.3.is_nan()).then_some(candidate.3),
+            hausdorff_rel: candidate.distance.map(|d| d.hausdorff_rel),
             chosen: k == best,
         })
         .collect();
-    let (mut low, mut low_report, proxy_report, proxy_distance) = candidates.swap_remove(best);
+    let BuiltCandidate { mut low, mut report, proxy, distance: proxy_distance } =
+        candidates.swap_remove(best);
     if low.triangle_count() > limit {
-        fit_proxy_level(high, high_tracer, &proxy_report, PIPELINE_FIT_PASSES, &mut low, &mut low_report);
+        fit_proxy_level(high, high_tracer, &proxy, PIPELINE_FIT_PASSES, &mut low, &mut report);
     }
-    if !measured {
+    let Some(kept_distance) = kept_distance else {
         let choice = lodbake_proxy::LodChoice { proxy_candidates: tried, ..choice };
-        return Ok((low, low_report, choice, Some(proxy_report)));
+        return Ok((low, report, choice, Some(proxy)));
+    };
+    // The one taken unreached was fitted just now, and is measured now.
+    let proxy_distance = match proxy_distance {
+        Some(d) => d,
+        None => distance(&low)?,
+    };
+    tried[best].hausdorff_rel = Some(proxy_distance.hausdorff_rel);
+    let kept_topology = kept.topology();
+    let kept_measure = lodbake_proxy::KeptMeasure {
+        distance: kept_distance,
+        target_reached: kept.triangle_count() <= limit,
+        closed_single_piece: kept_topology.is_closed_manifold() && kept_topology.connected_components == 1,
+    };
+    let choice = lodbake_proxy::with_distances(choice, kept_measure, proxy_distance);
+    if choice.source == lodbake_proxy::LodSource::KeepTopology {
+        tried[best].chosen = false;
+        let choice = lodbake_proxy::LodChoice { proxy_candidates: tried, ..choice };
+        return Ok((kept, kept_report, choice, None));
     }
-    let proxy_distance = if proxy_distance.is_nan() { hausdorff_rel(&low)? } else { proxy_distance };
-    // The one taken unreached was fitted and measured just now.
-    tried[best].hausdorff_rel = Some(proxy_distance);
-    let choice = lodbake_proxy::with_distances(choice, kept_error_rel, proxy_distance);
-    Ok((low, low_report, lodbake_proxy::LodChoice { proxy_candidates: tried, ..choice }, Some(proxy_report)))
+    Ok((low, report, lodbake_proxy::LodChoice { proxy_candidates: tried, ..choice }, Some(proxy)))
 }
 
 /// Surface-fitting passes the pipeline runs after meshoptimizer. At 500 triangles, with them, the RMS

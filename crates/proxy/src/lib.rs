@@ -466,11 +466,13 @@ pub enum LodSource {
 pub struct LodChoice {
     pub source: LodSource,
     pub reason: String,
-    /// The Hausdorff distances of the two candidates to the input, relative to the diagonal, where the
-    /// caller measured them ([`with_distances`]), side by side; `None` where a candidate was not built
-    /// or not measured.
+    /// The Hausdorff and RMS distances of the two candidates to the input, relative to the diagonal,
+    /// where the caller measured them ([`with_distances`]), side by side; `None` where a candidate was
+    /// not built or not measured.
     pub keep_topology_hausdorff_rel: Option<f64>,
     pub proxy_hausdorff_rel: Option<f64>,
+    pub keep_topology_rms_rel: Option<f64>,
+    pub proxy_rms_rel: Option<f64>,
     /// The proxy resolutions the caller built before choosing one, in the order tried (empty where
     /// the topology was kept, or the caller did not say).
     pub proxy_candidates: Vec<ProxyCandidate>,
@@ -541,24 +543,73 @@ pub fn choose_lod(
         reason,
         keep_topology_hausdorff_rel: None,
         proxy_hausdorff_rel: None,
+        keep_topology_rms_rel: None,
+        proxy_rms_rel: None,
         proxy_candidates: Vec::new(),
     }
 }
 
-/// [`choose_lod`]'s choice of the proxy with both candidates' measured Hausdorff distances to the
-/// input (relative to the diagonal) added, side by side. The choice stands even where the kept
-/// topology measured closer: past the bound, a kept topology that is nearer by the Hausdorff distance
-/// can still be shreds of open shells (the ReciprocatingSaw kept at 426 triangles: 7.9% of the
-/// diagonal, its proxy 8.4%, one closed shell that looks like the saw).
-pub fn with_distances(choice: LodChoice, kept_hausdorff_rel: f64, proxy_hausdorff_rel: f64) -> LodChoice {
+/// An LOD's measured distance to the input, both ways, relative to the input's diagonal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredDistance {
+    /// The largest (Hausdorff) distance.
+    pub hausdorff_rel: f64,
+    /// The root mean square distance.
+    pub rms_rel: f64,
+}
+
+/// What the caller measured of the kept topology's LOD, for [`with_distances`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeptMeasure {
+    pub distance: MeasuredDistance,
+    /// Whether it reached the target within [`TARGET_SLACK`] ([`target_limit`]).
+    pub target_reached: bool,
+    /// Whether it is one closed, manifold piece.
+    pub closed_single_piece: bool,
+}
+
+/// [`choose_lod`]'s choice of the proxy, made again with both candidates' measured distances to the
+/// input, which it reports side by side. Where the kept topology reached the target in one closed
+/// piece, past the error bound, the proxy is taken only if it is closer by the RMS distance as well as
+/// by the largest one: a kept topology that lost one thin feature has a large Hausdorff distance and
+/// is still nearer everywhere else, and a proxy that is not nearer overall loses what that topology
+/// has, the parts apart and the silhouette's other features (the skinned Monster at 500 of its 884
+/// triangles: kept 7.2% of the diagonal at most, 0.18% RMS; the proxy 4.6% and 0.77%; the demo's FLIP
+/// with the maps 0.055 kept, 0.124 the proxy, its legs and claws merged into blocks). A kept topology
+/// in open or several pieces stays refused however near it measures: past the bound it can be shreds
+/// of open shells that the distances do not see (the ReciprocatingSaw kept at 426 triangles: 7.9% of
+/// the diagonal, its proxy 8.4%, one closed shell that looks like the saw).
+pub fn with_distances(choice: LodChoice, kept: KeptMeasure, proxy: MeasuredDistance) -> LodChoice {
+    let distances = format!(
+        "the proxy's Hausdorff distance is {:.4} of the diagonal (RMS {:.4}), keeping the topology's \
+         {:.4} (RMS {:.4})",
+        proxy.hausdorff_rel, proxy.rms_rel, kept.distance.hausdorff_rel, kept.distance.rms_rel
+    );
+    let proxy_closer =
+        proxy.hausdorff_rel < kept.distance.hausdorff_rel && proxy.rms_rel < kept.distance.rms_rel;
+    let (source, reason) = if choice.source == LodSource::Proxy
+        && kept.target_reached
+        && kept.closed_single_piece
+        && !proxy_closer
+    {
+        (
+            LodSource::KeepTopology,
+            format!(
+                "{}; {distances}: the kept topology is one closed piece and the proxy is not closer by \
+                 both, so the topology is kept",
+                choice.reason
+            ),
+        )
+    } else {
+        (choice.source, format!("{}; {distances}", choice.reason))
+    };
     LodChoice {
-        reason: format!(
-            "{}; the proxy's Hausdorff distance is {proxy_hausdorff_rel:.4} of the diagonal, keeping the \
-             topology's {kept_hausdorff_rel:.4}",
-            choice.reason
-        ),
-        keep_topology_hausdorff_rel: Some(kept_hausdorff_rel),
-        proxy_hausdorff_rel: Some(proxy_hausdorff_rel),
+        source,
+        reason,
+        keep_topology_hausdorff_rel: Some(kept.distance.hausdorff_rel),
+        proxy_hausdorff_rel: Some(proxy.hausdorff_rel),
+        keep_topology_rms_rel: Some(kept.distance.rms_rel),
+        proxy_rms_rel: Some(proxy.rms_rel),
         ..choice
     }
 }
@@ -651,5 +702,43 @@ mod tests {
         assert!(over.reason.contains("551") && over.reason.contains("550"), "{}", over.reason);
         assert_eq!(choose_lod(500, 400, 0.03, 0.02).source, LodSource::Proxy);
         assert_eq!(choose_lod(500, 400, f64::NAN, 0.02).source, LodSource::Proxy);
+    }
+
+    #[test]
+    fn measured_past_the_bound_a_closed_kept_topology_stays_unless_the_proxy_is_closer_by_both() {
+        let past_the_bound = choose_lod(500, 498, 0.072, 0.05);
+        assert_eq!(past_the_bound.source, LodSource::Proxy);
+        let distance = |hausdorff_rel, rms_rel| MeasuredDistance { hausdorff_rel, rms_rel };
+        let kept = KeptMeasure {
+            distance: distance(0.072, 0.0018),
+            target_reached: true,
+            closed_single_piece: true,
+        };
+        // The proxy nearer at most but farther overall: kept, the reason saying why, all reported.
+        let choice = with_distances(past_the_bound.clone(), kept, distance(0.046, 0.0077));
+        assert_eq!(choice.source, LodSource::KeepTopology, "{}", choice.reason);
+        assert!(choice.reason.contains("0.0460") && choice.reason.contains("kept"), "{}", choice.reason);
+        assert_eq!(
+            [
+                choice.keep_topology_hausdorff_rel,
+                choice.proxy_hausdorff_rel,
+                choice.keep_topology_rms_rel,
+                choice.proxy_rms_rel
+            ],
+            [Some(0.072), Some(0.046), Some(0.0018), Some(0.0077)]
+        );
+        // Closer by both: the proxy. In open pieces, or short of the target: the proxy whatever it measures.
+        assert_eq!(
+            with_distances(past_the_bound.clone(), kept, distance(0.046, 0.0017)).source,
+            LodSource::Proxy
+        );
+        let open = KeptMeasure { closed_single_piece: false, ..kept };
+        assert_eq!(
+            with_distances(past_the_bound.clone(), open, distance(0.08, 0.01)).source,
+            LodSource::Proxy
+        );
+        let stalled = choose_lod(500, 900, 0.01, 0.05);
+        let short = KeptMeasure { target_reached: false, ..kept };
+        assert_eq!(with_distances(stalled, short, distance(0.08, 0.01)).source, LodSource::Proxy);
     }
 }
