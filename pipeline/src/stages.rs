@@ -319,9 +319,10 @@ struct BuiltCandidate {
 
 /// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
 /// the simplifier can take lower before thin slabs pinch (the 2CylinderEngine's proxy reaches 622 of 500
-/// triangles at 64, and pinches at 128). 48 is where BrainStem's and the engine's 500-triangle LODs
-/// come closest (2.7% and 8.6% of the diagonal, against 3.1% and 9.0% at 32: BrainStem's feet apart);
-/// 40, 56 and 96 were not closer on any of the three assemblies (96 stalls on two).
+/// triangles at 64, and pinches at 128). 48 is where the engine's 500-triangle LOD comes closest
+/// (8.6% of the diagonal, against 9.0% at 32), and BrainStem's in its bind pose (2.7% against 3.1%,
+/// its feet apart; read posed, its vertices 5e-6 of the diagonal from there, 3.07% against 2.93%: the
+/// simplifier's sensitivity); 40, 56 and 96 were not closer on any of the three assemblies (96 stalls on two).
 const PROXY_RESOLUTIONS: [u32; 4] = [128, 64, 48, 32];
 
 /// Largest error, relative to the diagonal, the pipeline accepts from keeping the input's topology before
