@@ -197,6 +197,30 @@ fn a_demo_of_a_textured_asset_bakes_its_look_and_draws_a_textured_figure() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// TextureCoordinateTest's materials are double-sided, and its grey backing plane faces away from the
+/// front view: the demo's LOD material is double-sided too, so that the plane is drawn (single-sided,
+/// it was culled: FLIP 0.31 for a LOD of the same ten triangles, 0.10 drawn). The Duck's stays
+/// single-sided.
+#[test]
+fn a_demo_lod_is_double_sided_where_the_input_is() {
+    let dir = scratch("material-double-sided");
+    for (name, double_sided) in [("TextureCoordinateTest", true), ("Duck", false)] {
+        let out = dir.join(name);
+        let args = ["--target", "500", "--size", "128", "--render-size", "96", "-o", path(&out)];
+        lodbake_ok(&[&["--quiet", "demo", "--input", path(&gltf_sample(name))][..], &args].concat());
+        let root = glb_json(&out.join("low.glb"));
+        assert_eq!(root["materials"][0]["doubleSided"].as_bool().unwrap_or(false), double_sided, "{name}");
+        if double_sided {
+            let report: Value =
+                serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+            let summary = &report["levels"][0]["summary"];
+            let flip = summary["flip_mean_without_map"].as_f64().unwrap();
+            assert!(flip < 0.2, "{name}: FLIP {flip}: the backing plane is not drawn");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A recipe chooses what is baked beside the normal map: `material = false` leaves a textured input's
 /// look out, `ao = true` adds ambient occlusion of the input, alone in the ORM map's red channel.
 #[test]

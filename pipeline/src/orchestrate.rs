@@ -111,6 +111,8 @@ struct BuiltLevel {
     height_range: HeightRange,
     /// Base colour, ORM and emissive maps of a textured input, and which were asked for.
     material: MaterialMaps,
+    /// Whether its material is double-sided ([`stages::lod_is_double_sided`]).
+    double_sided: bool,
     /// Whether the mesh kept the input's topology or is the remeshing proxy, why, and the proxy's report.
     source: serde_json::Value,
     simplify: serde_json::Value,
@@ -218,6 +220,7 @@ pub fn run_plan(plan: &Plan, out: &Output) -> Result<PipelineReport, CliError> {
                 orm: baked.orm_map,
                 emissive: baked.emissive_map,
             },
+            double_sided: input.scene.as_ref().is_some_and(stages::lod_is_double_sided),
             source: {
                 // The choice as `simplify --auto-proxy` reports it, with how the proxy was built.
                 let mut source = serde_json::json!(lod_source);
@@ -436,6 +439,7 @@ fn write_levels(set: &mut OutputSet, glb: &str, levels: &[BuiltLevel]) -> Result
                     metallic_roughness: l.material.maps.metallic_roughness,
                 },
                 emissive_png: emissive_png.as_deref(),
+                double_sided: l.double_sided,
                 ..stages::glb_material(
                     &l.name,
                     Some(normal_png),

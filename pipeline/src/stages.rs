@@ -103,6 +103,13 @@ pub fn has_materials_format(path: &Path) -> bool {
         )
 }
 
+/// Whether the one material of an LOD baked from `scene` is double-sided: where any of the input's
+/// materials is, so that what the input draws from behind (a card, a plane seen from its back: the
+/// TextureCoordinateTest's backing plane) the LOD draws too. A closed LOD's back faces stay hidden.
+pub fn lod_is_double_sided(scene: &lodbake_io::Scene) -> bool {
+    scene.materials.iter().any(|m| m.double_sided)
+}
+
 /// Whether some material of `scene` has colour, metal-roughness, occlusion or emission beyond glTF's
 /// defaults, or some primitive has vertex colours: what makes it worth drawing with its materials.
 pub fn has_a_look(scene: &lodbake_io::Scene) -> bool {

@@ -233,7 +233,7 @@ fn load_high(path: &std::path::Path, maps: &MapSet, out: &Output) -> Result<High
         materials: scene.materials.len(),
         textures: scene.textures.len(),
         not_carried,
-        double_sided: scene.materials.iter().any(|m| m.double_sided),
+        double_sided: stages::lod_is_double_sided(&scene),
     };
     Ok(High { mesh, scene: Some(scene), load })
 }
