@@ -10,7 +10,9 @@ folder or a file is missing), at the same target triangle count:
 and measures every result with MeshLab's own Hausdorff filter (`get_hausdorff_distance`), sampling
 the original's vertices and measuring to the result: RMS and max, in % of the original's bounding-box
 diagonal. Seconds are the simplification alone (lodbake: the stage's own report; MeshLab: the filter
-call), wall-clock: on a shared machine repeat and take the best.
+call), wall-clock, the best of `--repeat` runs of each (a shared machine's speed moves). Each model
+ends with the two goals of issue 14: lodbake's RMS over MeshLab's (at most 1) and how many times
+faster it is (at least 10).
 
 Setup: python3 -m venv /tmp/meshlab-venv && /tmp/meshlab-venv/bin/pip install pymeshlab numpy
 Run from the repository root: /tmp/meshlab-venv/bin/python benches/peers/meshlab_simplify.py
@@ -35,6 +37,7 @@ def main():
     parser.add_argument("--lodbake-args", default="", help="extra arguments of `lodbake simplify`")
     parser.add_argument("--meshes", default=os.path.join(ROOT, "..", "shared", "meshes"))
     parser.add_argument("--only", nargs="*", help="scan file names to run (default: all five)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each tool, the best time kept (default 3)")
     args = parser.parse_args()
     try:
         import pymeshlab
@@ -75,27 +78,34 @@ def main():
         low = os.path.join(work, "lodbake.ply")
         command = [tool, "simplify", original, "-o", low, "--target", str(args.target), "--json",
                    *args.lodbake_args.split()]
-        start = time.perf_counter()
-        out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
-        seconds = time.perf_counter() - start
-        report = json.loads(out)
-        levels = report.get("levels") or [report]
-        simplify = levels[0].get("simplify", levels[0])
-        triangles = simplify.get("output_triangles", "?")
-        seconds = simplify.get("seconds", seconds)
-        measure_and_print(pymeshlab, name, ("lodbake " + args.lodbake_args, low, triangles, seconds), original)
-        ms = pymeshlab.MeshSet()
-        ms.load_new_mesh(original)
-        start = time.perf_counter()
-        ms.meshing_decimation_quadric_edge_collapse(targetfacenum=args.target)
-        seconds = time.perf_counter() - start
+        best = float("inf")
+        for _ in range(max(1, args.repeat)):
+            start = time.perf_counter()
+            out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+            seconds = time.perf_counter() - start
+            report = json.loads(out)
+            levels = report.get("levels") or [report]
+            simplify = levels[0].get("simplify", levels[0])
+            triangles = simplify.get("output_triangles", "?")
+            best = min(best, simplify.get("seconds", seconds))
+        ours = measure_and_print(pymeshlab, name, ("lodbake " + args.lodbake_args, low, triangles, best), original)
+        best = float("inf")
+        for _ in range(max(1, args.repeat)):
+            ms = pymeshlab.MeshSet()
+            ms.load_new_mesh(original)
+            start = time.perf_counter()
+            ms.meshing_decimation_quadric_edge_collapse(targetfacenum=args.target)
+            best = min(best, time.perf_counter() - start)
         low = os.path.join(work, "meshlab.ply")
         ms.save_current_mesh(low)
-        measure_and_print(pymeshlab, name, ("MeshLab quadric", low, ms.current_mesh().face_number(), seconds),
-                          original)
+        theirs = measure_and_print(pymeshlab, name, ("MeshLab quadric", low, ms.current_mesh().face_number(), best),
+                                   original)
+        print(f"{name:<26} {'goals':<22} RMS ratio {ours[0] / theirs[0]:.2f} (<= 1), "
+              f"{theirs[1] / ours[1]:.1f}x as fast (>= 10)", flush=True)
 
 
 def measure_and_print(pymeshlab, name, row, original):
+    """Prints one row; returns its RMS distance and seconds."""
     method, low, triangles, seconds = row
     ms = pymeshlab.MeshSet()
     ms.load_new_mesh(original)
@@ -105,7 +115,8 @@ def measure_and_print(pymeshlab, name, row, original):
                                          sampleedge=False, samplenum=ms.mesh(0).vertex_number())
     diagonal = ms.mesh(0).bounding_box().diagonal()
     print(f"{name:<26} {method:<22} {triangles:>9} {100 * distance['RMS'] / diagonal:>8.3f} "
-          f"{100 * distance['max'] / diagonal:>8.3f} {seconds:>8.2f}", flush=True)
+          f"{100 * distance['max'] / diagonal:>8.3f} {seconds:>8.3f}", flush=True)
+    return distance["RMS"] / diagonal, seconds
 
 
 if __name__ == "__main__":
