@@ -1,6 +1,6 @@
 //! End-to-end tests of `lodbake simplify`: the built binary on generated and real meshes.
 
-use crate::common::{gltf_sample, json, lodbake, lodbake_ok, lodbake_threads, scratch, test_mesh};
+use crate::common::{gltf_sample, json, lodbake, lodbake_ok, lodbake_threads, path, scratch, test_mesh};
 use lodbake_procedural::{BumpySphere, ReliefPlane};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -193,6 +193,39 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("refused.glb") && stderr.contains("--geometry-only"), "{stderr}");
     assert!(!glb.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A glTF written as one mesh (PLY) loses what a PLY cannot hold: a warning names each thing, and
+/// `--strict` refuses, writing nothing. A Duck loses nothing and is not warned about.
+#[test]
+fn a_single_mesh_output_warns_of_what_it_does_not_hold() {
+    let dir = scratch("simplify-dropped");
+    let output = dir.join("out.ply");
+    let (colours, monster, duck) =
+        (gltf_sample("BoxVertexColors"), gltf_sample("Monster"), gltf_sample("Duck"));
+    let warnings = |run: &std::process::Output| -> Vec<String> {
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        stderr.lines().filter(|l| l.starts_with("lodbake: warning: ")).map(str::to_string).collect()
+    };
+    let run = lodbake(&["simplify", path(&colours), "-o", path(&output), "--ratio", "1"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let said = warnings(&run);
+    assert!(
+        said.len() == 1 && said[0].contains("BoxVertexColors.gltf") && said[0].contains("COLOR_0"),
+        "{said:?}"
+    );
+    std::fs::remove_file(&output).unwrap();
+    let run = lodbake(&["simplify", path(&monster), "-o", path(&output), "--ratio", "0.5", "--strict"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.trim().lines().count() == 1 && stderr.contains("--strict") && stderr.contains("skins"),
+        "{stderr}"
+    );
+    assert!(!output.exists(), "nothing written");
+    let run = lodbake(&["simplify", path(&duck), "-o", path(&output), "--ratio", "0.5"]);
+    assert!(run.status.success() && warnings(&run).is_empty(), "{:?}", warnings(&run));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

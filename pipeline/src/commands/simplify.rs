@@ -292,9 +292,9 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let start = Instant::now();
     let loaded = stages::load(&args.input, &out.limits.load())?;
     let load_seconds = start.elapsed().as_secs_f64();
-    if args.strict {
-        scene_stages::check_dropped(&args.input, &loaded.report.ignored, true)?;
-    }
+    // What the one mesh does not hold (a glTF's other materials, COLOR_0, skins) is said, as the
+    // scene path says what it drops, and refused with --strict.
+    scene_stages::check_dropped(&args.input, &loaded.report.ignored, args.strict)?;
     let about_input = |e: CliError| e.about(args.input.display());
     let extras = config.extras_for(&loaded.mesh);
     let mut lod_source = None;
