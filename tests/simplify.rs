@@ -196,10 +196,11 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A glTF written as one mesh (PLY) loses what a PLY cannot hold: a warning names each thing, and
-/// `--strict` refuses, writing nothing. A Duck loses nothing and is not warned about.
+/// A glTF written as one mesh (PLY) by `simplify`, `tangents` or `uv` loses what a PLY cannot hold: a
+/// warning names each thing, and `--strict` refuses, writing nothing. A Duck loses nothing and is not
+/// warned about.
 #[test]
-fn a_single_mesh_output_warns_of_what_it_does_not_hold() {
+fn single_mesh_outputs_warn_of_what_they_do_not_hold() {
     let dir = scratch("simplify-dropped");
     let output = dir.join("out.ply");
     let (colours, monster, duck) =
@@ -226,6 +227,13 @@ fn a_single_mesh_output_warns_of_what_it_does_not_hold() {
     assert!(!output.exists(), "nothing written");
     let run = lodbake(&["simplify", path(&duck), "-o", path(&output), "--ratio", "0.5"]);
     assert!(run.status.success() && warnings(&run).is_empty(), "{:?}", warnings(&run));
+    std::fs::remove_file(&output).unwrap();
+    let run = lodbake(&["tangents", path(&monster), "-o", path(&output), "--strict"]);
+    assert_eq!(run.status.code(), Some(2), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(!output.exists(), "nothing written");
+    let run = lodbake(&["uv", path(&colours), "-o", path(&output), "--force"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(warnings(&run).iter().any(|w| w.contains("COLOR_0")), "{:?}", warnings(&run));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -5,7 +5,7 @@
 //! A `.glb` output keeps the whole asset ([`scene_stages::tangents_scene`]): every primitive with UVs
 //! gets its tangents, and materials (their normal maps still referenced), textures, nodes, skins,
 //! animations and per-vertex colours and weights are written back. What the reader could not carry
-//! is a warning (with `--strict`, an error).
+//! is a warning (with `--strict`, an error), and so is what a `.ply` output cannot hold.
 
 use crate::cli::{CliError, Output};
 use crate::scene_stages::{self, PrimitiveIndex, PrimitiveTangents};
@@ -25,7 +25,7 @@ pub struct Args {
     /// output). `per-vertex`: averaged per-vertex frames (the classic per-triangle TBN, parallel, faster).
     #[arg(long, value_enum, default_value_t = Mode::Mikktspace)]
     pub mode: Mode,
-    /// Refuse (exit 2, nothing written) instead of warning when something of a glTF input cannot be
+    /// Refuse (exit 2, nothing written) instead of warning when something of the input cannot be
     /// carried to the output.
     #[arg(long)]
     pub strict: bool,
@@ -84,6 +84,7 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         return run_on_scene(args, out);
     }
     let loaded = stages::load(&args.input, &out.limits.load())?;
+    scene_stages::check_dropped(&args.input, &loaded.report.ignored, args.strict)?;
     let (mesh, tangents) =
         stages::tangents(&loaded.mesh, args.mode.into()).map_err(|e| e.about(args.input.display()))?;
     let save = stages::save(&args.output, &mesh)?;

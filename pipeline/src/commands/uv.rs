@@ -71,6 +71,8 @@ impl Args {
 pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
     let options = args.options(out)?;
     let loaded = stages::load(&args.input, &out.limits.load())?;
+    // The atlas is of one mesh: what else the input had is said.
+    crate::scene_stages::check_dropped(&args.input, &loaded.report.ignored, false)?;
     let (mesh, atlas) = stages::atlas(&loaded.mesh, &options).map_err(|e| e.about(args.input.display()))?;
     let save = stages::save(&args.output, &mesh)?;
     if let Some(path) = &args.preview {
