@@ -261,7 +261,7 @@ fn auto_proxy_keeps_a_closed_topology_that_no_proxy_is_nearer_than_overall() {
     let (kept_rms, proxy_rms) = (measured("keep_topology_rms_rel"), measured("proxy_rms_rel"));
     // The case the rule is for: past the bound and farther at most, nearer by the RMS distance.
     assert!(kept > 0.05 && proxy < kept, "kept {kept}, proxy {proxy}");
-    assert!(kept_rms < 0.5 * proxy_rms, "kept RMS {kept_rms}, proxy {proxy_rms}");
+    assert!(kept_rms < proxy_rms, "kept RMS {kept_rms}, proxy {proxy_rms}");
     assert!(source["reason"].as_str().unwrap().contains("one closed piece"), "{source}");
     let candidates = source["proxy_candidates"].as_array().unwrap();
     assert_eq!(candidates.len(), 4, "{candidates:?}");
@@ -321,7 +321,8 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
         let candidates = report["lod_source"]["proxy_candidates"].as_array().unwrap();
         if source == "proxy" {
             // Every resolution is built and listed in order; the one taken is the closest of those that
-            // reached the target, and its distance is the choice's.
+            // reached the target by the geometric mean of its largest and RMS distances, and its
+            // distances are the choice's.
             let resolutions: Vec<u64> =
                 candidates.iter().map(|c| c["resolution"].as_u64().unwrap()).collect();
             assert_eq!(resolutions, [128, 64, 48, 32], "{name}");
@@ -329,13 +330,18 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
             let taken: Vec<&Value> = candidates.iter().filter(|c| c["chosen"] == true).collect();
             assert_eq!(taken.len(), 1, "{name}: {candidates:?}");
             assert_eq!(taken[0]["hausdorff_rel"].as_f64(), Some(chosen), "{name}");
+            assert_eq!(taken[0]["rms_rel"].as_f64(), measured("proxy_rms_rel"), "{name}");
             assert_eq!(taken[0]["resolution"], report["proxy"]["resolution"], "{name}");
+            let rank =
+                |c: &Value| (c["hausdorff_rel"].as_f64().unwrap() * c["rms_rel"].as_f64().unwrap()).sqrt();
             for c in &reached {
-                assert!(c["hausdorff_rel"].as_f64().unwrap() >= chosen, "{name}: {c} closer than {chosen}");
+                assert!(rank(c) >= rank(taken[0]), "{name}: {c} closer than {}", taken[0]);
             }
             for c in candidates.iter().filter(|c| c["target_reached"] == false) {
                 assert!(
-                    c["triangles"].as_u64().unwrap() > 550 && c["hausdorff_rel"].is_null(),
+                    c["triangles"].as_u64().unwrap() > 550
+                        && c["hausdorff_rel"].is_null()
+                        && c["rms_rel"].is_null(),
                     "{name}: {c}"
                 );
             }

@@ -326,10 +326,10 @@ struct BuiltCandidate {
 
 /// Proxy resolutions [`simplify_level`] tries, finest first: a coarser grid makes a simpler shell that
 /// the simplifier can take lower before thin slabs pinch (the 2CylinderEngine's proxy reaches 622 of 500
-/// triangles at 64, and pinches at 128). 48 is where the engine's 500-triangle LOD comes closest
-/// (8.6% of the diagonal, against 9.0% at 32), and BrainStem's in its bind pose (2.7% against 3.1%,
-/// its feet apart; read posed, its vertices 5e-6 of the diagonal from there, 3.07% against 2.93%: the
-/// simplifier's sensitivity); 40, 56 and 96 were not closer on any of the three assemblies (96 stalls on two).
+/// triangles at 64, and pinches at 128). 48 is where the engine's and BrainStem's 500-triangle LODs
+/// rank closest ([`lodbake_proxy::MeasuredDistance::rank`]; the engine 8.6% of the diagonal, RMS
+/// 1.29%, against 9.0% and 1.29% at 32; BrainStem 3.3% and 0.59% against 3.0% and 0.69%, its feet
+/// apart); 40, 56 and 96 were not closer on any of the three assemblies (96 stalls on two).
 const PROXY_RESOLUTIONS: [u32; 4] = [128, 64, 48, 32];
 
 /// Largest error, relative to the diagonal, the pipeline accepts from keeping the input's topology before
@@ -354,7 +354,7 @@ const CHOICE_SAMPLES_PER_SIDE: usize = 20_000;
 /// [`KEEP_TOPOLOGY_MAX_ERROR_REL`] (CAD assemblies, open shells, parts collapsed away: lodbake-proxy's
 /// rule, [`lodbake_proxy::choose_lod`]); then the remeshing proxy, fitted onto the input
 /// ([`fit_proxy_level`]), at the one of [`PROXY_RESOLUTIONS`] that reaches the target within 10%
-/// closest to the input (the finest that reaches it, over
+/// closest to the input ([`lodbake_proxy::MeasuredDistance::rank`]; the finest that reaches it, over
 /// [`MEASURED_CHOICE_MAX_TRIANGLES`]), else the one that came closest to the target, both
 /// candidates' distances reported ([`lodbake_proxy::with_distances`]). Measured, a kept topology that
 /// reached the target in one closed piece is still taken unless the proxy is closer by both the
@@ -432,12 +432,12 @@ pub fn simplify_level(
         tried
     };
     // In the resolutions' order, the first of the best: the same choice on any number of threads.
-    let hausdorff = |c: &BuiltCandidate| c.distance.map_or(f64::NAN, |d| d.hausdorff_rel);
+    let rank = |c: &BuiltCandidate| c.distance.map_or(f64::NAN, |d| d.rank());
     let mut best = 0;
     for (k, next) in candidates.iter().enumerate().skip(1) {
         let taken = &candidates[best];
         let better = match (reached(next), reached(taken)) {
-            (true, true) => hausdorff(next) < hausdorff(taken),
+            (true, true) => rank(next) < rank(taken),
             (true, false) => true,
             (false, true) => false,
             (false, false) => next.low.triangle_count() < taken.low.triangle_count(),
@@ -454,6 +454,7 @@ pub fn simplify_level(
             triangles: candidate.low.triangle_count(),
             target_reached: reached(candidate),
             hausdorff_rel: candidate.distance.map(|d| d.hausdorff_rel),
+            rms_rel: candidate.distance.map(|d| d.rms_rel),
             chosen: k == best,
         })
         .collect();
@@ -471,7 +472,8 @@ pub fn simplify_level(
         Some(d) => d,
         None => distance(&low)?,
     };
-    tried[best].hausdorff_rel = Some(proxy_distance.hausdorff_rel);
+    (tried[best].hausdorff_rel, tried[best].rms_rel) =
+        (Some(proxy_distance.hausdorff_rel), Some(proxy_distance.rms_rel));
     let kept_topology = kept.topology();
     let kept_measure = lodbake_proxy::KeptMeasure {
         distance: kept_distance,

@@ -487,9 +487,10 @@ pub struct ProxyCandidate {
     pub triangles: usize,
     /// Whether that is within [`TARGET_SLACK`] of the target ([`target_limit`]).
     pub target_reached: bool,
-    /// Its Hausdorff distance to the input after fitting, relative to the diagonal; `None` where it was
-    /// not measured.
+    /// Its Hausdorff and RMS distances to the input after fitting, relative to the diagonal; `None`
+    /// where it was not measured.
     pub hausdorff_rel: Option<f64>,
+    pub rms_rel: Option<f64>,
     /// Whether it is the LOD taken.
     pub chosen: bool,
 }
@@ -558,6 +559,17 @@ pub struct MeasuredDistance {
     pub rms_rel: f64,
 }
 
+impl MeasuredDistance {
+    /// What proxies of different resolutions are ranked by, lower first: the geometric mean of the
+    /// largest and the RMS distance. Either alone ranks by noise where two candidates are close: at
+    /// 500 triangles the largest alone took BrainStem's 32-cell proxy (2.93% of the diagonal, RMS 0.69%)
+    /// over the 48-cell one (3.07%, RMS 0.59%, its mapped FLIP lower), and the RMS alone would take the
+    /// engine's 32-cell proxy (9.03%, RMS 1.285%) over the 48-cell one (8.55%, 1.289%, its FLIP lower).
+    pub fn rank(&self) -> f64 {
+        (self.hausdorff_rel * self.rms_rel).sqrt()
+    }
+}
+
 /// What the caller measured of the kept topology's LOD, for [`with_distances`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KeptMeasure {
@@ -574,8 +586,9 @@ pub struct KeptMeasure {
 /// by the largest one: a kept topology that lost one thin feature has a large Hausdorff distance and
 /// is still nearer everywhere else, and a proxy that is not nearer overall loses what that topology
 /// has, the parts apart and the silhouette's other features (the skinned Monster at 500 of its 884
-/// triangles: kept 7.2% of the diagonal at most, 0.18% RMS; the proxy 4.6% and 0.77%; the demo's FLIP
-/// with the maps 0.055 kept, 0.124 the proxy, its legs and claws merged into blocks). A kept topology
+/// triangles: kept 6.9% of the diagonal at most, 0.18% RMS; its proxies 4.5 to 6.3% and 0.29 to
+/// 0.86%; the demo's FLIP with the maps 0.055 kept, 0.124 the 32-cell proxy, its legs and claws
+/// merged into blocks). A kept topology
 /// in open or several pieces stays refused however near it measures: past the bound it can be shreds
 /// of open shells that the distances do not see (the ReciprocatingSaw kept at 426 triangles: 7.9% of
 /// the diagonal, its proxy 8.4%, one closed shell that looks like the saw).

@@ -119,7 +119,9 @@ pub struct Args {
     /// The pipeline's rule (what `demo` and `run` do): weld by position and keep the topology, unless
     /// that stops more than 10% above the --target or costs more than 5% of the diagonal; then the
     /// remeshing proxy, fitted onto the input, at the resolution (128, 64, 48, 32) that reaches the target
-    /// closest to the input (inputs over 2M triangles: the finest that reaches it). One --target.
+    /// closest to the input by its largest and RMS distances together (inputs over 2M triangles: the
+    /// finest that reaches it), unless the kept topology reached the target in one closed piece and
+    /// no proxy is nearer by both. One --target.
     /// The rule has its own settings (welded by position, 3 fitting passes, the default options
     /// otherwise), so the options that tune the simplification are refused beside it.
     #[arg(
@@ -344,10 +346,10 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
                     .proxy_candidates
                     .iter()
                     .map(|c| {
-                        let distance = match (c.target_reached, c.hausdorff_rel) {
-                            (false, _) => " (over the target)".to_string(),
-                            (true, Some(d)) => format!(" at {:.2}%", 100.0 * d),
-                            (true, None) => String::new(),
+                        let distance = match (c.target_reached, c.hausdorff_rel, c.rms_rel) {
+                            (false, ..) => " (over the target)".to_string(),
+                            (true, Some(d), Some(rms)) => format!(" at {:.2}% (RMS {:.2}%)", 100.0 * d, 100.0 * rms),
+                            (true, ..) => String::new(),
                         };
                         let taken = if c.chosen { ", taken" } else { "" };
                         format!("{} cells: {} triangles{distance}{taken}", c.resolution, c.triangles)
