@@ -220,8 +220,11 @@ pub(crate) fn simplify_level(
     if options.regularize == Regularization::Adaptive && partitions <= 1 {
         let mut unregularized = work.clone();
         let plain = Collapse { flags: settings.flags - Flags::RegularizeLight, ..settings };
-        let plain_error = collapse(&mut unregularized, &layout, locks, target_index_count, &plain);
-        let light_error = collapse(&mut work, &layout, locks, target_index_count, &settings);
+        // The two runs are independent: side by side they cost one on two cores.
+        let (plain_error, light_error) = rayon::join(
+            || collapse(&mut unregularized, &layout, locks, target_index_count, &plain),
+            || collapse(&mut work, &layout, locks, target_index_count, &settings),
+        );
         if light_error > ADAPTIVE_MAX_ERROR_RATIO * plain_error
             && unregularized.indices.len() <= work.indices.len()
         {
