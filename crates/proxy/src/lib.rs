@@ -317,8 +317,8 @@ impl Adjacency {
 /// they came from: meshoptimizer then spends its collapses elsewhere, and the thin part keeps enough
 /// vertices to stay a tube); a result with nothing to lock (two pieces) eases the target by a
 /// quarter instead (more triangles, or a smaller error bound). After [`SIMPLIFY_TRIES`] the proxy
-/// itself is given back. The report's warnings say when locks or easing were needed, and
-/// `target_reached` is false after easing. Measured (release, 500 triangles): the 2CylinderEngine's
+/// itself is given back. The report's warnings say when locks or easing were needed, its seconds are
+/// every run's together, and `target_reached` is false after easing. Measured (release, 500 triangles): the 2CylinderEngine's
 /// and the ReciprocatingSaw's proxies at 64 cells reach 498 after 2 locking runs (easing alone
 /// stopped them at 622 and 612); at 128 cells the locks pile up until meshoptimizer stalls (1,882 and
 /// 3,988 triangles), and BrainStem's at 64 stalls at 810: the pipeline then takes a coarser grid.
@@ -333,9 +333,18 @@ pub fn simplify_proxy(
     let mut locking_runs = 0;
     let adjacency = Adjacency::of(proxy);
     let mut rings = 0;
+    // The report's seconds are the whole step's, every run and check; its meshoptimizer seconds every
+    // run's.
+    let start = std::time::Instant::now();
+    let mut meshopt_seconds = 0.0;
+    let mut with_earlier_runs = |report: &mut SimplifyReport| {
+        meshopt_seconds += report.meshopt_seconds;
+        (report.seconds, report.meshopt_seconds) = (start.elapsed().as_secs_f64(), meshopt_seconds);
+    };
     for attempt in 0..SIMPLIFY_TRIES {
         let traced = lodbake_simplify::simplify_traced(proxy, None, tried, &options, &extras)?;
         let (low, mut report) = (traced.mesh, traced.report);
+        with_earlier_runs(&mut report);
         if is_closed_single_shell(&low) {
             if locking_runs > 0 {
                 report.warnings.push(format!(
@@ -383,6 +392,7 @@ pub fn simplify_proxy(
         }
     }
     let (low, mut report) = lodbake_simplify::simplify(proxy, Target::Ratio(1.0), &options)?;
+    with_earlier_runs(&mut report);
     let warning = format!(
         "simplifying the proxy to {target} pinched its surface even with {} vertices locked and eased to \
          {tried}: the proxy is given unsimplified",

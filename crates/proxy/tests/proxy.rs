@@ -195,8 +195,12 @@ fn assembly_of_separate_open_and_closed_parts_is_one_shell() {
     assert!(simplified.target_reached && simplified.warnings.is_empty(), "{:?}", simplified.warnings);
 
     // Lower, meshoptimizer pinches the thin parts: the target is eased until the result is a closed
-    // single shell again, and the report says so.
+    // single shell again, and the report says so, its seconds those of every run.
+    let start = std::time::Instant::now();
     let (low, eased) = simplify_proxy(&proxy, Target::Triangles(600), &SimplifyOptions::default()).unwrap();
+    let seconds = start.elapsed().as_secs_f64();
+    assert!(eased.seconds <= seconds && eased.seconds > 0.9 * seconds, "{} of {seconds} s", eased.seconds);
+    assert!(eased.meshopt_seconds <= eased.seconds, "{} of {} s", eased.meshopt_seconds, eased.seconds);
     assert_closed_single_shell("assembly at 600", &low);
     assert!(!eased.target_reached && low.triangle_count() > 600);
     assert!(eased.stop_reason.as_deref().is_some_and(|r| r.contains("eased")), "{:?}", eased.stop_reason);
