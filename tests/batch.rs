@@ -1,13 +1,15 @@
 //! End-to-end tests of `lodbake batch`, `lodbake cache prune` and `run --depfile`, on a manifest over
 //! copies of three of the repository's small meshes (tiny maps and renders, so a build is about a
-//! second): the first run builds every asset, the second builds none, touching one input rebuilds that
-//! one only, a copy of the folder elsewhere built with `--jobs 1` writes the same bytes as the first
+//! second): the first run builds every asset, the second builds none, another build of lodbake builds
+//! them all again, touching one input rebuilds that one only, a copy of the folder elsewhere built
+//! with `--jobs 1` writes the same bytes as the first
 //! with `--jobs 2`, a second checkout sharing the cache copies instead of building, a bad input exits 2
 //! naming the file while `--keep-going` builds the rest, and a depfile lists every file a run read.
 
 use crate::common::{command, files, scratch, test_mesh};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 const MANIFEST: &str = r#"
 inputs = ["meshes/*.ply", "meshes/**/*.obj"]
@@ -50,9 +52,14 @@ struct Line {
 
 /// Runs `lodbake batch MANIFEST --log-format json EXTRA...`: exit status, JSON lines, stderr, seconds.
 fn batch(manifest: &Path, extra: &[&str]) -> (i32, Vec<Line>, String, f64) {
+    batch_by(command(), manifest, extra)
+}
+
+/// [`batch`] run by `lodbake` (a command naming a lodbake executable).
+fn batch_by(mut lodbake: Command, manifest: &Path, extra: &[&str]) -> (i32, Vec<Line>, String, f64) {
     let start = std::time::Instant::now();
     let output =
-        command().arg("batch").arg(manifest).args(["--log-format", "json"]).args(extra).output().unwrap();
+        lodbake.arg("batch").arg(manifest).args(["--log-format", "json"]).args(extra).output().unwrap();
     let seconds = start.elapsed().as_secs_f64();
     let stdout = String::from_utf8(output.stdout).unwrap();
     let lines = stdout
@@ -114,6 +121,22 @@ fn a_batch_builds_once_rebuilds_what_changed_and_is_the_same_in_every_folder() {
         "batch: first run {first_seconds:.2} s, second (all cached) {cached_seconds:.2} s: {:.1}% of the first",
         100.0 * cached_seconds / first_seconds
     );
+
+    // Another build of lodbake (here the same one with a byte appended, which it never reads: the
+    // version is the same) is not served what this one cached: it builds every asset, to the same
+    // bytes. The first build then finds its own entries again.
+    let rebuilt = root.join("lodbake-rebuilt");
+    let mut executable = std::fs::read(env!("CARGO_BIN_EXE_lodbake")).unwrap();
+    executable.push(0);
+    std::fs::write(&rebuilt, executable).unwrap();
+    std::fs::set_permissions(&rebuilt, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    let (code, lines, stderr, _) = batch_by(Command::new(&rebuilt), &a, &[]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(statuses(&lines), ALL.iter().map(|a| (*a, "built")).collect(), "{stderr}");
+    assert_eq!(outputs(&out), built);
+    let (code, lines, stderr, _) = batch(&a, &[]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(statuses(&lines), ALL.iter().map(|a| (*a, "cached")).collect(), "{stderr}");
 
     // One input changes (same bytes plus a comment line): exactly that one is rebuilt.
     let torus = root.join("a/meshes/square-torus.ply");

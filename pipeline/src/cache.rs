@@ -2,10 +2,13 @@
 //! unchanged asset is not rebuilt and a second checkout (or a second layout) copies instead of building.
 //!
 //! In: an asset's [`batch::Asset`] and [`lodbake_io::Probe`]. Out: its key (SHA-256, hex) over the
-//! lodbake version, the asset's name, its canonical recipe and, for every file its input references
-//! (the input first), its path relative to the manifest and the SHA-256 of its bytes (or that it is
-//! missing). Nothing of the machine enters the key: no absolute path, time or thread count, because the
-//! outputs do not depend on them.
+//! lodbake version and the SHA-256 of the running lodbake executable, the asset's name, its canonical
+//! recipe and, for every file its input references (the input first), its path relative to the
+//! manifest and the SHA-256 of its bytes (or that it is missing). The executable is in the key because
+//! the version stays the same from one build to the next: a rebuilt or upgraded lodbake whose
+//! simplifier or bake changed must not be served the outputs an older build cached (as a build
+//! system keys an action on its tool's digest). Nothing of the machine enters the key: no absolute
+//! path, time or thread count, because the outputs do not depend on them.
 //!
 //! The cache folder holds one folder set (`lodbake_io::OutputSet`, with its `manifest.json`) per key,
 //! written all or nothing like any output. An asset's output folder is up to date when it verifies
@@ -24,27 +27,41 @@ use std::path::{Path, PathBuf};
 pub fn key(asset: &batch::Asset, probe: &lodbake_io::Probe, base: &Path) -> Result<String, CliError> {
     let mut hasher = Sha256::new();
     hasher.update(format!(
-        "lodbake {}\nname {}\nrecipe {}\n",
+        "lodbake {} {}\nname {}\nrecipe {}\n",
         env!("CARGO_PKG_VERSION"),
+        executable_digest()?,
         asset.name,
         asset.canonical_recipe
     ));
     for file in &probe.files {
         let shown = file.strip_prefix(base).unwrap_or(file).to_string_lossy().replace('\\', "/");
-        // Streamed: an input may be as large as the memory a run of it takes.
-        let digest = match std::fs::File::open(file) {
-            Ok(mut reader) => {
-                let mut file_hasher = Sha256::new();
-                std::io::copy(&mut reader, &mut file_hasher)
-                    .map_err(|e| CliError::bad_input(format!("{}: cannot read: {e}", file.display())))?;
-                format!("{:x}", file_hasher.finalize())
-            }
+        let digest = match file_digest(file) {
+            Ok(digest) => digest,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => "missing".to_string(),
             Err(e) => return Err(CliError::bad_input(format!("{}: cannot read: {e}", file.display()))),
         };
         hasher.update(format!("file {shown} {digest}\n"));
     }
     Ok(format!("{:x}", hasher.finalize()))
+}
+
+/// The SHA-256 (hex) of `file`'s bytes, streamed: an input may be as large as the memory a run of it
+/// takes.
+fn file_digest(file: &Path) -> std::io::Result<String> {
+    let mut hasher = Sha256::new();
+    std::io::copy(&mut std::fs::File::open(file)?, &mut hasher)?;
+    Ok(format!("{:x}", hasher.finalize()))
+}
+
+/// The SHA-256 of the running lodbake executable, read once per process (a release build is about
+/// 130 MB: a few tenths of a second).
+fn executable_digest() -> Result<&'static str, CliError> {
+    static DIGEST: std::sync::OnceLock<Result<String, String>> = std::sync::OnceLock::new();
+    let digest = DIGEST.get_or_init(|| {
+        let exe = std::env::current_exe().map_err(|e| format!("cannot find the lodbake executable: {e}"))?;
+        file_digest(&exe).map_err(|e| format!("{}: cannot read the lodbake executable: {e}", exe.display()))
+    });
+    digest.as_deref().map_err(|e| CliError::internal(format!("the cache key: {e}")))
 }
 
 /// A cache folder.
