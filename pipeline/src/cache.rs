@@ -53,8 +53,9 @@ fn file_digest(file: &Path) -> std::io::Result<String> {
     Ok(format!("{:x}", hasher.finalize()))
 }
 
-/// The SHA-256 of the running lodbake executable, read once per process (a release build is about
-/// 130 MB: a few tenths of a second).
+/// The SHA-256 of the running lodbake executable, read once per process: a batch whose assets are all
+/// cached took 0.19-0.22 s with it on this 2-core machine (the release build is 131 MB), instant
+/// before.
 fn executable_digest() -> Result<&'static str, CliError> {
     static DIGEST: std::sync::OnceLock<Result<String, String>> = std::sync::OnceLock::new();
     let digest = DIGEST.get_or_init(|| {
