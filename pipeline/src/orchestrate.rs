@@ -64,15 +64,6 @@ pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<In
     match source {
         InputSource::File { path, shown } if stages::has_materials_format(path) => {
             let textured = stages::load_textured(path, limits)?;
-            if !stages::has_a_look(&textured.scene) {
-                // Read again as a plain mesh, for the loader's report of what it kept and dropped; the
-                // scene goes first, so that the two copies of the geometry are never held together
-                // (a 4M-triangle GLB's input stage peaked at 393 MB with both, twice a PLY's).
-                drop(textured);
-                let loaded = stages::load(path, limits)?;
-                let report = loaded.report.to_json(true);
-                return Ok(Input { mesh: loaded.mesh, scene: None, source: shown.clone(), report });
-            }
             let report = serde_json::json!({
                 "scene": {
                     "primitives_merged": textured.primitives,
@@ -80,8 +71,13 @@ pub fn input(source: &InputSource, limits: &lodbake_io::LoadLimits) -> Result<In
                     "textures": textured.scene.textures.len(),
                 },
                 "validation": textured.validation,
+                "dropped": textured.dropped,
             });
-            Ok(Input { mesh: textured.mesh, scene: Some(textured.scene), source: shown.clone(), report })
+            // Without a look the input is its one mesh, and the scene (a second copy of the geometry)
+            // goes now: it is not read again as a mesh (a 4M-triangle GLB's input stage took 1.0 s
+            // that way, the mesh reader 0.45 s of it).
+            let scene = stages::has_a_look(&textured.scene).then_some(textured.scene);
+            Ok(Input { mesh: textured.mesh, scene, source: shown.clone(), report })
         }
         InputSource::File { path, shown } => {
             let loaded = stages::load(path, limits)?;

@@ -82,6 +82,8 @@ pub struct TexturedAsset {
     /// Primitive instances merged into `mesh`.
     pub primitives: usize,
     pub validation: lodbake_mesh::ValidationReport,
+    /// What the reader could not read and what one mesh does not hold, one line each.
+    pub dropped: Vec<String>,
 }
 
 /// Reads `path` as a [`TexturedAsset`] under `limits`.
@@ -90,7 +92,14 @@ pub fn load_textured(path: &Path, limits: &LoadLimits) -> Result<TexturedAsset, 
     let bad = |e: &dyn std::fmt::Display| CliError::bad_input(format!("{}: {e}", path.display()));
     let flattened = scene.flatten(None).map_err(|e| bad(&e))?;
     let validation = flattened.mesh.validate().map_err(|e| bad(&e))?;
-    Ok(TexturedAsset { scene, mesh: flattened.mesh, primitives: flattened.primitives_merged, validation })
+    let dropped = scene.dropped.iter().chain(&flattened.dropped).cloned().collect();
+    Ok(TexturedAsset {
+        scene,
+        mesh: flattened.mesh,
+        primitives: flattened.primitives_merged,
+        validation,
+        dropped,
+    })
 }
 
 /// Whether `path` names a format that carries materials (glTF, OBJ + MTL): the inputs worth reading as

@@ -265,3 +265,28 @@ fn lod_chains_are_written_as_msft_lod_and_read_back() {
     assert!(text.contains("lods.glb: 0 errors") && text.contains("plain.gltf: 0 errors"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An unplaced mesh (no node transform) read as a scene and flattened is, bit for bit, what the
+/// streaming reader reads: its normals as stored, not renormalised (the pipeline takes a glTF without
+/// a look from its scene, and must get the same mesh it always got). A 20,000-triangle bumpy sphere
+/// with normals, and every bundled sample that is a single unskinned mesh at the identity.
+#[test]
+fn an_unplaced_mesh_flattens_as_the_mesh_reader_reads_it() {
+    let dir = temp_dir("flatten-as-read");
+    let mut sphere = lodbake_procedural::BumpySphere::default().mesh(20_000);
+    sphere.compute_normals(lodbake_mesh::NormalWeighting::Angle);
+    let file = dir.join("sphere.glb");
+    lodbake_io::save(&file, &sphere).unwrap();
+    let mut files = vec![file];
+    files.extend(["SimpleSparseAccessor", "TwoSidedPlane"].map(support::sample));
+    for file in &files {
+        let flattened = load_scene(file).unwrap().flatten(None).unwrap().mesh;
+        let read = load(file).unwrap().mesh;
+        assert_eq!(flattened.positions, read.positions, "{}", file.display());
+        assert_eq!(flattened.normals, read.normals, "{}", file.display());
+        assert_eq!(flattened.uvs, read.uvs, "{}", file.display());
+        assert_eq!(flattened.indices, read.indices, "{}", file.display());
+    }
+    assert!(load(&files[0]).unwrap().mesh.normals.is_some());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

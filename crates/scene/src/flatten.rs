@@ -153,20 +153,26 @@ impl Scene {
 /// renormalised; a mirroring `world` flips tangent handedness and triangle winding, so faces keep
 /// facing outwards.
 pub(crate) fn append_transformed(out: &mut Mesh, mesh: &Mesh, world: Mat4) {
+    // The identity leaves the values as read, not renormalised: the streaming reader does the same,
+    // so that both give an unplaced mesh bit for bit alike.
+    let identity = world == Mat4::IDENTITY;
     let base = out.positions.len() as u32;
     let linear = Mat3::from_mat4(world);
     let normal_matrix = linear.inverse().transpose();
     let mirrored = linear.determinant() < 0.0;
-    out.positions.extend(mesh.positions.iter().map(|&p| world.transform_point3(p)));
+    out.positions
+        .extend(mesh.positions.iter().map(|&p| if identity { p } else { world.transform_point3(p) }));
     if let (Some(dst), Some(src)) = (&mut out.normals, &mesh.normals) {
-        dst.extend(src.iter().map(|&n| (normal_matrix * n).normalize_or_zero()));
+        dst.extend(src.iter().map(|&n| if identity { n } else { (normal_matrix * n).normalize_or_zero() }));
     }
     if let (Some(dst), Some(src)) = (&mut out.uvs, &mesh.uvs) {
         dst.extend_from_slice(src);
     }
     if let (Some(dst), Some(src)) = (&mut out.tangents, &mesh.tangents) {
         let sign = if mirrored { -1.0 } else { 1.0 };
-        dst.extend(src.iter().map(|t| (linear * t.truncate()).normalize_or_zero().extend(t.w * sign)));
+        dst.extend(src.iter().map(|&t| {
+            if identity { t } else { (linear * t.truncate()).normalize_or_zero().extend(t.w * sign) }
+        }));
     }
     let first = out.indices.len();
     out.indices.extend(mesh.indices.iter().map(|&i| i + base));
