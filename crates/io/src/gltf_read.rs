@@ -128,16 +128,16 @@ fn scene_instances<'a>(
         }
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         worlds[node.index()] = Some(world);
-        if node.mesh().is_some() {
-            placed.push(node.clone());
+        if let Some(mesh) = node.mesh() {
+            placed.push((node.clone(), mesh, world));
         }
         // Reversed so that children are visited in file order.
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
     let mut instances = Vec::with_capacity(placed.len());
-    for node in placed {
-        let (Some(mesh), Some(world)) = (node.mesh(), worlds[node.index()]) else { continue };
+    // Joint matrices once every node's world matrix is known: a joint may come after its mesh.
+    for (node, mesh, world) in placed {
         let joint_matrices = match node.skin() {
             Some(skin) => joint_matrices(&skin, &worlds, buffers)
                 .map_err(|e| format!("skins[{}]: {e}", skin.index()))?,
