@@ -19,7 +19,7 @@
 use crate::BakeError;
 use crate::bvh4::{Bvh4, Lane, Packet};
 use glam::{Vec3, Vec3A, Vec4};
-use lodbake_mesh::{BoxTree, Mesh, NormalWeighting, closest_in_tree};
+use lodbake_mesh::{BoxTree, Mesh, NormalWeighting, SearchScratch, closest_in_tree};
 use obvhs::{
     BvhBuildParams,
     aabb::Aabb,
@@ -30,7 +30,6 @@ use obvhs::{
 };
 use rayon::prelude::*;
 use std::borrow::Cow;
-use std::collections::BinaryHeap;
 
 /// A ray hit on the high surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -229,7 +228,7 @@ impl<'a> HighMesh<'a> {
     /// The point of the high surface closest to `p`, as a hit at distance `t` from `p`, and the point
     /// itself; `high` is the mesh this was built from. `None` only for a surface of zero area.
     pub(crate) fn nearest(&self, high: &Mesh, p: Vec3) -> Option<(Hit, Vec3)> {
-        let closest = closest_in_tree(self, p, &mut BinaryHeap::new());
+        let closest = closest_in_tree(self, p, &mut SearchScratch::default());
         if closest.triangle == u32::MAX {
             return None;
         }
@@ -415,12 +414,12 @@ pub(crate) mod tests {
         mesh.indices.extend([n, n + 1, n + 2, n, n, n + 1]);
         let high = HighMesh::build(&mesh).unwrap();
         let index = lodbake_mesh::SurfaceIndex::new((&mesh).into()).unwrap();
-        let mut queue = BinaryHeap::new();
+        let mut scratch = SearchScratch::default();
         for q in 0..500 {
             let f = q as f32;
             let p = Vec3::new((f * 0.37).sin(), (f * 0.61).cos(), (f * 0.13).sin())
                 * (0.2 + (q % 9) as f32 * 0.25);
-            let expected = index.closest(p, &mut queue);
+            let expected = index.closest(p, &mut scratch);
             let (hit, _) = high.nearest(&mesh, p).unwrap();
             assert_eq!(
                 (hit.triangle, hit.barycentrics, hit.t),
@@ -442,10 +441,10 @@ pub(crate) mod tests {
         let mesh = lodbake_procedural::BumpySphere::default().mesh(20_000);
         let high = HighMesh::build(&mesh).unwrap();
         let index = lodbake_mesh::SurfaceIndex::new((&mesh).into()).unwrap();
-        let mut queue = BinaryHeap::new();
+        let mut scratch = SearchScratch::default();
         for (q, &vertex) in mesh.positions.iter().enumerate() {
             let p = vertex * (1.0 + (q % 5) as f32 * 0.01);
-            let expected = index.closest(p, &mut queue);
+            let expected = index.closest(p, &mut scratch);
             let (hit, _) = high.nearest(&mesh, p).unwrap();
             assert_eq!(
                 (hit.triangle, hit.t),

@@ -14,7 +14,14 @@
 //! and its triangles'; among equally close triangles the lowest index wins. The answer is therefore
 //! the exact closest point whatever the tree's shape, and the same on any number of threads. (Without
 //! that slack, ties at vertices shared by several triangles went to different triangles in different
-//! trees: 36 of 10,088 queries off a sphere's vertices.) [`closest_in_tree`] is that search over any [`BoxTree`]: the bake runs it
+//! trees: 36 of 10,088 queries off a sphere's vertices.) Two things make it cheaper than a plain
+//! best-first search with the same answers: the nearest child of the box just opened is opened next
+//! without a trip through the queue while no queued box is nearer (the same boxes in the same order),
+//! and a triangle whose own box lies beyond the reach is not tested (as a leaf of that one triangle
+//! would not be opened). Measured on the fitting passes' searches, three scans (2,930 to 43,243
+//! vertices) against their 500-triangle LODs both ways, bounded and not, one thread: 0.51 to 0.68 of
+//! the time, every answer the same to the bit.
+//! [`closest_in_tree`] is that search over any [`BoxTree`]: the bake runs it
 //! through the BVH it already has for its rays, rather than holding this index beside it.
 
 use crate::point_triangle::closest_point_barycentric;
@@ -90,9 +97,9 @@ impl SurfaceIndex {
         Some(SurfaceIndex { corners, triangles, levels, mesh_triangles: mesh.triangle_count() })
     }
 
-    /// The closest point of the surface to `p`. `queue` is scratch space, reused across queries.
-    pub fn closest(&self, p: Vec3, queue: &mut BinaryHeap<Reverse<QueueEntry>>) -> ClosestPoint {
-        closest_in_tree(self, p, queue)
+    /// The closest point of the surface to `p`. `scratch` is reused across queries.
+    pub fn closest(&self, p: Vec3, scratch: &mut SearchScratch) -> ClosestPoint {
+        closest_in_tree(self, p, scratch)
     }
 }
 
@@ -182,13 +189,8 @@ pub trait ClosestPoints: Sync {
     /// this), for a caller's check that it is the mesh it has.
     fn mesh_triangle_count(&self) -> usize;
     /// The closest point to `p` within `max_distance_squared` (squared object units; infinity for
-    /// any distance), as [`closest_in_tree_within`] finds it; `queue` is scratch space.
-    fn closest_point(
-        &self,
-        p: Vec3,
-        max_distance_squared: f32,
-        queue: &mut BinaryHeap<Reverse<QueueEntry>>,
-    ) -> ClosestPoint;
+    /// any distance), as [`closest_in_tree_within`] finds it; `scratch` is reused across queries.
+    fn closest_point(&self, p: Vec3, max_distance_squared: f32, scratch: &mut SearchScratch) -> ClosestPoint;
 }
 
 impl<T: BoxTree + Sync> ClosestPoints for T {
@@ -196,13 +198,8 @@ impl<T: BoxTree + Sync> ClosestPoints for T {
         BoxTree::mesh_triangle_count(self)
     }
 
-    fn closest_point(
-        &self,
-        p: Vec3,
-        max_distance_squared: f32,
-        queue: &mut BinaryHeap<Reverse<QueueEntry>>,
-    ) -> ClosestPoint {
-        closest_in_tree_within(self, p, max_distance_squared, queue)
+    fn closest_point(&self, p: Vec3, max_distance_squared: f32, scratch: &mut SearchScratch) -> ClosestPoint {
+        closest_in_tree_within(self, p, max_distance_squared, scratch)
     }
 }
 
@@ -210,14 +207,10 @@ impl<T: BoxTree + Sync> ClosestPoints for T {
 /// by distance, nearest first, that stops at the first box farther than the best triangle so far (by
 /// more than a rounding slack); among equally close triangles the lowest mesh index wins. The answer is therefore the exact
 /// closest point whatever the tree's shape, the same from any tree over the same triangles, on any
-/// number of threads. `queue` is scratch space, reused across queries. With no triangle, the triangle
+/// number of threads. `scratch` is reused across queries. With no triangle, the triangle
 /// is `u32::MAX` at an infinite distance.
-pub fn closest_in_tree(
-    tree: &impl BoxTree,
-    p: Vec3,
-    queue: &mut BinaryHeap<Reverse<QueueEntry>>,
-) -> ClosestPoint {
-    closest_in_tree_within(tree, p, f32::INFINITY, queue)
+pub fn closest_in_tree(tree: &impl BoxTree, p: Vec3, scratch: &mut SearchScratch) -> ClosestPoint {
+    closest_in_tree_within(tree, p, f32::INFINITY, scratch)
 }
 
 /// [`closest_in_tree`] for a caller that only wants a point within `max_distance_squared` of `p`
@@ -230,7 +223,7 @@ pub fn closest_in_tree_within(
     tree: &impl BoxTree,
     p: Vec3,
     max_distance_squared: f32,
-    queue: &mut BinaryHeap<Reverse<QueueEntry>>,
+    scratch: &mut SearchScratch,
 ) -> ClosestPoint {
     let mut best =
         ClosestPoint { triangle: u32::MAX, barycentric: Vec3::ZERO, distance_squared: max_distance_squared };
@@ -243,15 +236,29 @@ pub fn closest_in_tree_within(
     let absolute_slack = p.length_squared() * (-30f32).exp2();
     let reach = |best: f32| best + best * (-15f32).exp2() + absolute_slack;
     let mut opened_up_to = reach(best.distance_squared);
+    let queue = &mut scratch.queue;
     queue.clear();
-    queue.push(Reverse(QueueEntry::new(box_distance_squared(&tree.bounds(root), p), root)));
-    // Nearest box first: once the nearest remaining box is farther than the best triangle (and the
-    // slack), every other one is too.
-    while let Some(Reverse(entry)) = queue.pop() {
+    // The box to open next: the nearest child of the last one opened, kept out of the queue while no
+    // queued box is nearer (a push and a pop saved per level of the descent), else the queue's nearest.
+    let mut next = Some(QueueEntry::new(box_distance_squared(&tree.bounds(root), p), root));
+    loop {
+        let entry = match next.take() {
+            Some(entry) => entry,
+            None => match queue.pop() {
+                Some(Reverse(entry)) => entry,
+                None => break,
+            },
+        };
+        // Nearest box first: once the nearest remaining box is farther than the best triangle (and the
+        // slack), every other one is too.
         if entry.distance_squared() > opened_up_to {
             break;
         }
         let children = tree.visit(entry.node, |triangle, [a, b, c]| {
+            let (low, high) = (a.min(b).min(c), a.max(b).max(c));
+            if (low - p).max(p - high).max(Vec3::ZERO).length_squared() > opened_up_to {
+                return;
+            }
             let barycentric = closest_point_barycentric(p, a, b, c);
             let on_surface = a * barycentric.x + b * barycentric.y + c * barycentric.z;
             let distance_squared = on_surface.distance_squared(p);
@@ -259,14 +266,29 @@ pub fn closest_in_tree_within(
                 || (distance_squared == best.distance_squared && triangle < best.triangle)
             {
                 best = ClosestPoint { triangle, barycentric, distance_squared };
+                opened_up_to = reach(distance_squared);
             }
         });
-        opened_up_to = reach(best.distance_squared);
         for child in children.into_iter().flatten() {
             let distance_squared = box_distance_squared(&tree.bounds(child), p);
-            if distance_squared <= opened_up_to {
-                queue.push(Reverse(QueueEntry::new(distance_squared, child)));
+            if distance_squared > opened_up_to {
+                continue;
             }
+            let child = QueueEntry::new(distance_squared, child);
+            match next {
+                Some(held) if held <= child => queue.push(Reverse(child)),
+                Some(held) => {
+                    queue.push(Reverse(held));
+                    next = Some(child);
+                }
+                None => next = Some(child),
+            }
+        }
+        if let (Some(held), Some(Reverse(top))) = (next, queue.peek())
+            && *top < held
+        {
+            queue.push(Reverse(held));
+            next = None;
         }
     }
     if best.triangle == u32::MAX {
@@ -275,9 +297,16 @@ pub fn closest_in_tree_within(
     best
 }
 
+/// Scratch space of a closest-point search (its queue of boxes), reused across queries so that a
+/// query allocates nothing once the queue has grown.
+#[derive(Debug, Default)]
+pub struct SearchScratch {
+    queue: BinaryHeap<Reverse<QueueEntry>>,
+}
+
 /// A box waiting in the best-first queue, ordered by its distance to the query.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub struct QueueEntry {
+struct QueueEntry {
     /// Bits of the non-negative squared distance: for non-negative floats, integer order is numeric
     /// order, and an integer key makes the ordering total.
     distance_bits: u32,
@@ -343,11 +372,11 @@ mod tests {
         let indices: Vec<u32> = (0..37).flat_map(|i| [i, i + 1, i + 2]).collect();
         let mesh = Mesh::new(positions, indices);
         let index = SurfaceIndex::new((&mesh).into()).unwrap();
-        let mut queue = BinaryHeap::new();
+        let mut scratch = SearchScratch::default();
         for q in 0..200 {
             let p =
                 Vec3::new(q as f32 * 0.06 - 0.5, (q as f32 * 1.3).cos() * 2.0, (q % 7) as f32 * 0.4 - 1.2);
-            let found = index.closest(p, &mut queue);
+            let found = index.closest(p, &mut scratch);
             let brute = (0..37)
                 .map(|t| {
                     let [a, b, c] = mesh.triangle_positions(t);
@@ -358,7 +387,7 @@ mod tests {
             assert_eq!(found.distance_squared, brute, "query {q}");
             // Bounded at, just under and over the distance: found exactly when within, as it was.
             for bound in [brute, brute.next_down(), brute * 4.0, 0.0] {
-                let within = closest_in_tree_within(&index, p, bound, &mut queue);
+                let within = closest_in_tree_within(&index, p, bound, &mut scratch);
                 if brute <= bound {
                     assert_eq!(within, found, "query {q} within {bound}");
                 } else {

@@ -19,7 +19,8 @@ mod weld;
 
 pub use borrowed::MeshRef;
 pub use closest_point::{
-    BoxTree, ClosestPoint, ClosestPoints, QueueEntry, SurfaceIndex, closest_in_tree, closest_in_tree_within,
+    BoxTree, ClosestPoint, ClosestPoints, SearchScratch, SurfaceIndex, closest_in_tree,
+    closest_in_tree_within,
 };
 pub use glam::{Vec2, Vec3, Vec4};
 pub use normals::NormalWeighting;

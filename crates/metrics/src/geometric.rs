@@ -3,11 +3,12 @@
 
 use crate::MetricsError;
 use crate::sampling::{SurfacePoint, sample_surface};
-use lodbake_mesh::{BoxTree, Mesh, MeshError, MeshRef, NormalWeighting, SurfaceIndex, Vec3, closest_in_tree};
+use lodbake_mesh::{
+    BoxTree, Mesh, MeshError, MeshRef, NormalWeighting, SearchScratch, SurfaceIndex, Vec3, closest_in_tree,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::borrow::Cow;
-use std::collections::BinaryHeap;
 
 /// Options of [`geometric_error`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -230,9 +231,9 @@ impl SideSums {
     ) -> SideSums {
         samples
             .par_iter()
-            .map_init(BinaryHeap::new, |queue, sample| {
+            .map_init(SearchScratch::default, |scratch, sample| {
                 let p = point_on(from, sample.triangle, sample.barycentric);
-                let closest = closest_in_tree(index, p, queue);
+                let closest = closest_in_tree(index, p, scratch);
                 let n_from = normal_on(from, sample.triangle, sample.barycentric);
                 let n_to = normal_on(to, closest.triangle, closest.barycentric);
                 // atan2 of |cross| and dot stays accurate near 0 degrees, where acos(dot) does not.

@@ -18,9 +18,8 @@
 
 use crate::SimplifyReport;
 use crate::repair::position_remap;
-use lodbake_mesh::{ClosestPoints, Mesh, MeshRef, SurfaceIndex, Vec3};
+use lodbake_mesh::{ClosestPoints, Mesh, MeshRef, SearchScratch, SurfaceIndex, Vec3};
 use rayon::prelude::*;
-use std::collections::BinaryHeap;
 use std::time::Instant;
 
 /// At most this many samples of the input: the RMS over a regular subsample is within a few percent
@@ -237,8 +236,8 @@ fn match_samples(samples: &[Vec3], x: &[Vec3], triangles: &[[u32; 3]], max_dista
     let Some(index) = SurfaceIndex::new(result) else { return Vec::new() };
     samples
         .par_iter()
-        .map_init(BinaryHeap::new, |queue, &p| {
-            let closest = index.closest_point(p, max_distance * max_distance, queue);
+        .map_init(SearchScratch::default, |scratch, &p| {
+            let closest = index.closest_point(p, max_distance * max_distance, scratch);
             if closest.distance_squared > max_distance * max_distance {
                 return None;
             }
@@ -269,10 +268,10 @@ fn match_result_samples(
 ) -> Vec<Match> {
     samples
         .par_iter()
-        .map_init(BinaryHeap::new, |queue, &(triangle, barycentric)| {
+        .map_init(SearchScratch::default, |scratch, &(triangle, barycentric)| {
             let [a, b, c] = triangles[triangle as usize].map(|v| x[v as usize]);
             let p = a * barycentric[0] + b * barycentric[1] + c * barycentric[2];
-            let closest = input.closest_point(p, max_distance * max_distance, queue);
+            let closest = input.closest_point(p, max_distance * max_distance, scratch);
             if closest.distance_squared > max_distance * max_distance {
                 return None;
             }

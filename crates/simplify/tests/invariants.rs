@@ -439,7 +439,7 @@ fn fitting_passes_bring_the_result_closer_to_the_input() {
 /// build themselves, and are used; an index of another mesh is not.
 #[test]
 fn a_given_surface_is_searched_by_the_fitting_passes_with_the_same_result() {
-    use lodbake_mesh::{ClosestPoint, ClosestPoints, QueueEntry, SurfaceIndex};
+    use lodbake_mesh::{ClosestPoint, ClosestPoints, SearchScratch, SurfaceIndex};
     use std::sync::atomic::{AtomicUsize, Ordering};
     struct Counted(SurfaceIndex, AtomicUsize);
     impl ClosestPoints for Counted {
@@ -450,10 +450,10 @@ fn a_given_surface_is_searched_by_the_fitting_passes_with_the_same_result() {
             &self,
             p: Vec3,
             max_distance_squared: f32,
-            queue: &mut std::collections::BinaryHeap<std::cmp::Reverse<QueueEntry>>,
+            scratch: &mut SearchScratch,
         ) -> ClosestPoint {
             self.1.fetch_add(1, Ordering::Relaxed);
-            self.0.closest_point(p, max_distance_squared, queue)
+            self.0.closest_point(p, max_distance_squared, scratch)
         }
     }
     let high = BumpySphere::default().mesh(20_000);
