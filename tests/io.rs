@@ -2,7 +2,7 @@
 //! the file and the problem (exit status 2, no panic), generated meshes round-trip through every format,
 //! and a saved GLB with normal map, height map and tangents passes the Khronos glTF validator.
 
-use crate::common::{run, scratch, test_mesh, validate_gltf};
+use crate::common::{gltf_sample, run, scratch, test_mesh, validate_gltf};
 use lodbake_io::{GlbMaterial, GlbMesh, SceneLayout, load, load_asset, save, save_glb_scene};
 use lodbake_mesh::{Mesh, Vec3, Vec4};
 use std::path::{Path, PathBuf};
@@ -201,6 +201,24 @@ fn saved_glb_with_textures_and_tangents_passes_the_gltf_validator() {
 
 /// The test meshes kept in the repository load, and `info` sees what their READMEs say: closed after
 /// welding positions.
+/// `info` of a skinned, textured glTF: the scene reader carries its skin and material, so they are no
+/// problem of the file; they are listed as what a one-mesh stage loses, once each.
+#[test]
+fn info_tells_what_one_mesh_loses_apart_from_the_files_problems() {
+    let (code, stdout, stderr) = run(&["info", gltf_sample("Monster").to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report["problems"], serde_json::json!([]), "{}", report["problems"]);
+    let lost: Vec<&str> =
+        report["lost_as_one_mesh"].as_array().unwrap().iter().map(|l| l.as_str().unwrap()).collect();
+    assert_eq!(lost.len(), 2, "{lost:?}");
+    assert!(lost[0].starts_with("skins") && lost[1].starts_with("materials"), "{lost:?}");
+    // The summary (on stderr, as for every command without --json).
+    let (code, _, summary) = run(&["info", gltf_sample("Monster").to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(summary.contains("no problems found") && summary.contains("it loses: skins"), "{summary}");
+}
+
 #[test]
 fn test_meshes_load_with_their_documented_triangle_counts() {
     for (name, triangles) in [

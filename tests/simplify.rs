@@ -197,8 +197,8 @@ fn geometry_only_welds_seams_away_and_is_refused_for_a_glb() {
 }
 
 /// A glTF written as one mesh (PLY) by `simplify`, `tangents` or `uv` loses what a PLY cannot hold: a
-/// warning names each thing, and `--strict` refuses, writing nothing. A Duck loses nothing and is not
-/// warned about.
+/// warning names each thing, and `--strict` refuses, writing nothing. The Duck loses its material (its
+/// textured colour) and nothing else, and is warned of that once.
 #[test]
 fn single_mesh_outputs_warn_of_what_they_do_not_hold() {
     let dir = scratch("simplify-dropped");
@@ -213,7 +213,10 @@ fn single_mesh_outputs_warn_of_what_they_do_not_hold() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let said = warnings(&run);
     assert!(
-        said.len() == 1 && said[0].contains("BoxVertexColors.gltf") && said[0].contains("COLOR_0"),
+        said.len() == 2
+            && said.iter().all(|w| w.contains("BoxVertexColors.gltf"))
+            && said[0].contains("COLOR_0")
+            && said[1].contains("materials"),
         "{said:?}"
     );
     std::fs::remove_file(&output).unwrap();
@@ -226,7 +229,12 @@ fn single_mesh_outputs_warn_of_what_they_do_not_hold() {
     );
     assert!(!output.exists(), "nothing written");
     let run = lodbake(&["simplify", path(&duck), "-o", path(&output), "--ratio", "0.5"]);
-    assert!(run.status.success() && warnings(&run).is_empty(), "{:?}", warnings(&run));
+    let said = warnings(&run);
+    assert!(run.status.success() && said.len() == 1 && said[0].contains("materials"), "{said:?}");
+    std::fs::remove_file(&output).unwrap();
+    let run = lodbake(&["uv", path(&duck), "-o", path(&output)]);
+    let said = warnings(&run);
+    assert!(run.status.success() && said.len() == 1 && said[0].contains("materials"), "{said:?}");
     std::fs::remove_file(&output).unwrap();
     let run = lodbake(&["tangents", path(&monster), "-o", path(&output), "--strict"]);
     assert_eq!(run.status.code(), Some(2), "{}", String::from_utf8_lossy(&run.stderr));

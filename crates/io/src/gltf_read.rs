@@ -62,7 +62,7 @@ pub(crate) fn parse(
 
     let mut report = LoadReport::new(if is_glb { "glb" } else { "gltf" });
     let instances = scene_instances(&document, options.scene, &buffers).map_err(err)?;
-    let mesh = merge_primitives(&buffers, &instances, limits, &mut report).map_err(err)?;
+    let mesh = merge_primitives(&buffers, &instances, options, limits, &mut report).map_err(err)?;
     let mut asset =
         Asset { mesh, normal_map: None, height_map: None, extras: serde_json::Value::Null, report };
     if let Some(material) = first_material(&instances) {
@@ -183,6 +183,7 @@ fn is_triangles(mode: Mode) -> bool {
 fn merge_primitives(
     buffers: &[Cow<[u8]>],
     instances: &[Instance],
+    options: &GltfOptions,
     limits: &LoadLimits,
     report: &mut LoadReport,
 ) -> Result<Mesh, String> {
@@ -213,6 +214,7 @@ fn merge_primitives(
         indices: Vec::with_capacity(corners.min(total_bytes)),
     };
     let mut first_material = None;
+    let mut other_materials = false;
     // Primitives of one instance that share their vertex accessors (one primitive per material over
     // one vertex array is common) share their vertices too, instead of each appending a copy.
     let mut appended: Vec<(usize, [Option<usize>; 4], usize)> = Vec::new();
@@ -250,9 +252,17 @@ fn merge_primitives(
             if first_material.is_none() {
                 first_material = Some(material);
             } else if first_material != Some(material) {
-                report.ignore("materials other than the first primitive's");
+                other_materials = true;
             }
         }
+    }
+    // A mesh has no material. Only the first primitive's normal and height maps are read with it,
+    // and only when the caller asks for the maps: everything else of the materials is dropped.
+    let explicit_material = first_material.flatten().is_some() || other_materials;
+    if options.textures && other_materials {
+        report.ignore("materials other than the first primitive's");
+    } else if !options.textures && explicit_material {
+        report.ignore("materials (read by load_scene)");
     }
     Ok(mesh)
 }

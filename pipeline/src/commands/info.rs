@@ -48,6 +48,10 @@ struct Report {
     scene: SceneSummary,
     /// Everything above that a later stage may trip over, one sentence each; empty for a clean mesh.
     problems: Vec<String>,
+    /// What the file holds that a stage working on one mesh (`uv`, `bake`, and `simplify` or
+    /// `tangents` to .ply or .obj) leaves behind and the scene keeps (materials, skins, vertex
+    /// colours, ...): the mesh reader's ignored lines that the scene reader carries.
+    lost_as_one_mesh: Vec<String>,
 }
 
 /// What a glTF file holds, list by list, in the file's order (indices are positions in these lists).
@@ -202,8 +206,11 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         load_seconds,
         scene,
         problems: Vec::new(),
+        lost_as_one_mesh: Vec::new(),
     };
     report.problems = problems(&report);
+    report.lost_as_one_mesh =
+        report.load.ignored.iter().filter(|i| !report.scene.dropped.contains(i)).cloned().collect();
     out.report(&report, || human(&report))
 }
 
@@ -324,12 +331,10 @@ fn problems(r: &Report) -> Vec<String> {
     );
     say(l.skipped_primitives.len(), "glTF primitives skipped (not triangles)");
     say(l.degenerate_faces_dropped, "faces with fewer than 3 corners dropped");
-    for ignored in &l.ignored {
-        problems.push(format!("ignored: {ignored}"));
-    }
-    // The OBJ and PLY scene readers repeat the mesh reader's ignored lines.
-    for dropped in r.scene.dropped.iter().filter(|d| !l.ignored.contains(d)) {
-        problems.push(format!("not carried by the scene reader: {dropped}"));
+    // What even the scene reader, which carries the whole asset, leaves out. What only the mesh reader
+    // leaves out is no defect of the file ([`Report::lost_as_one_mesh`]).
+    for dropped in &r.scene.dropped {
+        problems.push(format!("ignored: {dropped}"));
     }
     problems
 }
@@ -370,6 +375,12 @@ fn human(r: &Report) -> String {
         text += &format!("  {} polygons triangulated\n", r.load.polygons_triangulated);
     }
     text += &scene_lines(&r.scene);
+    if !r.lost_as_one_mesh.is_empty() {
+        text += &format!(
+            "  as one mesh (uv, bake, simplify or tangents to .ply/.obj) it loses: {}\n",
+            r.lost_as_one_mesh.join("; ")
+        );
+    }
     if r.problems.is_empty() {
         text += "  no problems found";
     } else {

@@ -24,7 +24,7 @@ pub struct Args {
     /// Empty texels kept between charts and between a chart and the border (less than resolution / 4).
     #[arg(long, default_value_t = AtlasOptions::default().padding_texels)]
     pub padding: u32,
-    /// Replace the UVs of an input that already has some (by default it is written unchanged).
+    /// Replace the UVs of an input that already has some (by default they are kept).
     #[arg(long)]
     pub force: bool,
     /// Also write a PNG of the layout: each chart in a colour, outlines white, mirrored triangles red
@@ -94,7 +94,7 @@ fn human_summary(r: &Report) -> String {
     let q = &a.quality;
     let mut text = if a.passed_through {
         format!(
-            "{}: already has UVs, written unchanged (--force rebuilds them): {} charts, utilisation {:.3}",
+            "{}: already has UVs, kept (--force rebuilds them): {} charts, utilisation {:.3}",
             r.output.display(),
             q.charts,
             q.utilisation
