@@ -18,7 +18,6 @@
 
 use crate::SimplifyReport;
 use crate::repair::position_remap;
-use glam::Mat3;
 use lodbake_mesh::{ClosestPoints, Mesh, MeshRef, SearchScratch, SurfaceIndex, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -290,31 +289,14 @@ fn match_result_samples(
 /// The damped least-squares step for all unknowns: minimise
 /// sum_i w_i (r_i + sum_k b_ik n_i . d_k)^2 + lambda |d|^2 by conjugate gradients (locked unknowns stay 0).
 fn solve(matches: &[Match], triangles: &[[u32; 3]], locked: &[bool], unknowns: usize) -> Vec<Vec3> {
-    // J^T J gathered once by result triangle, so that each of the iterations below costs a pass over
-    // the triangles rather than over the matches (tens of times as many): a match on a triangle adds
-    // w b_k b_l n n^T to the block of corners k and l, symmetric in k and l, so six blocks are kept.
-    // Measured against the pass over the matches in every iteration (four scans to 500 triangles, three
-    // passes, one thread): 0.84 to 0.96 of the fitting time, the RMS after it the same to 4 digits.
-    const PAIRS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
-    let mut blocks = vec![[Mat3::ZERO; 6]; triangles.len()];
-    for m in matches {
-        let plane =
-            Mat3::from_cols(m.normal * m.normal.x, m.normal * m.normal.y, m.normal * m.normal.z) * m.weight;
-        let b = m.barycentric;
-        for (block, &(k, l)) in blocks[m.triangle as usize].iter_mut().zip(&PAIRS) {
-            *block += plane * (b[k] * b[l]);
-        }
-    }
-    // y = J^T J d
+    // y = J^T J d (per-sample row: b_k n^T for each corner k)
     let apply = |d: &[Vec3], y: &mut [Vec3]| {
         y.iter_mut().for_each(|v| *v = Vec3::ZERO);
-        for (corners, blocks) in triangles.iter().zip(&blocks) {
-            let at = corners.map(|v| d[v as usize]);
-            for (block, &(k, l)) in blocks.iter().zip(&PAIRS) {
-                y[corners[k] as usize] += *block * at[l];
-                if k != l {
-                    y[corners[l] as usize] += *block * at[k];
-                }
+        for m in matches {
+            let corners = triangles[m.triangle as usize];
+            let s: f32 = (0..3).map(|k| m.barycentric[k] * m.normal.dot(d[corners[k] as usize])).sum();
+            for k in 0..3 {
+                y[corners[k] as usize] += m.normal * (m.weight * m.barycentric[k] * s);
             }
         }
     };
