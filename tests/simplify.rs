@@ -321,7 +321,7 @@ fn auto_proxy_remeshes_the_engine_and_keeps_the_duck() {
                 .unwrap_or_else(|| panic!("{name}: no measured distance in {}", report["lod_source"]));
         // The choice's 20 000 samples a side against compare's 200 000, drawn apart (not a subset of
         // them): mostly under, by up to 15%, and over by a little where its samples land nearer a
-        // tip than compare's do (the engine's 48-cell proxy: 0.0881 against 0.0877).
+        // tip than compare's do (the engine's proxy once: 0.0881 against 0.0877).
         let hausdorff = compared["hausdorff_rel"].as_f64().unwrap();
         assert!(chosen <= hausdorff * 1.02 && chosen > 0.85 * hausdorff, "{name}: {chosen} vs {hausdorff}");
         if name == "BrainStem" {
