@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -22,6 +26,21 @@ def test_render_equals_the_cli(tmp_path, asset, high, lod, cli):
     for shading in ["flat", "gouraud", "phong", "bump"]:
         other = lodbake.render(low_t, maps, shading=shading, size=32, msaa=1)
         assert other.shape == (32, 32, 4) and other[..., 3].max() == 255
+
+
+def test_render_without_a_desktop_session_prints_nothing(tmp_path):
+    # A fresh interpreter without XDG_RUNTIME_DIR, as on a server: Mesa's device-select layer would make
+    # libwayland print an error line on the first render unless the package turns the layer off.
+    script = (
+        "import os, lodbake\n"
+        "assert os.environ['NODEVICE_SELECT'] == '1'\n"
+        "image = lodbake.render(lodbake.generate_bumpy_sphere(500), size=16)\n"
+        "assert image[..., 3].max() == 255\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "NODEVICE_SELECT")}
+    run = subprocess.run([sys.executable, "-c", script], env=env, cwd=tmp_path, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr == "", run.stderr
 
 
 def test_render_bad_input(lod):

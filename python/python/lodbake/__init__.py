@@ -15,6 +15,15 @@ import shutil
 import subprocess
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
+# Without a desktop session (no XDG_RUNTIME_DIR: servers, CI, containers, notebooks over ssh) Mesa's
+# Vulkan device-select layer asks libwayland for the default GPU when the first render opens a device,
+# and libwayland prints "error: XDG_RUNTIME_DIR is invalid or not set in the environment." twice, which
+# reads as lodbake's error. The layer only orders GPUs for a desktop session (wgpu picks the adapter
+# itself), so it is turned off when there is none, through its documented switch, as the lodbake
+# binary does; before the extension is loaded, and a value the user set is kept.
+if not os.path.isdir(os.environ.get("XDG_RUNTIME_DIR", "")):
+    os.environ.setdefault("NODEVICE_SELECT", "1")
+
 from ._lodbake import (
     Mesh,
     atlas,
