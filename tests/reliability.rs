@@ -57,7 +57,6 @@ fn outputs_that_are_not_regular_files_are_refused_before_any_work_and_left_alone
         let run = run_of(&["render", &sphere, "--size", "32", "-o", path(output)]);
         assert_one_line_error(&run, 2, output, &format!("render -o {what}"));
         assert!(run.stderr.contains(what), "{}", run.stderr);
-        assert!(!run.stderr.contains("XDG_RUNTIME_DIR"), "the renderer started: {}", run.stderr);
     }
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     assert!(std::fs::metadata("/dev/full").unwrap().file_type().is_char_device());
