@@ -48,9 +48,9 @@ struct Report {
     scene: SceneSummary,
     /// Everything above that a later stage may trip over, one sentence each; empty for a clean mesh.
     problems: Vec<String>,
-    /// What the file holds that a stage working on one mesh (`uv`, `bake`, and `simplify` or
-    /// `tangents` to .ply or .obj) leaves behind and the scene keeps (materials, skins, vertex
-    /// colours, ...): the mesh reader's ignored lines that the scene reader carries.
+    /// What the file holds that a stage working on one mesh (`uv`, and `simplify` or `tangents` to
+    /// .ply or .obj) leaves behind and the scene keeps (materials, skins, vertex colours, ...): the
+    /// mesh reader's ignored lines that the scene reader carries.
     lost_as_one_mesh: Vec<String>,
 }
 
@@ -377,7 +377,7 @@ fn human(r: &Report) -> String {
     text += &scene_lines(&r.scene);
     if !r.lost_as_one_mesh.is_empty() {
         text += &format!(
-            "  as one mesh (uv, bake, simplify or tangents to .ply/.obj) it loses: {}\n",
+            "  as one mesh (uv, simplify or tangents to .ply/.obj) it loses: {}\n",
             r.lost_as_one_mesh.join("; ")
         );
     }
