@@ -219,6 +219,53 @@ fn info_tells_what_one_mesh_loses_apart_from_the_files_problems() {
     assert!(summary.contains("no problems found") && summary.contains("it loses: skins"), "{summary}");
 }
 
+/// A glTF mesh of a triangle and a line: `info` names the line primitive among its problems once (it
+/// was counted by the mesh reader and named again by the scene reader).
+#[test]
+fn info_names_a_left_out_lines_primitive_once() {
+    let dir = scratch("info-lines");
+    let mut bin: Vec<u8> = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    bin.extend([0u16, 1, 2, 0, 0, 1].iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("mixed.bin"), &bin).unwrap();
+    let gltf = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "buffers": [{"uri": "mixed.bin", "byteLength": 48}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+            {"buffer": 0, "byteOffset": 44, "byteLength": 4}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"},
+            {"bufferView": 2, "componentType": 5123, "count": 2, "type": "SCALAR"}
+        ],
+        "meshes": [{"primitives": [
+            {"attributes": {"POSITION": 0}, "indices": 1, "mode": 4},
+            {"attributes": {"POSITION": 0}, "indices": 2, "mode": 1}
+        ]}],
+        "nodes": [{"mesh": 0}],
+        "scenes": [{"nodes": [0]}],
+        "scene": 0
+    });
+    let path = dir.join("mixed.gltf");
+    std::fs::write(&path, gltf.to_string()).unwrap();
+    let (code, stdout, stderr) = run(&["info", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report["triangles"], 1);
+    let problems: Vec<&str> =
+        report["problems"].as_array().unwrap().iter().map(|p| p.as_str().unwrap()).collect();
+    assert_eq!(problems.len(), 1, "{problems:?}");
+    assert!(problems[0].contains("primitives[1]") && problems[0].contains("Lines"), "{problems:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn test_meshes_load_with_their_documented_triangle_counts() {
     for (name, triangles) in [

@@ -329,10 +329,10 @@ fn problems(r: &Report) -> Vec<String> {
         t.inconsistently_oriented_edges,
         "inconsistently oriented edges (neighbours disagree on the front side)",
     );
-    say(l.skipped_primitives.len(), "glTF primitives skipped (not triangles)");
     say(l.degenerate_faces_dropped, "faces with fewer than 3 corners dropped");
-    // What even the scene reader, which carries the whole asset, leaves out. What only the mesh reader
-    // leaves out is no defect of the file ([`Report::lost_as_one_mesh`]).
+    // What even the scene reader, which carries the whole asset, leaves out (points and lines
+    // primitives among them, one line each). What only the mesh reader leaves out is no defect of the
+    // file ([`Report::lost_as_one_mesh`]).
     for dropped in &r.scene.dropped {
         problems.push(format!("ignored: {dropped}"));
     }
