@@ -188,6 +188,8 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         None => stages::load_scene(&args.file, &out.limits.load())?,
     };
     let scene = scene_summary(&scene);
+    let lost_as_one_mesh =
+        loaded.report.ignored.iter().filter(|i| !scene.dropped.contains(i)).cloned().collect();
     let mut report = Report {
         file: args.file.clone(),
         format: loaded.report.format.clone(),
@@ -206,11 +208,9 @@ pub fn run(args: &Args, out: &Output) -> Result<(), CliError> {
         load_seconds,
         scene,
         problems: Vec::new(),
-        lost_as_one_mesh: Vec::new(),
+        lost_as_one_mesh,
     };
     report.problems = problems(&report);
-    report.lost_as_one_mesh =
-        report.load.ignored.iter().filter(|i| !report.scene.dropped.contains(i)).cloned().collect();
     out.report(&report, || human(&report))
 }
 
